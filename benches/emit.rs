@@ -9,8 +9,8 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
+use nanofeed::trajectory::Section;
 use nanofeed::trajectory::closed_form::Trapezoid;
-use nanofeed::trajectory::{Section, Trajectory};
 use nanofeed::units::LengthUnit;
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -67,8 +67,17 @@ fn pipeline(c: &mut Criterion) {
         a: 2.0e5,
         v: len / (ROWS as f64 * PERIOD_S),
     };
-    let traj = Trajectory::new(vec![Section::Move(Box::new(profile))]);
-    let n = traj.sample_count(PERIOD_S);
+    // Velocity/acceleration limits only: a trapezoid's acceleration steps are within them.
+    let text = std::fs::read_to_string("programs/stage-va.toml").unwrap();
+    let stage = nanofeed::stage::Stage::from_toml("stage-va.toml", &text).unwrap();
+    assert_eq!(stage.period_s(), PERIOD_S);
+    let plan = nanofeed::pipeline::verify_sections(
+        vec![Section::Move(Box::new(profile))],
+        toolpath,
+        &stage,
+    )
+    .unwrap();
+    let n = plan.trajectory().sample_count(PERIOD_S);
     let cancel = AtomicBool::new(false);
     let columns = Column::with_extras(&[]);
     let mut g = c.benchmark_group("pipeline");
@@ -77,16 +86,7 @@ fn pipeline(c: &mut Criterion) {
         g.bench_function(format!("{format:?}").to_lowercase(), |bch| {
             bch.iter(|| {
                 let mut sink = emit::sink(format, std::io::sink());
-                emit::emit(
-                    &traj,
-                    &toolpath,
-                    PERIOD_S,
-                    &columns,
-                    &mut *sink,
-                    &cancel,
-                    &mut |_, _| {},
-                )
-                .unwrap()
+                emit::emit(&plan, &columns, &mut *sink, &cancel, &mut |_, _| {}).unwrap()
             })
         });
     }

@@ -32,7 +32,7 @@ fn failing(report: &nanofeed::check::CheckReport) -> Vec<(String, String)> {
         .rows
         .iter()
         .filter(|r| !r.ok)
-        .map(|r| (r.axis.clone(), r.quantity.clone()))
+        .map(|r| (r.axis.clone(), r.quantity.name().to_string()))
         .collect()
 }
 
@@ -46,7 +46,7 @@ fn smooth_move_passes_and_velocity_matches_closed_form() {
     let v = report
         .rows
         .iter()
-        .find(|r| r.axis == "x" && r.quantity == "velocity")
+        .find(|r| r.axis == "x" && r.quantity == nanofeed::check::Quantity::Velocity)
         .unwrap();
     assert!((v.peak / (10.0 * std::f64::consts::PI / 0.1) - 1.0).abs() < 1e-5);
 }

@@ -7,9 +7,10 @@ use nalgebra::Vector3;
 use nanofeed::check::check_stream;
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
+use nanofeed::pipeline::{self, VerifiedPlan};
 use nanofeed::stage::Stage;
+use nanofeed::trajectory::Section;
 use nanofeed::trajectory::closed_form::Trapezoid;
-use nanofeed::trajectory::{Section, Trajectory};
 use nanofeed::units::LengthUnit;
 use std::sync::atomic::AtomicBool;
 
@@ -44,21 +45,18 @@ fn profile(len: f64) -> Trapezoid {
     }
 }
 
-fn emit_bytes(
-    traj: &Trajectory,
-    tp: &Toolpath,
-    period: f64,
-    format: Format,
-    extra: &[Column],
-) -> Vec<u8> {
+/// The line with `sections` on it, through the servo-rate check of the v/a stage (20 kHz).
+fn verified(sections: Vec<Section>) -> VerifiedPlan {
+    pipeline::verify_sections(sections, line(), &va_stage()).unwrap()
+}
+
+fn emit_bytes(plan: &VerifiedPlan, format: Format, extra: &[Column]) -> Vec<u8> {
     let mut out = Vec::new();
     {
         let mut sink = emit::sink(format, &mut out);
         let cancel = AtomicBool::new(false);
         emit::emit(
-            traj,
-            tp,
-            period,
+            plan,
             &Column::with_extras(extra),
             &mut *sink,
             &cancel,
@@ -90,15 +88,18 @@ fn analytic_line_sample_count_times_and_positions() {
     let len = tp.length();
     assert_relative_eq!(len, 100.0, max_relative = 1e-14);
     let p = profile(len);
-    let traj = Trajectory::new(vec![Section::Move(Box::new(p))]);
+    let plan = verified(vec![Section::Move(Box::new(p))]);
+    assert!(plan.repairs().is_empty(), "{:?}", plan.repairs());
+    let traj = plan.trajectory();
     // Rest to rest with a cruise: L/v + v/a.
     assert_relative_eq!(
         traj.duration_s(),
         len / p.v + p.v / p.a,
         max_relative = 1e-12
     );
-    let period = 5e-5;
-    let (header, rows) = parse_csv(&emit_bytes(&traj, &tp, period, Format::Csv, &[]));
+    let period = plan.period_s();
+    assert_eq!(period, 5e-5);
+    let (header, rows) = parse_csv(&emit_bytes(&plan, Format::Csv, &[]));
     assert_eq!(header, ["t", "x", "y", "z"]);
     assert_eq!(rows.len() as f64, (traj.duration_s() / period).ceil() + 1.0);
     let dir = (Vector3::from(P1) - Vector3::from(P0)) / len;
@@ -121,7 +122,7 @@ fn analytic_line_sample_count_times_and_positions() {
 #[test]
 fn binary_and_csv_agree_bit_for_bit() {
     let tp = line();
-    let traj = Trajectory::new(vec![Section::Move(Box::new(profile(tp.length())))]);
+    let plan = verified(vec![Section::Move(Box::new(profile(tp.length())))]);
     let extra = [
         Column::Vx,
         Column::Ay,
@@ -130,8 +131,8 @@ fn binary_and_csv_agree_bit_for_bit() {
         Column::U,
         Column::Line,
     ];
-    let (header, rows) = parse_csv(&emit_bytes(&traj, &tp, 5e-5, Format::Csv, &extra));
-    let bin = emit_bytes(&traj, &tp, 5e-5, Format::Bin, &extra);
+    let (header, rows) = parse_csv(&emit_bytes(&plan, Format::Csv, &extra));
+    let bin = emit_bytes(&plan, Format::Bin, &extra);
     let mut reader = emit::bin::read(bin.as_slice()).unwrap();
     assert_eq!(reader.header.columns, header);
     assert_eq!(reader.header.count, rows.len() as u64);
@@ -155,10 +156,11 @@ fn binary_and_csv_agree_bit_for_bit() {
 #[test]
 fn check_passes_and_measures_the_planned_acceleration() {
     let tp = line();
-    let traj = Trajectory::new(vec![Section::Move(Box::new(profile(tp.length())))]);
+    let plan = verified(vec![Section::Move(Box::new(profile(tp.length())))]);
+    let traj = plan.trajectory();
     let stage = va_stage();
     for format in [Format::Csv, Format::Bin] {
-        let bytes = emit_bytes(&traj, &tp, stage.period_s(), format, &[]);
+        let bytes = emit_bytes(&plan, format, &[]);
         let report = check_stream("line", Box::new(bytes.as_slice()), &stage, Some(&tp)).unwrap();
         assert!(report.ok, "{}", report.table("um"));
         assert_eq!(report.samples, traj.sample_count(stage.period_s()));
@@ -166,7 +168,7 @@ fn check_passes_and_measures_the_planned_acceleration() {
             report
                 .rows
                 .iter()
-                .find(|r| r.axis == axis && r.quantity == q)
+                .find(|r| r.axis == axis && r.quantity.name() == q)
                 .unwrap()
                 .peak
         };
@@ -196,7 +198,7 @@ fn holds_are_held_samples_of_the_right_length() {
         v: 1500.0,
     };
     let dwell_s = 0.01;
-    let traj = Trajectory::new(vec![
+    let plan = verified(vec![
         Section::Move(Box::new(half)),
         Section::Hold {
             u: len / 2.0,
@@ -204,8 +206,8 @@ fn holds_are_held_samples_of_the_right_length() {
         },
         Section::Move(Box::new(rest)),
     ]);
-    let period = 5e-5;
-    let (_, rows) = parse_csv(&emit_bytes(&traj, &tp, period, Format::Csv, &[Column::U]));
+    let period = plan.period_s();
+    let (_, rows) = parse_csv(&emit_bytes(&plan, Format::Csv, &[Column::U]));
     let held = rows.iter().filter(|r| r[4] == len / 2.0).count();
     // dwell / T samples inside the hold, plus possibly the samples landing on its ends.
     let inside = (dwell_s / period).round() as usize;

@@ -3,8 +3,8 @@
 //! cubic pieces lies within the tolerance of the true circle (radially) and the path ends at
 //! the programmed end point.
 
-use nanofeed::gcode;
 use nanofeed::program::ParseOptions;
+use nanofeed::program::gcode;
 use proptest::prelude::*;
 
 /// Written with 9 decimals, a coordinate is off by ≤ 5e-10: the programmed circle itself is
@@ -12,7 +12,7 @@ use proptest::prelude::*;
 const WRITE_ROUNDING: f64 = 2e-9;
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(200))]
 
     #[test]
     fn random_arcs_stay_within_tolerance(

@@ -3,9 +3,9 @@
 
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
-use nanofeed::gcode;
 use nanofeed::path::{RestKind, Toolpath};
 use nanofeed::program::ParseOptions;
+use nanofeed::program::gcode;
 use std::f64::consts::PI;
 
 /// Power-basis evaluation at s = len reproduces the end point to a few ulps.

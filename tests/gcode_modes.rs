@@ -3,8 +3,8 @@
 
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
-use nanofeed::gcode;
 use nanofeed::path::{BlendMode, MotionKind, RestKind};
+use nanofeed::program::gcode;
 use nanofeed::program::{ParseOptions, ParsedProgram};
 use nanofeed::units::LengthUnit;
 

@@ -2,7 +2,7 @@
 //! from G-code's own alphabet, and random mutations of valid programs. Whatever it returns,
 //! an error is located inside the source and a toolpath is finite.
 
-use nanofeed::gcode;
+use nanofeed::program::gcode;
 use nanofeed::program::{ParseOptions, ParsedProgram};
 use proptest::prelude::*;
 
@@ -41,7 +41,7 @@ fn check(src: &str, opts: &ParseOptions) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, .. ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(400))]
 
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..300), opts in options()) {

@@ -1,13 +1,13 @@
-//! Random smooth paths through the real planner, the trajectory and the emitter: every file
+//! Random smooth paths through the library pipeline (plan, servo-rate check) and the emitter: every file
 //! passes the independent check, starts and ends where the path does, and lies on the path.
 
 use nalgebra::Vector3;
 use nanofeed::check::check_stream;
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
-use nanofeed::planner::{self, PlannerOptions};
+use nanofeed::pipeline;
+use nanofeed::planner::PlannerOptions;
 use nanofeed::stage::Stage;
-use nanofeed::trajectory::Trajectory;
 use nanofeed::units::LengthUnit;
 use proptest::prelude::*;
 use std::sync::atomic::AtomicBool;
@@ -32,35 +32,39 @@ fn bezier(points: [(f64, f64); 4], feed_cap: f64) -> Toolpath {
 }
 
 fn round_trip(tp: &Toolpath, stage: &Stage, format: Format) -> Result<(), TestCaseError> {
-    let plan = planner::plan(tp, stage, &PlannerOptions::default()).unwrap();
-    let traj = Trajectory::try_new(plan.sections).unwrap();
+    let plan = pipeline::plan_toolpath(tp.clone(), stage, &PlannerOptions::default()).unwrap();
     // The planner's exact time and the trajectory's own integration agree.
-    prop_assert!((traj.duration_s() / plan.duration_s - 1.0).abs() < 1e-6);
+    prop_assert!(plan.warnings().is_empty(), "{:?}", plan.warnings());
+    prop_assert!(plan.check_report().ok);
     let mut bytes = Vec::new();
     {
         let mut sink = emit::sink(format, &mut bytes);
         let cancel = AtomicBool::new(false);
         let columns = Column::with_extras(&[]);
-        emit::emit(
-            &traj,
-            tp,
-            stage.period_s(),
-            &columns,
-            &mut *sink,
-            &cancel,
-            &mut |_, _| {},
-        )
-        .unwrap();
+        emit::emit(&plan, &columns, &mut *sink, &cancel, &mut |_, _| {}).unwrap();
     }
     let report = check_stream("random", Box::new(bytes.as_slice()), stage, Some(tp)).unwrap();
     prop_assert!(report.ok, "{}", report.table("um"));
+    // What the pipeline verified is what was emitted: the same peaks, row by row.
+    for b in &plan.check_report().rows {
+        let a = report
+            .rows
+            .iter()
+            .find(|a| a.axis == b.axis && a.quantity == b.quantity);
+        let a = a.expect("the file's check has every row of the in-memory one");
+        let tol = 1e-9 * a.peak.abs().max(1.0);
+        prop_assert!((a.peak - b.peak).abs() <= tol, "{:?} vs {:?}", a, b);
+    }
     prop_assert!(
         report.max_path_deviation.unwrap() < 1e-9,
         "deviation {:?} at {:?}",
         report.max_path_deviation,
         report.max_path_deviation_at_s
     );
-    prop_assert_eq!(report.samples, traj.sample_count(stage.period_s()));
+    prop_assert_eq!(
+        report.samples,
+        plan.trajectory().sample_count(stage.period_s())
+    );
     Ok(())
 }
 
@@ -69,7 +73,7 @@ fn point() -> impl Strategy<Value = (f64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(6))]
 
     #[test]
     fn random_beziers_pass_the_check_on_the_va_stage(

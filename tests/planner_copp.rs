@@ -4,7 +4,7 @@
 //! copp checks its limits at the grid points only (so it can be slightly optimistic); the
 //! heuristic is verified at the servo rate. The ratio is reported; on smooth paths ≤ 1.02.
 
-mod planner_support;
+use crate::planner_support;
 
 use copp::robot::Robot;
 use copp::solver::topp2_ra::{ReachSet2OptionsBuilder, Topp2ProblemBuilder, topp2_ra};

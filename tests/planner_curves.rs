@@ -1,7 +1,7 @@
 //! Curved paths: the heuristic against the time-optimal reference (no jerk limits), and the
 //! servo-rate feasibility of the result.
 
-mod planner_support;
+use crate::planner_support;
 
 use nanofeed::path::Toolpath;
 use nanofeed::planner::{PlannerOptions, plan};

@@ -1,6 +1,6 @@
 //! Exact analytic cases of the planner: straight lines rest to rest.
 
-mod planner_support;
+use crate::planner_support;
 
 use approx::assert_relative_eq;
 use nanofeed::planner::{PlannerOptions, plan};

@@ -1,7 +1,7 @@
 //! Jerk and higher limits on curves: every limit holds at the servo samples, the time stays
 //! above the velocity/acceleration optimum, and the sampled-joint term is respected.
 
-mod planner_support;
+use crate::planner_support;
 
 use nanofeed::planner::{PlannerOptions, plan};
 use nanofeed::stage::Stage;

@@ -3,7 +3,7 @@
 //! sees) stay within the jounce limit (to 0.5 %). Without the joint term the planner allows a
 //! jerk jump whose sampled jounce (≈ (2/3)·Δj/T) is 1.33× the limit on this path.
 
-mod planner_support;
+use crate::planner_support;
 
 use nalgebra::Vector3;
 use nanofeed::path::{Cubic, ToolpathBuilder};

@@ -1,7 +1,7 @@
 //! Property: on random smooth closed paths and random stages the plan exists, every limit holds
 //! at every servo-rate sample, and its time is never below the time-optimal lower bound.
 
-mod planner_support;
+use crate::planner_support;
 
 use nanofeed::planner::{PlannerOptions, plan};
 use planner_support::*;
@@ -26,7 +26,7 @@ fn limits() -> impl Strategy<Value = [Option<f64>; 5]> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+    #![proptest_config(crate::util::proptest_config(6))]
 
     #[test]
     fn every_limit_holds_at_servo_rate(pts in points(), lim in limits()) {

@@ -2,7 +2,7 @@
 //! faster than the lower bound, `--planner optimal` returns the reference's own sections, and
 //! holds land at the dwell points.
 
-mod planner_support;
+use crate::planner_support;
 
 use approx::assert_relative_eq;
 use nanofeed::path::{RestKind, ToolpathBuilder};

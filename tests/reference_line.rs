@@ -142,7 +142,7 @@ fn refining_the_grid_converges_monotonically() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(crate::util::proptest_config(48))]
     #[test]
     fn random_lines_and_stages_match_the_closed_form(
         length in 1.0f64..150.0,

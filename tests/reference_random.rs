@@ -62,7 +62,7 @@ fn smooth_path(points: &[(f64, f64)]) -> Toolpath {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(crate::util::proptest_config(32))]
     #[test]
     fn random_paths_stay_within_limits(
         points in proptest::collection::vec((20.0f64..80.0, 20.0f64..80.0), 3..7),

@@ -2,7 +2,7 @@
 
 use nanofeed::diag::{Location, Severity};
 use nanofeed::program::ParseOptions;
-use nanofeed::splinepath::parse;
+use nanofeed::program::splinepath::parse;
 
 /// (source, line, col, part of the message)
 const CASES: &[(&str, usize, usize, &str)] = &[

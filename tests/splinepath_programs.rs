@@ -10,8 +10,8 @@ use nanofeed::path::MotionKind;
 use nanofeed::path::Toolpath;
 use nanofeed::path::builder::CORNER_ANGLE_RAD;
 use nanofeed::path::spline::{CubicSpline, EndCondition, Parametrisation};
+use nanofeed::program::splinepath::parse;
 use nanofeed::program::{ParseOptions, ParsedProgram, ProgramKind, detect_kind, parse_program};
-use nanofeed::splinepath::parse;
 use std::path::Path;
 
 const PROGRAMS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/programs");

@@ -4,7 +4,7 @@
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use nanofeed::program::ParseOptions;
-use nanofeed::splinepath::parse;
+use nanofeed::program::splinepath::parse;
 use proptest::prelude::*;
 
 const VALID: &str = include_str!("../programs/naca2412.txt");
@@ -49,13 +49,13 @@ fn apply(src: &str, edits: &[Edit]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: crate::util::cases(256), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
         let src = String::from_utf8_lossy(&bytes);
         let _ = parse("r.txt", &src, &ParseOptions::default());
-        let _ = nanofeed::splinepath::looks_like_point_list(&src);
+        let _ = nanofeed::program::splinepath::looks_like_point_list(&src);
     }
 
     #[test]

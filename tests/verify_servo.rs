@@ -5,12 +5,11 @@
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use nanofeed::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
-use nanofeed::program::{ParseOptions, parse_program};
+use nanofeed::pipeline::{self, JobOptions, verify_sections};
 use nanofeed::stage::Stage;
 use nanofeed::trajectory::Section;
 use nanofeed::trajectory::closed_form::Trapezoid;
 use nanofeed::units::LengthUnit;
-use nanofeed::verify::verify;
 
 const VA_STAGE: &str = r#"
 units = "um"
@@ -49,21 +48,16 @@ fn too_fast_a_trapezoid_is_slowed_by_the_square_root_of_its_acceleration_excess(
         a: 4.0e5,
         v: 2000.0,
     };
-    let verified = verify(
-        vec![Section::Move(Box::new(too_fast))],
-        &toolpath,
-        &stage,
-        2,
-    )
-    .unwrap();
-    assert!(verified.report.ok, "{:?}", verified.report.rows);
-    assert_eq!(verified.repairs.len(), 1, "{:?}", verified.repairs);
-    assert_relative_eq!(verified.slowdown, 2f64.sqrt(), max_relative = 2e-3);
-    assert_relative_eq!(
-        verified.trajectory.duration_s(),
-        too_fast.duration_s() * verified.slowdown,
-        max_relative = 1e-9
+    let verified =
+        verify_sections(vec![Section::Move(Box::new(too_fast))], toolpath, &stage).unwrap();
+    assert!(
+        verified.check_report().ok,
+        "{:?}",
+        verified.check_report().rows
     );
+    assert_eq!(verified.repairs().len(), 1, "{:?}", verified.repairs());
+    let slowdown = verified.duration_s() / too_fast.duration_s();
+    assert_relative_eq!(slowdown, 2f64.sqrt(), max_relative = 2e-3);
 }
 
 #[test]
@@ -75,10 +69,15 @@ fn a_feasible_trajectory_passes_untouched() {
         a: 1.0e5,
         v: 2000.0,
     };
-    let verified = verify(vec![Section::Move(Box::new(gentle))], &toolpath, &stage, 2).unwrap();
-    assert!(verified.report.ok);
-    assert_eq!(verified.slowdown, 1.0);
-    assert!(verified.repairs.is_empty());
+    let verified =
+        verify_sections(vec![Section::Move(Box::new(gentle))], toolpath, &stage).unwrap();
+    assert!(verified.check_report().ok);
+    assert_relative_eq!(
+        verified.duration_s(),
+        gentle.duration_s(),
+        max_relative = 1e-9
+    );
+    assert!(verified.repairs().is_empty());
 }
 
 #[test]
@@ -86,15 +85,15 @@ fn the_airfoil_on_the_built_in_stage_passes_the_servo_rate_check() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let name = root.join("programs/naca2412.txt");
     let source = std::fs::read_to_string(&name).unwrap();
-    let program = parse_program("naca2412.txt", &source, &ParseOptions::default()).unwrap();
     let stage = Stage::builtin_default();
-    let plan = nanofeed::planner::plan(&program.toolpath, &stage, &Default::default()).unwrap();
-    let planned_s = plan.duration_s;
-    let verified = verify(plan.sections, &program.toolpath, &stage, 5).unwrap();
-    assert!(verified.report.ok, "{:?}", verified.report.rows);
-    assert_relative_eq!(
-        verified.trajectory.duration_s(),
-        planned_s * verified.slowdown,
-        max_relative = 1e-6
+    let verified =
+        pipeline::plan_program("naca2412.txt", &source, &stage, &JobOptions::default()).unwrap();
+    assert!(
+        verified.check_report().ok,
+        "{:?}",
+        verified.check_report().rows
     );
+    // The trajectory's own ∫du/u̇ agrees with the planner's time (else a warning says so).
+    assert!(verified.warnings().is_empty(), "{:?}", verified.warnings());
+    assert!(verified.duration_s() >= verified.plan().optimal_s);
 }

@@ -31,7 +31,7 @@ use crate::stage::Stage;
 use differences::{History, rounding_slack};
 use input::{Row, RowSource};
 use nalgebra::Vector3;
-pub use report::{CheckReport, LimitRow};
+pub use report::{CheckReport, LimitRow, Quantity};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
 pub const LIMIT_REL_TOL: f64 = 1e-6;

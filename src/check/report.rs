@@ -13,10 +13,94 @@ use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 use std::fmt::Write;
 
+/// What a report row checks; serialised as the stable names listed above.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Quantity {
+    #[serde(rename = "period")]
+    Period,
+    #[serde(rename = "header period")]
+    HeaderPeriod,
+    #[serde(rename = "travel min")]
+    TravelMin,
+    #[serde(rename = "travel max")]
+    TravelMax,
+    #[serde(rename = "still")]
+    Still,
+    #[serde(rename = "start at rest")]
+    StartAtRest,
+    #[serde(rename = "end at rest")]
+    EndAtRest,
+    /// The n-th time derivative of an axis position, n = 1 (velocity) … 5 (crackle).
+    #[serde(rename = "velocity")]
+    Velocity,
+    #[serde(rename = "acceleration")]
+    Acceleration,
+    #[serde(rename = "jerk")]
+    Jerk,
+    #[serde(rename = "jounce")]
+    Jounce,
+    #[serde(rename = "crackle")]
+    Crackle,
+    #[serde(rename = "piezo force")]
+    PiezoForce,
+    #[serde(rename = "feed")]
+    Feed,
+}
+
+impl Quantity {
+    /// The time-derivative orders 1…5 in order.
+    pub const DERIVATIVES: [Quantity; 5] = [
+        Quantity::Velocity,
+        Quantity::Acceleration,
+        Quantity::Jerk,
+        Quantity::Jounce,
+        Quantity::Crackle,
+    ];
+
+    /// The stable name (as in JSON and the table).
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Period => "period",
+            Quantity::HeaderPeriod => "header period",
+            Quantity::TravelMin => "travel min",
+            Quantity::TravelMax => "travel max",
+            Quantity::Still => "still",
+            Quantity::StartAtRest => "start at rest",
+            Quantity::EndAtRest => "end at rest",
+            Quantity::Velocity => "velocity",
+            Quantity::Acceleration => "acceleration",
+            Quantity::Jerk => "jerk",
+            Quantity::Jounce => "jounce",
+            Quantity::Crackle => "crackle",
+            Quantity::PiezoForce => "piezo force",
+            Quantity::Feed => "feed",
+        }
+    }
+
+    /// The time-derivative order that a uniform slow-down scales this quantity by (u̇ → u̇/λ
+    /// scales it by λ⁻ⁿ); `None` for what slowing down cannot change (travel, period, …).
+    pub fn time_order(self) -> Option<usize> {
+        match self {
+            Quantity::Velocity | Quantity::Feed => Some(1),
+            Quantity::Acceleration | Quantity::PiezoForce => Some(2),
+            Quantity::Jerk => Some(3),
+            Quantity::Jounce => Some(4),
+            Quantity::Crackle => Some(5),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Quantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LimitRow {
     pub axis: String,
-    pub quantity: String,
+    pub quantity: Quantity,
     pub peak: f64,
     pub limit: Option<f64>,
     pub utilisation: Option<f64>,
@@ -37,8 +121,6 @@ pub struct CheckReport {
     pub rows: Vec<LimitRow>,
 }
 
-const ORDER_NAMES: [&str; 5] = ["velocity", "acceleration", "jerk", "jounce", "crackle"];
-
 pub(super) struct Builder<'a> {
     stage: &'a Stage,
     period_s: f64,
@@ -57,7 +139,7 @@ impl<'a> Builder<'a> {
     fn push(
         &mut self,
         axis: &str,
-        quantity: &str,
+        quantity: Quantity,
         peak: f64,
         limit: Option<f64>,
         slack: f64,
@@ -78,7 +160,7 @@ impl<'a> Builder<'a> {
         };
         self.rows.push(LimitRow {
             axis: axis.to_string(),
-            quantity: quantity.to_string(),
+            quantity,
             peak,
             limit,
             utilisation,
@@ -88,10 +170,24 @@ impl<'a> Builder<'a> {
     }
 
     pub fn period(&mut self, worst: f64, at_s: f64, announced: Option<f64>) {
-        self.push("time", "period", worst, Some(PERIOD_REL_TOL), 0.0, at_s);
+        self.push(
+            "time",
+            Quantity::Period,
+            worst,
+            Some(PERIOD_REL_TOL),
+            0.0,
+            at_s,
+        );
         if let Some(p) = announced {
             let rel = (p / self.period_s - 1.0).abs();
-            self.push("time", "header period", rel, Some(PERIOD_REL_TOL), 0.0, 0.0);
+            self.push(
+                "time",
+                Quantity::HeaderPeriod,
+                rel,
+                Some(PERIOD_REL_TOL),
+                0.0,
+                0.0,
+            );
         }
     }
 
@@ -105,7 +201,7 @@ impl<'a> Builder<'a> {
                 // As excursions across the travel: ≤ 1 inside.
                 self.push(
                     name,
-                    "travel min",
+                    Quantity::TravelMin,
                     (hi - min) / span,
                     Some(1.0),
                     slack / span,
@@ -113,14 +209,14 @@ impl<'a> Builder<'a> {
                 );
                 self.push(
                     name,
-                    "travel max",
+                    Quantity::TravelMax,
                     (max - lo) / span,
                     Some(1.0),
                     slack / span,
                     t0,
                 );
             }
-            None => self.push(name, "still", max - min, Some(0.0), slack, t0),
+            None => self.push(name, Quantity::Still, max - min, Some(0.0), slack, t0),
         }
     }
 
@@ -130,8 +226,8 @@ impl<'a> Builder<'a> {
         };
         let bound = a.acceleration * self.period_s;
         let name = AXIS_NAMES[axis];
-        self.push(name, "start at rest", start, Some(bound), 0.0, 0.0);
-        self.push(name, "end at rest", end, Some(bound), 0.0, t_end);
+        self.push(name, Quantity::StartAtRest, start, Some(bound), 0.0, 0.0);
+        self.push(name, Quantity::EndAtRest, end, Some(bound), 0.0, t_end);
     }
 
     pub fn derivative(&mut self, axis: usize, order: usize, peak: f64, at_s: f64, slack: f64) {
@@ -141,7 +237,7 @@ impl<'a> Builder<'a> {
         let limit = a.limit(order);
         self.push(
             AXIS_NAMES[axis],
-            ORDER_NAMES[order - 1],
+            Quantity::DERIVATIVES[order - 1],
             peak,
             limit,
             slack,
@@ -159,7 +255,7 @@ impl<'a> Builder<'a> {
             p.moving_mass_kg * accel_slack * self.stage.metres_per_unit() / p.blocked_force_n;
         self.push(
             AXIS_NAMES[axis],
-            "piezo force",
+            Quantity::PiezoForce,
             util,
             Some(1.0),
             slack,
@@ -169,9 +265,9 @@ impl<'a> Builder<'a> {
 
     pub fn feed(&mut self, peak: f64, at_s: f64, slack: f64) {
         if let Some(f) = self.stage.feed {
-            self.push("path", "feed", peak, Some(f), slack, at_s);
+            self.push("path", Quantity::Feed, peak, Some(f), slack, at_s);
         } else {
-            self.push("path", "feed", peak, None, slack, at_s);
+            self.push("path", Quantity::Feed, peak, None, slack, at_s);
         }
     }
 
@@ -218,7 +314,7 @@ impl CheckReport {
                 s,
                 "{:<5} {:<14} {:>14.6e} {:>14} {:>8}  {:>10.6}  {}",
                 r.axis,
-                r.quantity,
+                r.quantity.name(),
                 r.peak,
                 limit,
                 util,
@@ -242,5 +338,41 @@ impl CheckReport {
             }
         );
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quantity;
+
+    #[test]
+    fn time_orders_of_checked_quantities() {
+        let table = [
+            (Quantity::Velocity, Some(1)),
+            (Quantity::Feed, Some(1)),
+            (Quantity::Acceleration, Some(2)),
+            (Quantity::PiezoForce, Some(2)),
+            (Quantity::Jerk, Some(3)),
+            (Quantity::Jounce, Some(4)),
+            (Quantity::Crackle, Some(5)),
+            (Quantity::TravelMax, None),
+            (Quantity::StartAtRest, None),
+        ];
+        for (q, want) in table {
+            assert_eq!(q.time_order(), want, "{q}");
+        }
+    }
+
+    #[test]
+    fn json_names_are_the_stable_ones() {
+        for q in Quantity::DERIVATIVES
+            .into_iter()
+            .chain([Quantity::PiezoForce])
+        {
+            assert_eq!(
+                serde_json::to_string(&q).unwrap(),
+                format!("\"{}\"", q.name())
+            );
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! `nanofeed check SETPOINTS|-`: verify a setpoint file from its samples alone.
 
 use super::Outcome;
-use super::plan::{ProgramArgs, load_program, load_stage};
+use super::plan::{ProgramArgs, load_stage, parse_options, read_program, scaling};
 use anyhow::{Context, Result};
 use nanofeed::check::{CheckError, check_stream};
 use std::io::BufRead;
@@ -27,7 +27,18 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let toolpath = match &args.program {
-        Some(p) => Some(load_program(p, &stage, &args.program_args, true)?.0),
+        Some(p) => {
+            let options = nanofeed::pipeline::JobOptions {
+                parse: parse_options(&stage, &args.program_args),
+                scaling: scaling(&args.program_args),
+                ..Default::default()
+            };
+            let source = read_program(p)?;
+            let (toolpath, _warnings) =
+                nanofeed::pipeline::program_toolpath(p, &source, &stage, &options)
+                    .map_err(|e| super::plan::job_error(p, e))?;
+            Some(toolpath)
+        }
         None => None,
     };
     let input: Box<dyn BufRead> = if args.setpoints == "-" {

@@ -1,16 +1,34 @@
-//! `nanofeed plan PROGRAM`: read, parse, (scale), check travel, plan, sample, emit atomically.
+//! `nanofeed plan PROGRAM`: I/O around [`nanofeed::pipeline::plan_program`]: read the program
+//! and stage, write the verified setpoints atomically, the report and the recording.
 
 use super::Outcome;
 use anyhow::{Context, Result, bail};
-use nanofeed::emit::report::{PlanFacts, PlanReport, ScanRow};
+use nanofeed::emit::report::PlanReport;
 use nanofeed::emit::{self, Column, Format, atomic::AtomicFile};
-use nanofeed::path::Toolpath;
-use nanofeed::planner::{self, PlannerKind, PlannerOptions};
-use nanofeed::program::{ParseOptions, parse_program};
+use nanofeed::pipeline::{self, JobError, JobOptions, Scaling, VerifiedPlan};
+use nanofeed::planner::{PlannerKind, PlannerOptions};
+use nanofeed::program::ParseOptions;
 use nanofeed::stage::Stage;
-use nanofeed::trajectory::Trajectory;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
+
+/// `--format`: the setpoint file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormatArg {
+    /// Text: header `t,x,y,z[,…]`, one row per sample.
+    Csv,
+    /// Binary: documented header, then little-endian f64 frames.
+    Bin,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Bin => Format::Bin,
+        }
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum PlannerChoice {
@@ -43,8 +61,8 @@ pub struct Args {
     /// `<program stem>.csv|.bin` in the current directory.
     #[arg(short = 'o', long = "output")]
     pub output: Option<String>,
-    #[arg(long, value_enum, default_value_t = Format::Csv)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
+    pub format: FormatArg,
     /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line.
     #[arg(long, value_delimiter = ',')]
     pub columns: Vec<String>,
@@ -86,78 +104,26 @@ pub fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;
-    let (toolpath, warnings, source) =
-        load_program(&args.program, &stage, &args.program_args, args.quiet)?;
-    if let Err(e) = nanofeed::constraints::travel::check_travel(&toolpath, &stage) {
-        return Err(located_at_line(
-            &args.program,
-            &source,
-            e.line(),
-            e.to_string(),
-        ));
-    }
-    let mut plan = planner::plan(&toolpath, &stage, &planner_options(&args)?)
-        .with_context(|| format!("{}: planning failed", args.program))?;
-    // The reference's jerk is unbounded by design: only its own orders are held to the limits.
-    let verified_orders = match args.planner {
-        PlannerChoice::Heuristic => 5,
-        PlannerChoice::Optimal => 2,
+    let source = read_program(&args.program)?;
+    let options = JobOptions {
+        parse: parse_options(&stage, &args.program_args),
+        scaling: scaling(&args.program_args),
+        planner: planner_options(&args),
     };
-    let verified = nanofeed::verify::verify(
-        std::mem::take(&mut plan.sections),
-        &toolpath,
-        &stage,
-        verified_orders,
-    )
-    .with_context(|| format!("{}: the plan failed its servo-rate check", args.program))?;
-    let trajectory = verified.trajectory;
-    let mut repairs = plan.repairs.clone();
-    repairs.extend(verified.repairs);
-    let facts = PlanFacts {
-        duration_s: trajectory.duration_s(),
-        optimal_s: plan.optimal_s,
-        knots: plan.knots.len(),
-        scans: plan
-            .scans
-            .iter()
-            .map(|s| ScanRow {
-                scan: s.scan,
-                duration_s: s.duration_s,
-            })
-            .collect(),
-        planning_s: plan.planning_s,
-        repairs,
-    };
-    let mut warnings = warnings;
-    let planned_s = plan.duration_s * verified.slowdown;
-    if let Some(w) = duration_disagreement(trajectory.duration_s(), planned_s) {
-        if !args.quiet {
-            eprintln!("nanofeed: warning: {w}");
+    let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
+        .map_err(|e| job_error(&args.program, e))?;
+    if !args.quiet {
+        for w in verified.warnings() {
+            eprintln!("{w}");
         }
-        warnings.push(w);
     }
-    let target = output_target(args.output.as_deref(), &args.program, args.format);
-    let summary = write_setpoints(
-        &trajectory,
-        &toolpath,
-        &stage,
-        &columns,
-        args.format,
-        &target,
-        args.quiet,
-    )?;
+    let format: Format = args.format.into();
+    let target = output_target(args.output.as_deref(), &args.program, format);
+    let summary = write_setpoints(&verified, &columns, format, &target, args.quiet)?;
     if let Some(path) = &args.rerun {
-        save_recording(
-            path,
-            &args,
-            &toolpath,
-            &plan,
-            &trajectory,
-            &stage,
-            &warnings,
-        )?;
+        save_recording(path, &args, &verified, &stage)?;
     }
-    let report = PlanReport::new(&args.program, &stage, facts, &summary, warnings);
+    let report = PlanReport::new(&args.program, &stage, &verified, &summary);
     if let Some(path) = &args.report {
         write_report(path, &report)?;
     }
@@ -170,21 +136,16 @@ pub fn run(args: Args) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-/// The trajectory integrates ∫du/u̇ on its own; a disagreement with the planner's time beyond
-/// this relative amount means one of the two integrations is wrong.
-const DURATION_AGREEMENT_REL: f64 = 1e-6;
-
-fn duration_disagreement(trajectory_s: f64, planned_s: f64) -> Option<String> {
-    let rel = (trajectory_s / planned_s - 1.0).abs();
-    (planned_s > 0.0 && rel > DURATION_AGREEMENT_REL).then(|| {
-        format!(
-            "the trajectory's time {trajectory_s:.9} s differs from the planner's \
-             {planned_s:.9} s by {rel:.2e} (relative)"
-        )
-    })
+/// Program errors are rendered diagnostics already; the rest say which program failed.
+pub(super) fn job_error(program: &str, e: JobError) -> anyhow::Error {
+    match e {
+        JobError::Program(d) => anyhow::Error::new(*d),
+        JobError::Scaling(m) => anyhow::anyhow!("{m}"),
+        other => anyhow::Error::new(other).context(format!("{program}: no plan")),
+    }
 }
 
-fn planner_options(args: &Args) -> Result<PlannerOptions> {
+fn planner_options(args: &Args) -> PlannerOptions {
     let mut o = PlannerOptions {
         knots: args.knots,
         knot_spacing: args.knot_spacing,
@@ -203,7 +164,7 @@ fn planner_options(args: &Args) -> Result<PlannerOptions> {
     if let Some(m) = args.max_scans {
         o.max_scans = m;
     }
-    Ok(o)
+    o
 }
 
 /// Fails early, before any work, when a recording is asked for but cannot be made.
@@ -219,22 +180,11 @@ fn check_rerun(path: Option<&Path>) -> Result<()> {
 }
 
 #[cfg(feature = "rerun")]
-fn save_recording(
-    path: &Path,
-    args: &Args,
-    toolpath: &Toolpath,
-    plan: &planner::Plan,
-    trajectory: &Trajectory,
-    stage: &Stage,
-    warnings: &[String],
-) -> Result<()> {
+fn save_recording(path: &Path, args: &Args, verified: &VerifiedPlan, stage: &Stage) -> Result<()> {
     let recording = super::record::Recording {
         title: args.program.clone(),
-        toolpath,
-        plan,
-        trajectory,
+        verified,
         stage,
-        warnings,
         max_points: args.rerun_points,
     };
     super::record::save(&recording, path)
@@ -244,11 +194,8 @@ fn save_recording(
 fn save_recording(
     _path: &Path,
     _args: &Args,
-    _toolpath: &Toolpath,
-    _plan: &planner::Plan,
-    _trajectory: &Trajectory,
+    _verified: &VerifiedPlan,
     _stage: &Stage,
-    _warnings: &[String],
 ) -> Result<()> {
     unreachable!("check_rerun refuses --rerun without the feature before planning")
 }
@@ -264,20 +211,6 @@ pub(super) fn load_stage(path: Option<&Path>) -> Result<Stage> {
         .map_err(|e| anyhow::Error::new(nanofeed::diag::Diagnostic::from(e)))
 }
 
-/// A located error on a whole source line (1-based), e.g. the block that leaves the travel.
-fn located_at_line(file: &str, source: &str, line: usize, message: String) -> anyhow::Error {
-    let offset: usize = source
-        .split_inclusive('\n')
-        .take(line.saturating_sub(1))
-        .map(str::len)
-        .sum();
-    let len = source[offset.min(source.len())..]
-        .find('\n')
-        .unwrap_or(source.len() - offset.min(source.len()));
-    let d = nanofeed::diag::Diagnostic::at_offset(file, source, offset, len, message, "this block");
-    anyhow::Error::new(d)
-}
-
 fn parse_columns(names: &[String]) -> Result<Vec<Column>> {
     let mut extra = Vec::new();
     for name in names.iter().map(|n| n.trim()).filter(|n| !n.is_empty()) {
@@ -291,57 +224,32 @@ fn parse_columns(names: &[String]) -> Result<Vec<Column>> {
     Ok(Column::with_extras(&extra))
 }
 
-/// Reads (file or `-`), parses, and scales a program; returns it with its rendered warnings.
-pub(super) fn load_program(
-    name: &str,
-    stage: &Stage,
-    args: &ProgramArgs,
-    quiet: bool,
-) -> Result<(Toolpath, Vec<String>, String)> {
-    let source = if name == "-" {
+/// The program text, from a file or (`-`) stdin.
+pub(super) fn read_program(name: &str) -> Result<String> {
+    if name == "-" {
         let mut s = String::new();
         std::io::stdin()
             .read_to_string(&mut s)
             .context("cannot read the program from stdin")?;
-        s
-    } else {
-        std::fs::read_to_string(name).with_context(|| format!("cannot read program {name}"))?
-    };
-    let options = ParseOptions {
+        return Ok(s);
+    }
+    std::fs::read_to_string(name).with_context(|| format!("cannot read program {name}"))
+}
+
+pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
+    ParseOptions {
         stage_unit: stage.units,
         program_in_stage_units: args.program_in_stage_units,
         ..ParseOptions::default()
-    };
-    let parsed = parse_program(name, &source, &options).map_err(anyhow::Error::new)?;
-    let warnings: Vec<String> = parsed
-        .warnings
-        .iter()
-        .map(|w| w.render(nanofeed::diag::Severity::Warning))
-        .collect();
-    if !quiet {
-        for w in &warnings {
-            eprintln!("{w}");
-        }
     }
-    let toolpath = scale_program(parsed.toolpath, stage, args)?;
-    Ok((toolpath, warnings, source))
 }
 
-fn scale_program(toolpath: Toolpath, stage: &Stage, args: &ProgramArgs) -> Result<Toolpath> {
-    if let Some(k) = args.scale
-        && !(k.is_finite() && k > 0.0)
-    {
-        bail!("--scale {k}: the factor must be positive and finite");
+pub(super) fn scaling(args: &ProgramArgs) -> Scaling {
+    match (args.fit, args.scale) {
+        (true, k) => Scaling::Fit(k),
+        (false, Some(k)) => Scaling::Scale(k),
+        (false, None) => Scaling::AsWritten,
     }
-    if args.fit {
-        let (k, b) = emit::fit::fit(&toolpath, stage, args.scale)
-            .context("--fit: the program has no extent along any stage axis")?;
-        return Ok(emit::fit::transform(&toolpath, k, b));
-    }
-    Ok(match args.scale {
-        Some(k) => emit::fit::transform(&toolpath, k, nalgebra::Vector3::zeros()),
-        None => toolpath,
-    })
 }
 
 /// `None` = stdout.
@@ -365,31 +273,19 @@ fn output_target(output: Option<&str>, program: &str, format: Format) -> Option<
 }
 
 fn write_setpoints(
-    trajectory: &Trajectory,
-    toolpath: &Toolpath,
-    stage: &Stage,
+    verified: &VerifiedPlan,
     columns: &[Column],
     format: Format,
     target: &Option<PathBuf>,
     quiet: bool,
 ) -> Result<emit::EmitSummary> {
-    let period = stage.period_s();
-    let total = trajectory.sample_count(period);
+    let total = verified.trajectory().sample_count(verified.period_s());
     let bar = progress_bar(total, quiet);
     let mut progress = |done: u64, _total: u64| bar.set_position(done);
     let cancel = emit::interrupt::install().context("cannot install the signal handlers")?;
     let mut emit_into = |out: &mut dyn Write| {
         let mut sink = emit::sink(format, out);
-        emit::emit(
-            trajectory,
-            toolpath,
-            period,
-            columns,
-            &mut *sink,
-            &cancel,
-            &mut progress,
-        )
-        .map_err(emit_error)
+        emit::emit(verified, columns, &mut *sink, &cancel, &mut progress).map_err(emit_error)
     };
     let summary = match target {
         None => emit_into(&mut std::io::stdout().lock())?,

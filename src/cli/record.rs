@@ -6,7 +6,7 @@
 use anyhow::{Context, Result};
 use nanofeed::kinematics::axis_derivatives;
 use nanofeed::path::Toolpath;
-use nanofeed::planner::Plan;
+use nanofeed::pipeline::VerifiedPlan;
 use nanofeed::stage::Stage;
 use nanofeed::trajectory::Trajectory;
 use nanofeed_viz as viz;
@@ -19,11 +19,8 @@ const PHASE_PLANE_POINTS: usize = 4000;
 
 pub struct Recording<'a> {
     pub title: String,
-    pub toolpath: &'a Toolpath,
-    pub plan: &'a Plan,
-    pub trajectory: &'a Trajectory,
+    pub verified: &'a VerifiedPlan,
     pub stage: &'a Stage,
-    pub warnings: &'a [String],
     pub max_points: usize,
 }
 
@@ -36,16 +33,17 @@ pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
     let data = viz::RecordingData {
         title: rec.title.clone(),
         units: rec.stage.units.symbol().to_string(),
-        toolpath: toolpath_data(rec.toolpath, &peak_feed_per_segment),
+        toolpath: toolpath_data(rec.verified.toolpath(), &peak_feed_per_segment),
         motion,
         limits: limits(rec.stage),
         phase_plane: viz::PhasePlane {
             curve,
-            knots: rec.plan.knots.clone(),
-            reference: rec.plan.reference.clone(),
+            knots: rec.verified.plan().knots.clone(),
+            reference: rec.verified.plan().reference.clone(),
         },
         scans: rec
-            .plan
+            .verified
+            .plan()
             .scans
             .iter()
             .map(|s| viz::Scan {
@@ -55,7 +53,8 @@ pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
             })
             .collect(),
         warnings: rec
-            .warnings
+            .verified
+            .warnings()
             .iter()
             .map(|text| viz::Warning {
                 level: viz::Level::Warning,
@@ -72,17 +71,17 @@ pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
 /// feed of every toolpath segment and a thinned u–u̇ curve.
 fn sample_motion(rec: &Recording<'_>) -> (viz::MotionSamples, Vec<f64>, Vec<(f64, f64)>) {
     let period_s = rec.stage.period_s();
-    let count = rec.trajectory.sample_count(period_s);
+    let count = rec.verified.trajectory().sample_count(period_s);
     let stride = (count as usize / PHASE_PLANE_POINTS).max(1);
     let metres_per_unit = rec.stage.metres_per_unit();
     let mut recorder = viz::MotionRecorder::new(count as usize, rec.max_points);
-    let mut peak_feed = vec![0.0_f64; rec.toolpath.segments.len()];
+    let mut peak_feed = vec![0.0_f64; rec.verified.toolpath().segments.len()];
     let mut curve = Vec::with_capacity(PHASE_PLANE_POINTS + 2);
-    for (k, (t_s, u, m)) in rec.trajectory.samples(period_s).enumerate() {
-        let sample = rec.toolpath.sample(u);
+    for (k, (t_s, u, m)) in rec.verified.trajectory().samples(period_s).enumerate() {
+        let sample = rec.verified.toolpath().sample(u);
         let d = axis_derivatives(&sample, &m);
         let feed = d[1].norm();
-        if let Some(peak) = peak_feed.get_mut(rec.toolpath.locate(u)) {
+        if let Some(peak) = peak_feed.get_mut(rec.verified.toolpath().locate(u)) {
             *peak = peak.max(feed);
         }
         if k % stride == 0 {

@@ -8,14 +8,12 @@
 //! - [`stream`]: the streaming emission loop (bounded memory, interruptible) and its summary.
 //! - [`atomic`]: output to a temporary file beside the target, renamed on success.
 //! - [`interrupt`]: SIGINT/SIGTERM → a flag the emission loop checks.
-//! - [`fit`]: scaling a program into the stage travel (`--scale`, `--fit`).
 //! - [`report`]: the stable JSON report of `nanofeed plan --report`.
 
 pub mod atomic;
 pub mod bin;
 pub mod columns;
 pub mod csv;
-pub mod fit;
 pub mod interrupt;
 pub mod report;
 pub mod stream;
@@ -24,7 +22,7 @@ pub use columns::Column;
 pub use stream::{EmitError, EmitSummary, emit};
 
 /// Output format of a setpoint file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     /// Text: header `t,x,y,z[,…]`, one row per sample.

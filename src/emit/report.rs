@@ -5,17 +5,22 @@
 //!   "program": "part.ngc", "units": "um",
 //!   "duration_s": D, "optimal_s": D*|null, "ratio": D/D*|null,
 //!   "knots": number of feedrate knots, "scans": [{"scan": 1, "duration_s": …}, …],
-//!   "samples": N, "period_s": T, "peak_feed": units/s,
-//!   "axes": [{"axis": "x", "peak_v": …, "peak_a": …, "peak_j": …, "peak_s": …,
-//!             "util_v": …|null, "util_a": …|null, "util_j": …|null, "util_s": …|null}, …],
-//!   "max_utilisation": largest util_* of any axis,
+//!   "samples": N, "period_s": T, "peak_feed": units/s, "util_feed": …|null,
+//!   "axes": [{"axis": "x", "peak_v": …, "peak_a": …, "peak_j": …, "peak_s": …, "peak_c": …,
+//!             "util_v": …|null, "util_a": …|null, "util_j": …|null, "util_s": …|null,
+//!             "util_c": …|null, "util_piezo": …|null}, …],
+//!   "max_utilisation": largest utilisation of any limit (every order, piezo, feed),
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
 //!   "planning_s": wall time of the planner, "warnings": [...], "repairs": [...] }
 //! ```
-//! Peaks are the planned (analytic) values over all samples; util = peak / limit (null when
-//! the stage does not limit that order); a block's time is its samples × T.
+//! Peaks and utilisations are measured exactly as `nanofeed check` measures them, on the
+//! emitted samples (backward differences Δⁿx/Tⁿ; the feed as |Δx|/T): the report and `check`
+//! of the same file agree. util = peak / limit (null when the stage does not limit it); a
+//! block's time is its samples × T and its peak feed the planned one.
 
 use super::stream::{BlockStat, EmitSummary};
+use crate::check::Quantity;
+use crate::pipeline::VerifiedPlan;
 use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 
@@ -34,10 +39,14 @@ pub struct AxisReport {
     pub peak_a: f64,
     pub peak_j: f64,
     pub peak_s: f64,
+    pub peak_c: f64,
     pub util_v: Option<f64>,
     pub util_a: Option<f64>,
     pub util_j: Option<f64>,
     pub util_s: Option<f64>,
+    pub util_c: Option<f64>,
+    /// Largest force demand as a share of the piezo envelope (null without a piezo block).
+    pub util_piezo: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -53,6 +62,7 @@ pub struct PlanReport {
     pub samples: u64,
     pub period_s: f64,
     pub peak_feed: f64,
+    pub util_feed: Option<f64>,
     pub axes: Vec<AxisReport>,
     pub max_utilisation: f64,
     pub blocks: Vec<BlockStat>,
@@ -61,66 +71,79 @@ pub struct PlanReport {
     pub repairs: Vec<String>,
 }
 
-/// What the planner reports, independent of its types.
-pub struct PlanFacts {
-    pub duration_s: f64,
-    pub optimal_s: f64,
-    pub knots: usize,
-    pub scans: Vec<ScanRow>,
-    pub planning_s: f64,
-    pub repairs: Vec<String>,
-}
-
 impl PlanReport {
+    /// The report of a verified plan and what its emission wrote.
     pub fn new(
         program: &str,
         stage: &Stage,
-        plan: PlanFacts,
+        verified: &VerifiedPlan,
         emitted: &EmitSummary,
-        warnings: Vec<String>,
     ) -> PlanReport {
+        let check = verified.check_report();
+        let row = |axis: &str, q: Quantity| {
+            check
+                .rows
+                .iter()
+                .find(|r| r.axis == axis && r.quantity == q)
+        };
+        let peak = |axis: &str, q: Quantity| row(axis, q).map_or(0.0, |r| r.peak);
+        let util = |axis: &str, q: Quantity| row(axis, q).and_then(|r| r.utilisation);
         let axes: Vec<AxisReport> = stage
             .present_axes()
-            .map(|(k, a)| {
-                let peak = |order: usize| emitted.peak[order - 1][k];
-                let util = |order: usize| a.limit(order).map(|l| peak(order) / l);
+            .map(|(k, _)| {
+                let a = AXIS_NAMES[k];
+                let [v, acc, j, sn, c] = Quantity::DERIVATIVES;
                 AxisReport {
-                    axis: AXIS_NAMES[k],
-                    peak_v: peak(1),
-                    peak_a: peak(2),
-                    peak_j: peak(3),
-                    peak_s: peak(4),
-                    util_v: util(1),
-                    util_a: util(2),
-                    util_j: util(3),
-                    util_s: util(4),
+                    axis: a,
+                    peak_v: peak(a, v),
+                    peak_a: peak(a, acc),
+                    peak_j: peak(a, j),
+                    peak_s: peak(a, sn),
+                    peak_c: peak(a, c),
+                    util_v: util(a, v),
+                    util_a: util(a, acc),
+                    util_j: util(a, j),
+                    util_s: util(a, sn),
+                    util_c: util(a, c),
+                    util_piezo: util(a, Quantity::PiezoForce),
                 }
             })
             .collect();
-        let max_utilisation = axes
+        let max_utilisation = check
+            .rows
             .iter()
-            .flat_map(|a| [a.util_v, a.util_a, a.util_j, a.util_s])
-            .flatten()
+            .filter(|r| r.quantity.time_order().is_some())
+            .filter_map(|r| r.utilisation)
             .fold(0.0, f64::max);
+        let plan = verified.plan();
+        let duration_s = verified.duration_s();
         let optimal_s = plan.optimal_s.is_finite().then_some(plan.optimal_s);
         PlanReport {
             version: REPORT_VERSION,
             program: program.to_string(),
             units: stage.units.symbol(),
-            duration_s: plan.duration_s,
+            duration_s,
             optimal_s,
-            ratio: optimal_s.filter(|&o| o > 0.0).map(|o| plan.duration_s / o),
-            knots: plan.knots,
-            scans: plan.scans,
+            ratio: optimal_s.filter(|&o| o > 0.0).map(|o| duration_s / o),
+            knots: plan.knots.len(),
+            scans: plan
+                .scans
+                .iter()
+                .map(|s| ScanRow {
+                    scan: s.scan,
+                    duration_s: s.duration_s,
+                })
+                .collect(),
             samples: emitted.samples,
             period_s: emitted.period_s,
-            peak_feed: emitted.peak_feed,
+            peak_feed: peak("path", Quantity::Feed),
+            util_feed: util("path", Quantity::Feed),
             axes,
             max_utilisation,
             blocks: emitted.blocks.clone(),
             planning_s: plan.planning_s,
-            warnings,
-            repairs: plan.repairs,
+            warnings: verified.warnings().to_vec(),
+            repairs: verified.repairs().to_vec(),
         }
     }
 

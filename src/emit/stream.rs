@@ -4,8 +4,7 @@
 
 use super::RowSink;
 use super::columns::{Column, SampleState};
-use crate::path::Toolpath;
-use crate::trajectory::Trajectory;
+use crate::pipeline::VerifiedPlan;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows between two progress callbacks.
@@ -43,17 +42,17 @@ pub struct EmitSummary {
     pub blocks: Vec<BlockStat>,
 }
 
-/// Emits every sample of `trajectory` at `period_s` into `sink`. `cancel` is checked per row;
+/// Emits every servo sample of a verified plan (t = k·T at the period it was verified at) into
+/// `sink`. `cancel` is checked per row;
 /// `progress(done, total)` is called now and then.
 pub fn emit(
-    trajectory: &Trajectory,
-    toolpath: &Toolpath,
-    period_s: f64,
+    plan: &VerifiedPlan,
     columns: &[Column],
     sink: &mut dyn RowSink,
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<EmitSummary, EmitError> {
+    let (trajectory, toolpath, period_s) = (plan.trajectory(), plan.toolpath(), plan.period_s());
     let total = trajectory.sample_count(period_s);
     sink.header(columns, period_s, total)?;
     let mut row = vec![0.0; columns.len()];

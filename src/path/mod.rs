@@ -3,6 +3,7 @@
 
 pub mod builder;
 pub mod cubic;
+pub mod fit;
 pub mod spline;
 pub mod toolpath;
 

@@ -94,6 +94,7 @@ pub struct SectionStats {
 }
 
 /// The planned program.
+#[derive(Default)]
 pub struct Plan {
     /// Moves and holds in timeline order.
     pub sections: Vec<Section>,

@@ -1,5 +1,8 @@
 //! Reading a program of either kind (G-code or spline path) into a toolpath.
 
+pub mod gcode;
+pub mod splinepath;
+
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
 use crate::units::LengthUnit;
@@ -51,7 +54,7 @@ pub fn detect_kind(name: &str, source: &str) -> ProgramKind {
     match ext.as_deref() {
         Some("txt" | "csv" | "dat" | "pts" | "xyz") => ProgramKind::SplinePath,
         Some("ngc" | "nc" | "gcode" | "tap" | "cnc" | "g") => ProgramKind::GCode,
-        _ if crate::splinepath::looks_like_point_list(source) => ProgramKind::SplinePath,
+        _ if crate::program::splinepath::looks_like_point_list(source) => ProgramKind::SplinePath,
         _ => ProgramKind::GCode,
     }
 }
@@ -63,7 +66,7 @@ pub fn parse_program(
     options: &ParseOptions,
 ) -> Result<ParsedProgram, Diagnostic> {
     match detect_kind(name, source) {
-        ProgramKind::GCode => crate::gcode::parse(name, source, options),
-        ProgramKind::SplinePath => crate::splinepath::parse(name, source, options),
+        ProgramKind::GCode => crate::program::gcode::parse(name, source, options),
+        ProgramKind::SplinePath => crate::program::splinepath::parse(name, source, options),
     }
 }

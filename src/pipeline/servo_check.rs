@@ -12,6 +12,7 @@
 //! is an error, never emitted.
 
 use crate::check::input::{Row, RowSource};
+use crate::check::report::Quantity;
 use crate::check::{self, CheckError, CheckReport};
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
@@ -25,7 +26,7 @@ const SLOWDOWN_MARGIN: f64 = 1e-3;
 const MAX_ROUNDS: usize = 8;
 
 #[derive(Debug, thiserror::Error)]
-pub enum VerifyError {
+pub enum ServoCheckError {
     #[error("the planned trajectory is invalid: {0}")]
     Trajectory(#[from] TrajectoryError),
     #[error("verifying the planned samples: {0}")]
@@ -35,7 +36,7 @@ pub enum VerifyError {
     )]
     NotBySlowing {
         axis: String,
-        quantity: String,
+        quantity: Quantity,
         util: f64,
     },
     #[error("the planned samples still exceed the limits after {MAX_ROUNDS} slow-downs")]
@@ -43,7 +44,7 @@ pub enum VerifyError {
 }
 
 /// A trajectory whose servo-rate samples pass every limit.
-pub struct Verified {
+pub(crate) struct Verified {
     pub trajectory: Trajectory,
     pub report: CheckReport,
     /// The uniform time-scaling factor applied (1 when the plan passed as it was).
@@ -54,12 +55,12 @@ pub struct Verified {
 
 /// Samples `sections` at the stage's servo period and repairs violations of limits of order
 /// ≤ `max_order` (2 for the time-optimal reference, whose jerk is unbounded by design).
-pub fn verify(
+pub(crate) fn verify(
     sections: Vec<Section>,
     toolpath: &Toolpath,
     stage: &Stage,
     max_order: usize,
-) -> Result<Verified, VerifyError> {
+) -> Result<Verified, ServoCheckError> {
     let shared: Vec<Shared> = sections.into_iter().map(Shared::from).collect();
     let mut slowdown = 1.0;
     let mut repairs = Vec::new();
@@ -84,7 +85,7 @@ pub fn verify(
             }
         }
     }
-    Err(VerifyError::StillViolated)
+    Err(ServoCheckError::StillViolated)
 }
 
 fn check_samples(
@@ -103,14 +104,14 @@ fn check_samples(
 fn required_slowdown(
     report: &CheckReport,
     max_order: usize,
-) -> Result<Option<(f64, String)>, VerifyError> {
+) -> Result<Option<(f64, String)>, ServoCheckError> {
     let mut worst: Option<(f64, String)> = None;
     for row in report.rows.iter().filter(|r| !r.ok) {
         let util = row.utilisation.unwrap_or(f64::INFINITY);
-        let Some(order) = time_order(&row.quantity) else {
-            return Err(VerifyError::NotBySlowing {
+        let Some(order) = row.quantity.time_order() else {
+            return Err(ServoCheckError::NotBySlowing {
                 axis: row.axis.clone(),
-                quantity: row.quantity.clone(),
+                quantity: row.quantity,
                 util: util * 100.0,
             });
         };
@@ -129,18 +130,6 @@ fn required_slowdown(
         }
     }
     Ok(worst)
-}
-
-/// Time-derivative order of a checked quantity (None: not a motion limit, e.g. travel).
-fn time_order(quantity: &str) -> Option<usize> {
-    match quantity {
-        "velocity" | "feed" => Some(1),
-        "acceleration" | "piezo force" => Some(2),
-        "jerk" => Some(3),
-        "jounce" => Some(4),
-        "crackle" => Some(5),
-        _ => None,
-    }
 }
 
 /// The emitter's samples as rows for the checker: positions x = P(u(t)) at t = k·T.
@@ -212,28 +201,5 @@ impl Profile for TimeScaled {
     }
     fn rest_exponent(&self) -> f64 {
         self.inner.rest_exponent()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn orders_of_checked_quantities() {
-        let table = [
-            ("velocity", Some(1)),
-            ("feed", Some(1)),
-            ("acceleration", Some(2)),
-            ("piezo force", Some(2)),
-            ("jerk", Some(3)),
-            ("jounce", Some(4)),
-            ("crackle", Some(5)),
-            ("travel max", None),
-            ("start at rest", None),
-        ];
-        for (q, want) in table {
-            assert_eq!(time_order(q), want, "{q}");
-        }
     }
 }

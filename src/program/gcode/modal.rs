@@ -158,7 +158,7 @@ fn add_m(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagno
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gcode::grammar::read_line;
+    use crate::program::gcode::grammar::read_line;
 
     fn check(text: &str) -> Result<Block, Diagnostic> {
         let line = read_line("t", text, 1, text).unwrap();

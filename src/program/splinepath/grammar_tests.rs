@@ -252,7 +252,7 @@ fn rule_program_numbers_lines() {
     assert!(program("").unwrap().is_empty());
     let err = program("1 2\n3 \"4\n").unwrap_err();
     assert_eq!(
-        crate::splinepath::syntax::offset_in("1 2\n3 \"4\n", err.at),
+        crate::program::splinepath::syntax::offset_in("1 2\n3 \"4\n", err.at),
         6
     );
 }

@@ -42,7 +42,7 @@ mod tests {
             let t = i as f64 / 10.0;
             let s = 1.0 - t;
             let q = p0 * (s * s) + c * (2.0 * s * t) + p3 * (t * t);
-            let got = crate::gcode::arc::bezier_point(&b, t);
+            let got = crate::program::gcode::arc::bezier_point(&b, t);
             assert_relative_eq!(got, q, epsilon = 1e-14);
         }
     }

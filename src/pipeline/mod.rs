@@ -1,0 +1,275 @@
+//! The whole job as one call, in the spirit of ruckig's `calculate` and toppra's
+//! `compute_trajectory`: a program (or a toolpath) and a stage in, a [`VerifiedPlan`] out.
+//!
+//! parse → scale or fit into the stage → travel check (located at the offending block) →
+//! plan ([`crate::planner`]) → servo-rate check ([`servo_check`]: the trajectory sampled at
+//! t = k·T exactly as the emitter will, run through the independent checker, repaired or
+//! refused) → duration cross-check (the trajectory's own ∫du/u̇ against the planner's).
+//!
+//! A [`VerifiedPlan`] can only be made by passing that check, and it is the only thing the
+//! emitter ([`crate::emit::emit`]) accepts: a trajectory that violates a limit at its own
+//! servo samples is never written.
+
+pub mod servo_check;
+
+use crate::check::CheckReport;
+use crate::constraints::travel::check_travel;
+use crate::diag::{Diagnostic, Severity};
+use crate::path::Toolpath;
+use crate::planner::{self, Plan, PlanError, PlannerKind, PlannerOptions};
+use crate::program::{ParseOptions, parse_program};
+use crate::stage::Stage;
+use crate::trajectory::{Section, Trajectory};
+pub use servo_check::ServoCheckError;
+
+/// The trajectory integrates ∫du/u̇ on its own; a disagreement with the planner's time beyond
+/// this relative amount means one of the two integrations is wrong (reported as a warning).
+const DURATION_AGREEMENT_REL: f64 = 1e-6;
+
+/// How a program is brought into the stage's coordinates before planning.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Scaling {
+    /// As written.
+    #[default]
+    AsWritten,
+    /// Multiplied by a factor about the origin.
+    Scale(f64),
+    /// Scaled (by the factor, or as large as fits) and centred in the stage's travel.
+    Fit(Option<f64>),
+}
+
+/// Everything that decides a job besides the program and the stage.
+#[derive(Debug, Clone, Default)]
+pub struct JobOptions {
+    /// How the program text is read.
+    pub parse: ParseOptions,
+    /// Scaling into the stage.
+    pub scaling: Scaling,
+    /// The planner's options.
+    pub planner: PlannerOptions,
+}
+
+/// Why a job produced no plan. Program errors are located diagnostics.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The program could not be read, or leaves the stage's travel (located).
+    #[error("{}", .0.render(Severity::Error))]
+    Program(Box<Diagnostic>),
+    /// `Scaling` could not be applied.
+    #[error("{0}")]
+    Scaling(String),
+    /// The planner found no feasible profile.
+    #[error("planning failed: {0}")]
+    Plan(#[from] PlanError),
+    /// The servo-rate samples could not be made to pass.
+    #[error("the plan failed its servo-rate check: {0}")]
+    ServoCheck(#[from] ServoCheckError),
+}
+
+/// A plan whose servo-rate samples passed every limit of the stage it was planned for.
+pub struct VerifiedPlan {
+    toolpath: Toolpath,
+    trajectory: Trajectory,
+    plan: Plan,
+    period_s: f64,
+    check: CheckReport,
+    warnings: Vec<String>,
+    repairs: Vec<String>,
+}
+
+impl VerifiedPlan {
+    /// The toolpath the plan follows (after scaling).
+    pub fn toolpath(&self) -> &Toolpath {
+        &self.toolpath
+    }
+    /// The verified trajectory (evaluate with `at_time`, sample with `samples`).
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
+    }
+    /// The planner's record: knots, scans, the reference, per-section statistics.
+    /// Its `sections` have moved into [`Self::trajectory`].
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+    /// The servo period the trajectory was verified at (the emitter samples at it).
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+    /// Total time (s).
+    pub fn duration_s(&self) -> f64 {
+        self.trajectory.duration_s()
+    }
+    /// The independent checker's report on the very samples the emitter writes.
+    pub fn check_report(&self) -> &CheckReport {
+        &self.check
+    }
+    /// Program warnings (rendered) and the pipeline's own notes.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// What the planner and the servo check repaired, one line each.
+    pub fn repairs(&self) -> &[String] {
+        &self.repairs
+    }
+}
+
+/// Parses `source` (named `name` in diagnostics), scales it and plans it on `stage`.
+pub fn plan_program(
+    name: &str,
+    source: &str,
+    stage: &Stage,
+    options: &JobOptions,
+) -> Result<VerifiedPlan, JobError> {
+    let (toolpath, warnings) = program_toolpath(name, source, stage, options)?;
+    plan_checked(toolpath, stage, &options.planner, warnings)
+}
+
+/// The toolpath of a program in stage coordinates (parsed, scaled, inside the travel), with
+/// its rendered warnings: the first half of [`plan_program`].
+pub fn program_toolpath(
+    name: &str,
+    source: &str,
+    stage: &Stage,
+    options: &JobOptions,
+) -> Result<(Toolpath, Vec<String>), JobError> {
+    let parse = ParseOptions {
+        stage_unit: stage.units,
+        ..options.parse
+    };
+    let parsed = parse_program(name, source, &parse).map_err(|d| JobError::Program(Box::new(d)))?;
+    let toolpath = scale(parsed.toolpath, stage, options.scaling)?;
+    if let Err(e) = check_travel(&toolpath, stage) {
+        return Err(JobError::Program(Box::new(at_line(
+            name,
+            source,
+            e.line(),
+            e.to_string(),
+        ))));
+    }
+    let warnings = parsed
+        .warnings
+        .iter()
+        .map(|w| w.render(Severity::Warning))
+        .collect();
+    Ok((toolpath, warnings))
+}
+
+/// Plans a toolpath already in stage coordinates (travel errors name the block's line only).
+pub fn plan_toolpath(
+    toolpath: Toolpath,
+    stage: &Stage,
+    options: &PlannerOptions,
+) -> Result<VerifiedPlan, JobError> {
+    if let Err(e) = check_travel(&toolpath, stage) {
+        return Err(JobError::Scaling(e.to_string()));
+    }
+    plan_checked(toolpath, stage, options, Vec::new())
+}
+
+fn plan_checked(
+    toolpath: Toolpath,
+    stage: &Stage,
+    options: &PlannerOptions,
+    mut warnings: Vec<String>,
+) -> Result<VerifiedPlan, JobError> {
+    let mut plan = planner::plan(&toolpath, stage, options)?;
+    // The reference's jerk is unbounded by design: only its own orders are held to the limits.
+    let max_order = match options.kind {
+        PlannerKind::Heuristic => 5,
+        PlannerKind::Optimal => 2,
+    };
+    let sections = std::mem::take(&mut plan.sections);
+    let verified = servo_check::verify(sections, &toolpath, stage, max_order)?;
+    let planned_s = plan.duration_s * verified.slowdown;
+    warnings.extend(duration_disagreement(
+        verified.trajectory.duration_s(),
+        planned_s,
+    ));
+    let mut repairs = plan.repairs.clone();
+    repairs.extend(verified.repairs);
+    Ok(VerifiedPlan {
+        toolpath,
+        trajectory: verified.trajectory,
+        plan,
+        period_s: stage.period_s(),
+        check: verified.report,
+        warnings,
+        repairs,
+    })
+}
+
+/// Verifies hand-made sections (e.g. a closed-form profile) on `toolpath` at `stage`'s servo
+/// rate, exactly as a planned one: repaired by slow-down when needed, else refused.
+pub fn verify_sections(
+    sections: Vec<Section>,
+    toolpath: Toolpath,
+    stage: &Stage,
+) -> Result<VerifiedPlan, JobError> {
+    let verified = servo_check::verify(sections, &toolpath, stage, 5)?;
+    let duration_s = verified.trajectory.duration_s();
+    Ok(VerifiedPlan {
+        toolpath,
+        plan: Plan {
+            duration_s,
+            optimal_s: f64::NAN,
+            ..Plan::default()
+        },
+        trajectory: verified.trajectory,
+        period_s: stage.period_s(),
+        check: verified.report,
+        warnings: Vec::new(),
+        repairs: verified.repairs,
+    })
+}
+
+fn scale(toolpath: Toolpath, stage: &Stage, scaling: Scaling) -> Result<Toolpath, JobError> {
+    let factor = match scaling {
+        Scaling::AsWritten => return Ok(toolpath),
+        Scaling::Scale(k) => Some(k),
+        Scaling::Fit(k) => k,
+    };
+    if let Some(k) = factor
+        && !(k.is_finite() && k > 0.0)
+    {
+        return Err(JobError::Scaling(format!(
+            "--scale {k}: the factor must be positive and finite"
+        )));
+    }
+    match scaling {
+        Scaling::Fit(k) => {
+            let (k, b) = crate::path::fit::fit(&toolpath, stage, k).ok_or_else(|| {
+                JobError::Scaling(
+                    "--fit: the program has no extent along any stage axis".to_string(),
+                )
+            })?;
+            Ok(crate::path::fit::transform(&toolpath, k, b))
+        }
+        _ => Ok(crate::path::fit::transform(
+            &toolpath,
+            factor.unwrap_or(1.0),
+            nalgebra::Vector3::zeros(),
+        )),
+    }
+}
+
+fn duration_disagreement(trajectory_s: f64, planned_s: f64) -> Option<String> {
+    let rel = (trajectory_s / planned_s - 1.0).abs();
+    (planned_s > 0.0 && rel > DURATION_AGREEMENT_REL).then(|| {
+        format!(
+            "the trajectory's time {trajectory_s:.9} s differs from the planner's \
+             {planned_s:.9} s by {rel:.2e} (relative)"
+        )
+    })
+}
+
+/// A located error on a whole source line (1-based), e.g. the block that leaves the travel.
+fn at_line(file: &str, source: &str, line: usize, message: String) -> Diagnostic {
+    let offset: usize = source
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    let offset = offset.min(source.len());
+    let len = source[offset..].find('\n').unwrap_or(source.len() - offset);
+    Diagnostic::at_offset(file, source, offset, len, message, "this block")
+}
