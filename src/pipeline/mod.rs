@@ -113,7 +113,43 @@ impl VerifiedPlan {
     }
 }
 
+impl std::fmt::Debug for VerifiedPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VerifiedPlan")
+            .field("duration_s", &self.duration_s())
+            .field("optimal_s", &self.plan.optimal_s)
+            .field("period_s", &self.period_s)
+            .field("segments", &self.toolpath.segments.len())
+            .field("warnings", &self.warnings)
+            .field("repairs", &self.repairs)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Parses `source` (named `name` in diagnostics), scales it and plans it on `stage`.
+///
+/// ```
+/// use nanofeed::pipeline::{JobOptions, plan_program};
+/// use nanofeed::program::ParseOptions;
+/// use nanofeed::stage::Stage;
+///
+/// let stage = Stage::builtin_default();
+/// // Coordinates in the stage's unit (µm); F in µm/min: 6000 µm/min = 100 µm/s.
+/// let options = JobOptions {
+///     parse: ParseOptions { program_in_stage_units: true, ..Default::default() },
+///     ..Default::default()
+/// };
+/// let source = "G90 G1 X10 Y10 F6000\nG1 X60 Y10\nM2\n";
+/// let plan = plan_program("lines.ngc", source, &stage, &options).unwrap();
+/// // Every servo sample passed the independent check before the plan was returned.
+/// assert!(plan.check_report().ok);
+/// // 14.1 + 50 µm at no more than 100 µm/s.
+/// assert!(plan.duration_s() > (200f64.sqrt() + 50.0) / 100.0);
+///
+/// // A program that leaves the travel is a located error, not a plan.
+/// let err = plan_program("far.ngc", "G1 X500 F6000\n", &stage, &options);
+/// assert!(err.unwrap_err().to_string().starts_with("far.ngc:1:1: error"));
+/// ```
 pub fn plan_program(
     name: &str,
     source: &str,
