@@ -172,7 +172,7 @@ fn check_rerun(path: Option<&Path>) -> Result<()> {
     match path {
         Some(path) if !cfg!(feature = "rerun") => bail!(
             "--rerun {}: this nanofeed was built without Rerun support \
-             (rebuild with the default `rerun` feature)",
+             (install with `cargo install --path . --features rerun`)",
             path.display()
         ),
         _ => Ok(()),
