@@ -21,9 +21,12 @@
 //! [0, x_max] (a concave √x term can in principle open a gap of feasible speeds above an
 //! infeasible band). That needs c·|v| comparable to the envelope's margin (for the built-in
 //! stage c·v ≤ 15 N·s/m · 3 mm/s = 0.045 N against a margin of tens of N). The searches
-//! keep the feasible end of their bracket, and
-//! [`ReferenceProfile::max_grid_utilisation`] re-checks every grid point with the exact
-//! utilisation, so a violated assumption would show as a value > 1, never silently.
+//! keep the feasible end of their bracket. [`ReferenceProfile::max_grid_utilisation`]
+//! re-checks every grid point with the exact utilisation; the tests call it on lines, circles,
+//! the piezo closed form and random paths and stages (a violated assumption shows there as a
+//! value > 1). It is not called while planning: the reference is a bound for the report, and
+//! when it is emitted itself (`--planner optimal`) its servo samples pass the same check as
+//! every plan (`pipeline::servo_check`).
 
 mod bounds;
 mod grid;
