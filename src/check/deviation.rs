@@ -19,7 +19,7 @@ const ACCEPT_REL: f64 = 1e-12;
 /// Newton/bisection steps per root (bisection alone reaches rounding in ~60).
 const MAX_STEPS: usize = 80;
 
-pub struct PathDistance<'a> {
+pub(crate) struct PathDistance<'a> {
     toolpath: &'a Toolpath,
     piece: usize,
     s: f64,
@@ -27,7 +27,7 @@ pub struct PathDistance<'a> {
 }
 
 impl<'a> PathDistance<'a> {
-    pub fn new(toolpath: &'a Toolpath) -> Self {
+    pub(crate) fn new(toolpath: &'a Toolpath) -> Self {
         let (lo, hi) = toolpath.bounding_box();
         PathDistance {
             toolpath,
@@ -38,7 +38,7 @@ impl<'a> PathDistance<'a> {
     }
 
     /// Distance from p to the nearest point of the path (the origin for an empty path).
-    pub fn distance(&mut self, p: Vector3<f64>) -> f64 {
+    pub(crate) fn distance(&mut self, p: Vector3<f64>) -> f64 {
         let segs = &self.toolpath.segments;
         if segs.is_empty() {
             return (p - self.toolpath.origin).norm();

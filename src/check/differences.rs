@@ -23,28 +23,28 @@ const COEFFS: [[f64; 6]; 5] = [
 
 /// The last six positions of one axis, newest first.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct History {
+pub(crate) struct History {
     x: [f64; 6],
 }
 
 impl History {
     /// A history of a point held since forever.
-    pub fn held(x: f64) -> Self {
+    pub(crate) fn held(x: f64) -> Self {
         History { x: [x; 6] }
     }
 
-    pub fn push(&mut self, x: f64) {
+    pub(crate) fn push(&mut self, x: f64) {
         self.x.copy_within(0..5, 1);
         self.x[0] = x;
     }
 
     /// x_{k−i}.
-    pub fn back(&self, i: usize) -> f64 {
+    pub(crate) fn back(&self, i: usize) -> f64 {
         self.x[i]
     }
 
     /// Δⁿx_k / Tⁿ for n = 1 … 5.
-    pub fn derivative(&self, order: usize, period_s: f64) -> f64 {
+    pub(crate) fn derivative(&self, order: usize, period_s: f64) -> f64 {
         let c = &COEFFS[order - 1];
         let sum: f64 = c[..=order].iter().zip(&self.x).map(|(c, x)| c * x).sum();
         sum / period_s.powi(order as i32)
@@ -52,7 +52,7 @@ impl History {
 }
 
 /// Largest rounding error of Δⁿx/Tⁿ for positions of magnitude ≤ `x_max`.
-pub fn rounding_slack(order: usize, x_max: f64, period_s: f64) -> f64 {
+pub(crate) fn rounding_slack(order: usize, x_max: f64, period_s: f64) -> f64 {
     2f64.powi(order as i32) * f64::EPSILON * x_max / period_s.powi(order as i32)
 }
 

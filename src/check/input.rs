@@ -9,13 +9,13 @@ use std::io::BufRead;
 
 /// One sample as the check sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Row {
-    pub t: f64,
-    pub x: [f64; 3],
+pub(crate) struct Row {
+    pub(crate) t: f64,
+    pub(crate) x: [f64; 3],
 }
 
 /// A stream of rows.
-pub trait RowSource {
+pub(crate) trait RowSource {
     /// The next row, `None` at the end.
     fn next_row(&mut self) -> Result<Option<Row>, CheckError>;
     /// Sample period announced by the file itself (binary header), if any.
@@ -26,7 +26,7 @@ pub trait RowSource {
 }
 
 /// Opens `input` (named `name` in errors) as CSV or binary.
-pub fn open<'a>(
+pub(crate) fn open<'a>(
     name: &str,
     mut input: Box<dyn BufRead + 'a>,
 ) -> Result<Box<dyn RowSource + 'a>, CheckError> {

@@ -20,10 +20,10 @@
 //! A limit holds when peak ≤ limit·(1 + [`LIMIT_REL_TOL`]) + the rounding slack of the
 //! difference (2ⁿ·ε·|x|max/Tⁿ).
 
-pub mod deviation;
-pub mod differences;
-pub mod input;
-pub mod report;
+pub(crate) mod deviation;
+pub(crate) mod differences;
+pub(crate) mod input;
+pub(crate) mod report;
 
 use crate::emit::bin::BinError;
 use crate::path::Toolpath;
@@ -34,9 +34,9 @@ use nalgebra::Vector3;
 pub use report::{CheckReport, LimitRow, Quantity};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
-pub const LIMIT_REL_TOL: f64 = 1e-6;
+pub(crate) const LIMIT_REL_TOL: f64 = 1e-6;
 /// Largest allowed deviation of a sample time from t₀ + k·T, relative to T.
-pub const PERIOD_REL_TOL: f64 = 1e-9;
+pub(crate) const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference
 /// order to see the boundary.
 const PADDING: usize = 5;
@@ -232,7 +232,7 @@ impl<'a> Verifier<'a> {
 
 /// Checks every row of `source` against `stage` (and measures the distance from `program`'s
 /// path when given).
-pub fn check(
+pub(crate) fn check(
     name: &str,
     source: &mut dyn RowSource,
     stage: &Stage,

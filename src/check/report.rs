@@ -49,7 +49,7 @@ pub enum Quantity {
 
 impl Quantity {
     /// The time-derivative orders 1…5 in order.
-    pub const DERIVATIVES: [Quantity; 5] = [
+    pub(crate) const DERIVATIVES: [Quantity; 5] = [
         Quantity::Velocity,
         Quantity::Acceleration,
         Quantity::Jerk,
@@ -79,7 +79,7 @@ impl Quantity {
 
     /// The time-derivative order that a uniform slow-down scales this quantity by (u̇ → u̇/λ
     /// scales it by λ⁻ⁿ); `None` for what slowing down cannot change (travel, period, …).
-    pub fn time_order(self) -> Option<usize> {
+    pub(crate) fn time_order(self) -> Option<usize> {
         match self {
             Quantity::Velocity | Quantity::Feed => Some(1),
             Quantity::Acceleration | Quantity::PiezoForce => Some(2),
@@ -128,7 +128,7 @@ pub(super) struct Builder<'a> {
 }
 
 impl<'a> Builder<'a> {
-    pub fn new(stage: &'a Stage, period_s: f64) -> Self {
+    pub(crate) fn new(stage: &'a Stage, period_s: f64) -> Self {
         Builder {
             stage,
             period_s,
@@ -169,7 +169,7 @@ impl<'a> Builder<'a> {
         });
     }
 
-    pub fn period(&mut self, worst: f64, at_s: f64, announced: Option<f64>) {
+    pub(crate) fn period(&mut self, worst: f64, at_s: f64, announced: Option<f64>) {
         self.push(
             "time",
             Quantity::Period,
@@ -191,7 +191,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn travel(&mut self, axis: usize, min: f64, max: f64, t0: f64, x_max: f64) {
+    pub(crate) fn travel(&mut self, axis: usize, min: f64, max: f64, t0: f64, x_max: f64) {
         let name = AXIS_NAMES[axis];
         let slack = 4.0 * f64::EPSILON * x_max;
         match &self.stage.axes[axis] {
@@ -220,7 +220,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn rest(&mut self, axis: usize, start: f64, end: f64, t_end: f64) {
+    pub(crate) fn rest(&mut self, axis: usize, start: f64, end: f64, t_end: f64) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -230,7 +230,7 @@ impl<'a> Builder<'a> {
         self.push(name, Quantity::EndAtRest, end, Some(bound), 0.0, t_end);
     }
 
-    pub fn derivative(&mut self, axis: usize, order: usize, peak: f64, at_s: f64, slack: f64) {
+    pub(crate) fn derivative(&mut self, axis: usize, order: usize, peak: f64, at_s: f64, slack: f64) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -245,7 +245,7 @@ impl<'a> Builder<'a> {
         );
     }
 
-    pub fn piezo(&mut self, axis: usize, util: f64, at_s: f64, accel_slack: f64) {
+    pub(crate) fn piezo(&mut self, axis: usize, util: f64, at_s: f64, accel_slack: f64) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -263,7 +263,7 @@ impl<'a> Builder<'a> {
         );
     }
 
-    pub fn feed(&mut self, peak: f64, at_s: f64, slack: f64) {
+    pub(crate) fn feed(&mut self, peak: f64, at_s: f64, slack: f64) {
         if let Some(f) = self.stage.feed {
             self.push("path", Quantity::Feed, peak, Some(f), slack, at_s);
         } else {
@@ -271,7 +271,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         format: &str,
         samples: u64,
