@@ -12,12 +12,12 @@ use super::{
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
-pub struct Acceleration {
+pub(crate) struct Acceleration {
     limits: [Option<f64>; 3],
 }
 
 impl Acceleration {
-    pub fn new(stage: &Stage) -> Self {
+    pub(crate) fn new(stage: &Stage) -> Self {
         Acceleration {
             limits: axis_limits(stage, 2),
         }

@@ -9,13 +9,13 @@ use super::{Constraint, axis_limits, max_ratio};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 use crate::stage::Stage;
 
-pub struct Crackle {
+pub(crate) struct Crackle {
     limits: [Option<f64>; 3],
 }
 
 impl Crackle {
     /// `None` when no axis limits the crackle.
-    pub fn new(stage: &Stage) -> Option<Self> {
+    pub(crate) fn new(stage: &Stage) -> Option<Self> {
         let limits = axis_limits(stage, 5);
         limits
             .iter()

@@ -7,12 +7,12 @@ use super::{Constraint, EMPTY, UNBOUNDED};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
-pub struct Feed {
+pub(crate) struct Feed {
     stage_cap: f64,
 }
 
 impl Feed {
-    pub fn new(stage: &Stage) -> Self {
+    pub(crate) fn new(stage: &Stage) -> Self {
         Feed {
             stage_cap: stage.feed.unwrap_or(f64::INFINITY),
         }

@@ -9,13 +9,13 @@ use super::{Constraint, axis_limits, max_ratio};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 use crate::stage::Stage;
 
-pub struct Jerk {
+pub(crate) struct Jerk {
     limits: [Option<f64>; 3],
 }
 
 impl Jerk {
     /// `None` when no axis limits the jerk.
-    pub fn new(stage: &Stage) -> Option<Self> {
+    pub(crate) fn new(stage: &Stage) -> Option<Self> {
         let limits = axis_limits(stage, 3);
         limits
             .iter()

@@ -9,13 +9,13 @@ use super::{Constraint, axis_limits, max_ratio};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 use crate::stage::Stage;
 
-pub struct Jounce {
+pub(crate) struct Jounce {
     limits: [Option<f64>; 3],
 }
 
 impl Jounce {
     /// `None` when no axis limits the jounce.
-    pub fn new(stage: &Stage) -> Option<Self> {
+    pub(crate) fn new(stage: &Stage) -> Option<Self> {
         let limits = axis_limits(stage, 4);
         limits
             .iter()

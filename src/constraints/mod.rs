@@ -11,14 +11,14 @@
 //! Absent axes: the constraints limit only the stage's present axes; a toolpath that moves
 //! along an absent axis is rejected before planning by [`travel::check_travel`].
 
-pub mod acceleration;
-pub mod crackle;
-pub mod feed;
-pub mod jerk;
-pub mod jounce;
-pub mod piezo;
+pub(crate) mod acceleration;
+pub(crate) mod crackle;
+pub(crate) mod feed;
+pub(crate) mod jerk;
+pub(crate) mod jounce;
+pub(crate) mod piezo;
 pub mod travel;
-pub mod velocity;
+pub(crate) mod velocity;
 
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
@@ -55,16 +55,16 @@ pub trait Constraint: Send + Sync {
 pub const UNBOUNDED: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
 
 /// The empty interval: u̇ itself is infeasible.
-pub const EMPTY: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
+pub(crate) const EMPTY: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
 
 /// Intersection of two ü intervals.
-pub fn intersect(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+pub(crate) fn intersect(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     (a.0.max(b.0), a.1.min(b.1))
 }
 
 /// The ü interval where `lo ≤ rest + k·ü ≤ hi` (rest, k fixed): the shape every order-2
 /// constraint takes. With k = 0 it is all ü or none.
-pub fn linear_ddu_interval(rest: f64, k: f64, lo: f64, hi: f64) -> (f64, f64) {
+pub(crate) fn linear_ddu_interval(rest: f64, k: f64, lo: f64, hi: f64) -> (f64, f64) {
     if k == 0.0 {
         return if (lo..=hi).contains(&rest) {
             UNBOUNDED
@@ -87,7 +87,7 @@ pub fn axis_acceleration(sample: &PathSample, ud: f64, udd: f64) -> Vector3<f64>
 }
 
 /// max over limited axes of |value_k| / limit_k (0 when nothing is limited).
-pub fn max_ratio(values: &Vector3<f64>, limits: &[Option<f64>; 3]) -> f64 {
+pub(crate) fn max_ratio(values: &Vector3<f64>, limits: &[Option<f64>; 3]) -> f64 {
     (0..3)
         .filter_map(|k| limits[k].map(|l| values[k].abs() / l))
         .fold(0.0, f64::max)
@@ -95,7 +95,7 @@ pub fn max_ratio(values: &Vector3<f64>, limits: &[Option<f64>; 3]) -> f64 {
 
 /// The per-axis limits of one derivative order (1 = velocity … 5 = crackle); absent axes and
 /// unlimited orders are `None`.
-pub fn axis_limits(stage: &Stage, order: usize) -> [Option<f64>; 3] {
+pub(crate) fn axis_limits(stage: &Stage, order: usize) -> [Option<f64>; 3] {
     std::array::from_fn(|k| stage.axes[k].as_ref().and_then(|a| a.limit(order)))
 }
 

@@ -14,14 +14,14 @@ use super::{Constraint, UNBOUNDED, axis_acceleration, axis_velocity, intersect};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::{Piezo, Stage};
 
-pub struct PiezoForce {
+pub(crate) struct PiezoForce {
     piezos: [Option<Piezo>; 3],
     metres_per_unit: f64,
 }
 
 impl PiezoForce {
     /// `None` when no axis has a piezo model.
-    pub fn new(stage: &Stage) -> Option<Self> {
+    pub(crate) fn new(stage: &Stage) -> Option<Self> {
         let piezos: [Option<Piezo>; 3] =
             std::array::from_fn(|k| stage.axes[k].as_ref().and_then(|a| a.piezo.clone()));
         piezos.iter().any(Option::is_some).then_some(PiezoForce {

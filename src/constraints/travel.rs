@@ -11,18 +11,18 @@ use thiserror::Error;
 
 /// Relative slack (of the travel span) for positions that touch a travel end: round-off in
 /// the cubic's coefficients must not turn `X100` on a 100 µm stage into an error.
-pub const TRAVEL_TOLERANCE_REL: f64 = 1e-9;
+pub(crate) const TRAVEL_TOLERANCE_REL: f64 = 1e-9;
 
 /// Absolute extent along an absent axis below which it counts as not moving (stage units,
 /// relative to the path's largest coordinate magnitude plus one).
-pub const ABSENT_AXIS_TOLERANCE_REL: f64 = 1e-12;
+pub(crate) const ABSENT_AXIS_TOLERANCE_REL: f64 = 1e-12;
 
-pub struct Travel {
+pub(crate) struct Travel {
     travel: [Option<[f64; 2]>; 3],
 }
 
 impl Travel {
-    pub fn new(stage: &Stage) -> Self {
+    pub(crate) fn new(stage: &Stage) -> Self {
         Travel {
             travel: std::array::from_fn(|k| stage.axes[k].as_ref().map(|a| a.travel)),
         }

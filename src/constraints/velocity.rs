@@ -7,12 +7,12 @@ use super::{Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, max_ratio}
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
-pub struct Velocity {
+pub(crate) struct Velocity {
     limits: [Option<f64>; 3],
 }
 
 impl Velocity {
-    pub fn new(stage: &Stage) -> Self {
+    pub(crate) fn new(stage: &Stage) -> Self {
         Velocity {
             limits: axis_limits(stage, 1),
         }
