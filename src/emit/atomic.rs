@@ -42,11 +42,6 @@ impl AtomicFile {
         self.temp.as_file_mut()
     }
 
-    /// Path of the temporary file (for diagnostics and tests).
-    pub fn temp_path(&self) -> &Path {
-        self.temp.path()
-    }
-
     /// Flushes to disk and renames onto the target.
     pub fn commit(self) -> io::Result<()> {
         let file = self.temp.as_file();

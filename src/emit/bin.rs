@@ -26,20 +26,22 @@ const FLUSH_BYTES: usize = 1 << 16;
 /// Column names longer than this are not a setpoint header (guards against garbage).
 const MAX_NAMES_BYTES: u32 = 1 << 16;
 
-pub struct BinWriter<W: Write> {
+pub(crate) struct BinWriter<W: Write> {
     out: W,
     buf: Vec<u8>,
 }
 
 impl<W: Write> BinWriter<W> {
-    pub fn new(out: W) -> Self {
+    pub(crate) fn new(out: W) -> Self {
         BinWriter {
             out,
             buf: Vec::with_capacity(FLUSH_BYTES + 1024),
         }
     }
 
-    pub fn into_inner(self) -> W {
+    /// The underlying writer (the tests read the bytes back).
+    #[cfg(test)]
+    pub(crate) fn into_inner(self) -> W {
         self.out
     }
 }
@@ -214,10 +216,6 @@ impl<R: Read> BinReader<R> {
         }
         self.frames_read += 1;
         Ok(true)
-    }
-
-    pub fn frames_read(&self) -> u64 {
-        self.frames_read
     }
 }
 

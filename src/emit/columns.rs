@@ -30,10 +30,10 @@ pub enum Column {
 }
 
 /// The columns every file starts with.
-pub const BASE_COLUMNS: [Column; 4] = [Column::T, Column::X, Column::Y, Column::Z];
+pub(crate) const BASE_COLUMNS: [Column; 4] = [Column::T, Column::X, Column::Y, Column::Z];
 
 /// Optional columns in their documented order.
-pub const OPTIONAL_COLUMNS: [Column; 12] = [
+pub(crate) const OPTIONAL_COLUMNS: [Column; 12] = [
     Column::Vx,
     Column::Vy,
     Column::Vz,
@@ -49,7 +49,7 @@ pub const OPTIONAL_COLUMNS: [Column; 12] = [
 ];
 
 impl Column {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Column::T => "t",
             Column::X => "x",
@@ -92,18 +92,18 @@ impl Column {
 
 /// Everything a row can hold at one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SampleState {
-    pub t: f64,
-    pub u: f64,
+pub(crate) struct SampleState {
+    pub(crate) t: f64,
+    pub(crate) u: f64,
     /// `[x, v, a, j, s, c]`.
-    pub d: [Vector3<f64>; 6],
-    pub line: usize,
+    pub(crate) d: [Vector3<f64>; 6],
+    pub(crate) line: usize,
 }
 
 impl SampleState {
     /// Evaluates the toolpath at u with the time derivatives of u (chain rule). An empty
     /// toolpath is its origin at rest.
-    pub fn at(toolpath: &Toolpath, t: f64, u: f64, motion: &UMotion) -> SampleState {
+    pub(crate) fn at(toolpath: &Toolpath, t: f64, u: f64, motion: &UMotion) -> SampleState {
         if toolpath.segments.is_empty() {
             let z = Vector3::zeros();
             return SampleState {
@@ -123,7 +123,7 @@ impl SampleState {
         }
     }
 
-    pub fn value(&self, column: Column) -> f64 {
+    pub(crate) fn value(&self, column: Column) -> f64 {
         let axis = |order: usize, k: usize| self.d[order][k];
         match column {
             Column::T => self.t,
@@ -146,7 +146,7 @@ impl SampleState {
     }
 
     /// Fills `out` (same length as `columns`).
-    pub fn fill(&self, columns: &[Column], out: &mut [f64]) {
+    pub(crate) fn fill(&self, columns: &[Column], out: &mut [f64]) {
         for (slot, &c) in out.iter_mut().zip(columns) {
             *slot = self.value(c);
         }

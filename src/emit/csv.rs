@@ -10,7 +10,7 @@ use std::io::{self, Write};
 /// Bytes collected before one write to the underlying writer.
 const FLUSH_BYTES: usize = 1 << 16;
 
-pub struct CsvWriter<W: Write> {
+pub(crate) struct CsvWriter<W: Write> {
     out: W,
     buf: Vec<u8>,
     integer: Vec<bool>,
@@ -18,7 +18,7 @@ pub struct CsvWriter<W: Write> {
 }
 
 impl<W: Write> CsvWriter<W> {
-    pub fn new(out: W) -> Self {
+    pub(crate) fn new(out: W) -> Self {
         CsvWriter {
             out,
             buf: Vec::with_capacity(FLUSH_BYTES + 1024),
@@ -27,8 +27,9 @@ impl<W: Write> CsvWriter<W> {
         }
     }
 
-    /// The underlying writer (after `finish`).
-    pub fn into_inner(self) -> W {
+    /// The underlying writer (after `finish`; the tests read the text back).
+    #[cfg(test)]
+    pub(crate) fn into_inner(self) -> W {
         self.out
     }
 

@@ -12,11 +12,11 @@
 
 pub mod atomic;
 pub mod bin;
-pub mod columns;
-pub mod csv;
+pub(crate) mod columns;
+pub(crate) mod csv;
 pub mod interrupt;
 pub mod report;
-pub mod stream;
+pub(crate) mod stream;
 
 pub use columns::Column;
 pub use stream::{EmitError, EmitSummary, emit};
