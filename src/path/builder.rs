@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 pub const CORNER_ANGLE_RAD: f64 = 1e-6;
 
 /// Rest points closer than this in u are the same place.
-pub const SAME_POINT_U: f64 = 1e-12;
+pub(crate) const SAME_POINT_U: f64 = 1e-12;
 
 pub struct ToolpathBuilder {
     unit: LengthUnit,
@@ -37,13 +37,8 @@ impl ToolpathBuilder {
         }
     }
 
-    pub fn with_corner_angle(mut self, radians: f64) -> Self {
-        self.corner_angle_rad = radians;
-        self
-    }
-
     /// Current parameter value (end of the last piece).
-    pub fn u(&self) -> f64 {
+    pub(crate) fn u(&self) -> f64 {
         self.segments.last().map_or(0.0, Segment::u_end)
     }
 

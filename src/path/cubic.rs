@@ -22,14 +22,14 @@ pub struct Cubic {
 impl Cubic {
     /// The cubic with Bézier control points `b` reparametrised by its arc length.
     /// Returns `None` for a degenerate (zero-length) piece.
-    pub fn from_bezier(b: [Vector3<f64>; 4]) -> Option<Self> {
+    pub(crate) fn from_bezier(b: [Vector3<f64>; 4]) -> Option<Self> {
         let unit = Self::bezier_unit(b);
         let len = unit.arc_length();
         (len > 0.0 && len.is_finite()).then(|| unit.rescaled(len))
     }
 
     /// A straight line, exact and unit speed.
-    pub fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Option<Self> {
+    pub(crate) fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Option<Self> {
         let len = (p1 - p0).norm();
         (len > 0.0 && len.is_finite()).then(|| Cubic {
             c: [p0, (p1 - p0) / len, Vector3::zeros(), Vector3::zeros()],
@@ -50,7 +50,7 @@ impl Cubic {
     }
 
     /// The same curve over s ∈ [0, new_len] (linear reparametrisation).
-    pub fn rescaled(&self, new_len: f64) -> Self {
+    pub(crate) fn rescaled(&self, new_len: f64) -> Self {
         let k = self.len / new_len;
         Cubic {
             c: [
@@ -83,7 +83,7 @@ impl Cubic {
     }
 
     /// Parametric speed |P'(s)|.
-    pub fn speed(&self, s: f64) -> f64 {
+    pub(crate) fn speed(&self, s: f64) -> f64 {
         self.derivatives(s)[1].norm()
     }
 
@@ -107,7 +107,7 @@ impl Cubic {
         self.arc_length_between(0.0, self.len)
     }
 
-    pub fn arc_length_between(&self, s0: f64, s1: f64) -> f64 {
+    pub(crate) fn arc_length_between(&self, s0: f64, s1: f64) -> f64 {
         let h = (s1 - s0) / ARC_LENGTH_PIECES as f64;
         let mut total = 0.0;
         for k in 0..ARC_LENGTH_PIECES {
@@ -120,7 +120,7 @@ impl Cubic {
     }
 
     /// Axis-aligned bounds (exact: extrema of each coordinate from P' = 0).
-    pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
         let mut lo = self.start().inf(&self.end());
         let mut hi = self.start().sup(&self.end());
         for axis in 0..3 {

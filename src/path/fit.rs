@@ -17,10 +17,10 @@ use nalgebra::Vector3;
 
 /// Share of the travel a fitted program's bounding box spans (margin for rounding and arcs'
 /// cubic approximation).
-pub const FIT_FILL: f64 = 0.9;
+pub(crate) const FIT_FILL: f64 = 0.9;
 
 /// Applies Q = k·P + b to the toolpath (k > 0, finite).
-pub fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpath {
+pub(crate) fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpath {
     let mut out = toolpath.clone();
     out.origin = toolpath.origin * k + b;
     for seg in &mut out.segments {
@@ -38,7 +38,7 @@ pub fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpath {
 /// The (k, b) of `--fit`: `scale` if given, else the largest k that fits; b centres the box.
 /// `None` when no present axis has room (zero travel) or the path is a single point and no
 /// scale is given.
-pub fn fit(toolpath: &Toolpath, stage: &Stage, scale: Option<f64>) -> Option<(f64, Vector3<f64>)> {
+pub(crate) fn fit(toolpath: &Toolpath, stage: &Stage, scale: Option<f64>) -> Option<(f64, Vector3<f64>)> {
     let (lo, hi) = toolpath.bounding_box();
     let extent = hi - lo;
     let mut k = f64::INFINITY;

@@ -2,10 +2,10 @@
 //! approximately arc length, with explicit rest points.
 
 pub mod builder;
-pub mod cubic;
-pub mod fit;
+pub(crate) mod cubic;
+pub(crate) mod fit;
 pub mod spline;
-pub mod toolpath;
+pub(crate) mod toolpath;
 
 pub use builder::ToolpathBuilder;
 pub use cubic::Cubic;

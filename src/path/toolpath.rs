@@ -130,7 +130,7 @@ impl Toolpath {
     }
 
     /// Index of the segment holding u: u_start ≤ u < u_end, the last one for u ≥ length.
-    pub fn locate(&self, u: f64) -> usize {
+    pub(crate) fn locate(&self, u: f64) -> usize {
         let i = self.segments.partition_point(|s| s.u_start <= u);
         i.saturating_sub(1)
             .min(self.segments.len().saturating_sub(1))
@@ -142,7 +142,7 @@ impl Toolpath {
     }
 
     /// Geometry at u evaluated on segment `index` (one-sided evaluation at joints).
-    pub fn sample_in(&self, index: usize, u: f64) -> PathSample {
+    pub(crate) fn sample_in(&self, index: usize, u: f64) -> PathSample {
         let seg = &self.segments[index];
         let s = (u - seg.u_start).clamp(0.0, seg.cubic.len);
         PathSample {
@@ -183,7 +183,7 @@ impl Toolpath {
     }
 
     /// Indices of segment joints (u values) inside (u0, u1), where P'' and P''' may jump.
-    pub fn joints_between(&self, u0: f64, u1: f64) -> impl Iterator<Item = f64> + '_ {
+    pub(crate) fn joints_between(&self, u0: f64, u1: f64) -> impl Iterator<Item = f64> + '_ {
         let first = self.locate(u0);
         self.segments[first.min(self.segments.len())..]
             .iter()
