@@ -10,7 +10,7 @@
 //! emitter ([`crate::emit::emit`]) accepts: a trajectory that violates a limit at its own
 //! servo samples is never written.
 
-pub mod servo_check;
+pub(crate) mod servo_check;
 
 use crate::check::CheckReport;
 use crate::constraints::travel::check_travel;

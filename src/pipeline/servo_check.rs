@@ -45,12 +45,12 @@ pub enum ServoCheckError {
 
 /// A trajectory whose servo-rate samples pass every limit.
 pub(crate) struct Verified {
-    pub trajectory: Trajectory,
-    pub report: CheckReport,
+    pub(crate) trajectory: Trajectory,
+    pub(crate) report: CheckReport,
     /// The uniform time-scaling factor applied (1 when the plan passed as it was).
-    pub slowdown: f64,
+    pub(crate) slowdown: f64,
     /// One line per slow-down round: what was exceeded and by how much.
-    pub repairs: Vec<String>,
+    pub(crate) repairs: Vec<String>,
 }
 
 /// Samples `sections` at the stage's servo period and repairs violations of limits of order
