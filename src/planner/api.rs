@@ -3,14 +3,14 @@
 use crate::trajectory::Section;
 
 /// Default retraction toward the found maximum (applied to the increment, see `search`).
-pub const DEFAULT_RETRACT: f64 = 0.63;
+pub(crate) const DEFAULT_RETRACT: f64 = 0.63;
 /// Default relative time-improvement tolerance that ends a level's scans (0.01 %).
-pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+pub(crate) const DEFAULT_TOLERANCE: f64 = 1e-4;
 /// Default cap on scans per coarse-to-fine level.
-pub const DEFAULT_MAX_SCANS: usize = 200;
+pub(crate) const DEFAULT_MAX_SCANS: usize = 200;
 /// Default knot spans per section: eight per toolpath segment in it, within these bounds.
-pub const DEFAULT_MIN_SPANS: usize = 256;
-pub const DEFAULT_MAX_SPANS: usize = 4096;
+pub(crate) const DEFAULT_MIN_SPANS: usize = 256;
+pub(crate) const DEFAULT_MAX_SPANS: usize = 4096;
 
 /// Which profile to emit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -11,20 +11,20 @@
 //! standard recursion on lower-degree bases, e.g. Piegl & Tiller, A2.3).
 
 /// Polynomial degree of the profile (quintic: C⁴, so up to crackle is continuous).
-pub const DEGREE: usize = 5;
+pub(crate) const DEGREE: usize = 5;
 /// Number of basis functions that are non-zero on one span.
-pub const ORDER: usize = DEGREE + 1;
+pub(crate) const ORDER: usize = DEGREE + 1;
 
 /// A clamped knot vector of degree 5 over [a, b].
 #[derive(Debug, Clone, PartialEq)]
-pub struct KnotVector {
+pub(crate) struct KnotVector {
     t: Vec<f64>,
 }
 
 impl KnotVector {
     /// Clamped knot vector with the given interior break points (strictly inside (a, b),
     /// increasing). Spans = interior.len() + 1, control points = spans + 5.
-    pub fn clamped(a: f64, b: f64, interior: &[f64]) -> Self {
+    pub(crate) fn clamped(a: f64, b: f64, interior: &[f64]) -> Self {
         let mut t = Vec::with_capacity(interior.len() + 2 * ORDER);
         t.extend(std::iter::repeat_n(a, ORDER));
         t.extend_from_slice(interior);
@@ -33,69 +33,64 @@ impl KnotVector {
     }
 
     /// Uniform break points: `spans` equal spans over [a, b].
-    pub fn uniform(a: f64, b: f64, spans: usize) -> Self {
+    pub(crate) fn uniform(a: f64, b: f64, spans: usize) -> Self {
         let spans = spans.max(1);
         let h = (b - a) / spans as f64;
         let interior: Vec<f64> = (1..spans).map(|k| a + h * k as f64).collect();
         Self::clamped(a, b, &interior)
     }
 
-    pub fn a(&self) -> f64 {
+    pub(crate) fn a(&self) -> f64 {
         self.t[0]
     }
 
-    pub fn b(&self) -> f64 {
+    pub(crate) fn b(&self) -> f64 {
         self.t[self.t.len() - 1]
     }
 
-    pub fn spans(&self) -> usize {
+    pub(crate) fn spans(&self) -> usize {
         self.t.len() - 2 * ORDER + 1
     }
 
-    pub fn controls(&self) -> usize {
+    pub(crate) fn controls(&self) -> usize {
         self.t.len() - ORDER
     }
 
     /// Knot tᵢ of the full clamped vector.
-    pub fn knot(&self, i: usize) -> f64 {
+    pub(crate) fn knot(&self, i: usize) -> f64 {
         self.t[i]
     }
 
     /// Break points: span s covers [breaks[s], breaks[s+1]].
-    pub fn breaks(&self) -> &[f64] {
+    pub(crate) fn breaks(&self) -> &[f64] {
         &self.t[DEGREE..self.t.len() - DEGREE]
     }
 
     /// Span s = [t_{s+5}, t_{s+6}].
-    pub fn span_range(&self, s: usize) -> (f64, f64) {
+    pub(crate) fn span_range(&self, s: usize) -> (f64, f64) {
         (self.t[s + DEGREE], self.t[s + ORDER])
     }
 
     /// The span holding u (clamped to the range; the last span for u = b).
-    pub fn span_of(&self, u: f64) -> usize {
+    pub(crate) fn span_of(&self, u: f64) -> usize {
         let br = self.breaks();
         let k = br.partition_point(|&x| x <= u);
         k.saturating_sub(1).min(self.spans() - 1)
     }
 
     /// Greville abscissa of control point i: ξᵢ = (tᵢ₊₁ + … + tᵢ₊₅)/5, where Nᵢ peaks roughly.
-    pub fn greville(&self, i: usize) -> f64 {
+    pub(crate) fn greville(&self, i: usize) -> f64 {
         self.t[i + 1..i + ORDER].iter().sum::<f64>() / DEGREE as f64
     }
 
-    /// Control points whose basis is non-zero on span s: s … s+5.
-    pub fn controls_of_span(s: usize) -> std::ops::Range<usize> {
-        s..s + ORDER
-    }
-
     /// Spans on which control point i acts: max(i−5, 0) … min(i, spans−1).
-    pub fn spans_of_control(&self, i: usize) -> std::ops::RangeInclusive<usize> {
+    pub(crate) fn spans_of_control(&self, i: usize) -> std::ops::RangeInclusive<usize> {
         i.saturating_sub(DEGREE)..=i.min(self.spans() - 1)
     }
 
     /// `ders[k][j]` = k-th derivative at u of the basis N_{s+j}, j = 0 … 5, for span s,
     /// k = 0 … nd−1 (nd ≤ 6).
-    pub fn basis_ders(&self, s: usize, u: f64, nd: usize) -> [[f64; ORDER]; ORDER] {
+    pub(crate) fn basis_ders(&self, s: usize, u: f64, nd: usize) -> [[f64; ORDER]; ORDER] {
         let t = &self.t;
         let span = s + DEGREE; // index into t with t[span] ≤ u < t[span+1]
         let mut ndu = [[0.0; ORDER]; ORDER];
@@ -162,7 +157,7 @@ impl KnotVector {
     }
 
     /// g and its first nd−1 derivatives at u for control points c.
-    pub fn eval(&self, c: &[f64], u: f64, nd: usize) -> [f64; ORDER] {
+    pub(crate) fn eval(&self, c: &[f64], u: f64, nd: usize) -> [f64; ORDER] {
         let s = self.span_of(u);
         let ders = self.basis_ders(s, u, nd);
         let mut out = [0.0; ORDER];
@@ -179,7 +174,7 @@ const SAME_KNOT_REL: f64 = 1e-12;
 impl KnotVector {
     /// Every `step`-th break point of this vector (always keeping both ends): the coarser
     /// vector whose breaks are a subset of these, so [`KnotVector::refine`] is exact.
-    pub fn coarsened(&self, step: usize) -> KnotVector {
+    pub(crate) fn coarsened(&self, step: usize) -> KnotVector {
         let br = self.breaks();
         let last = br.len() - 1;
         let interior: Vec<f64> = (1..last)
@@ -191,7 +186,7 @@ impl KnotVector {
 
     /// Control points on `fine` of the same spline g (knot insertion, Piegl & Tiller A5.4):
     /// exact when `fine`'s breaks contain this vector's breaks. Returns None otherwise.
-    pub fn refine(&self, c: &[f64], fine: &KnotVector) -> Option<Vec<f64>> {
+    pub(crate) fn refine(&self, c: &[f64], fine: &KnotVector) -> Option<Vec<f64>> {
         let tol = SAME_KNOT_REL * (self.b() - self.a()).abs().max(1.0);
         // inserted knots X = fine \ self (as multisets of interior breaks)
         let mut x = Vec::new();

@@ -17,17 +17,17 @@ use crate::constraints::Constraint;
 use crate::kinematics::{PathSample, UMotion};
 
 /// Everything needed to judge a motion at a path sample.
-pub struct Checker<'a> {
-    pub constraints: &'a [Box<dyn Constraint>],
-    pub joint: &'a JointLimits,
-    pub chain: ChainRule,
+pub(crate) struct Checker<'a> {
+    pub(crate) constraints: &'a [Box<dyn Constraint>],
+    pub(crate) joint: &'a JointLimits,
+    pub(crate) chain: ChainRule,
     /// Number of motion orders computed (u̇ … u⁽ⁿ⁾), = number of g derivatives needed.
-    pub orders: usize,
-    pub m: f64,
+    pub(crate) orders: usize,
+    pub(crate) m: f64,
 }
 
 impl<'a> Checker<'a> {
-    pub fn new(constraints: &'a [Box<dyn Constraint>], joint: &'a JointLimits, m: f64) -> Self {
+    pub(crate) fn new(constraints: &'a [Box<dyn Constraint>], joint: &'a JointLimits, m: f64) -> Self {
         let mut orders = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
         if joint.active() {
             // the joint check also needs the next order (its window term)
@@ -42,12 +42,12 @@ impl<'a> Checker<'a> {
         }
     }
 
-    pub fn motion(&self, gd: &[f64]) -> UMotion {
+    pub(crate) fn motion(&self, gd: &[f64]) -> UMotion {
         UMotion(self.chain.motion(gd, self.orders))
     }
 
     /// Excess max_c U_c^(1/o_c) of all constraints at one sample.
-    pub fn excess(&self, path: &PathSample, m: &UMotion) -> f64 {
+    pub(crate) fn excess(&self, path: &PathSample, m: &UMotion) -> f64 {
         let mut by_order = [0.0f64; 6];
         for c in self.constraints {
             let u = c.utilisation(path, m);
@@ -69,7 +69,7 @@ impl<'a> Checker<'a> {
     }
 
     /// Excess of the sampled-joint check at joint pair (l, r).
-    pub fn joint_excess(&self, set: &SampleSet, c: &[f64], j: usize) -> f64 {
+    pub(crate) fn joint_excess(&self, set: &SampleSet, c: &[f64], j: usize) -> f64 {
         let (l, r) = set.joints[j];
         let m = self.motion(&set.g_ders(l, c));
         self.joint
@@ -80,7 +80,7 @@ impl<'a> Checker<'a> {
 
     /// Largest excess over spans lo..=hi (samples and joints); stops early once it
     /// exceeds `cutoff`.
-    pub fn max_util(&self, set: &SampleSet, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> f64 {
+    pub(crate) fn max_util(&self, set: &SampleSet, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> f64 {
         let mut worst: f64 = 0.0;
         for i in set.range(lo, hi) {
             let m = self.motion(&set.g_ders(i, c));
@@ -102,7 +102,7 @@ impl<'a> Checker<'a> {
 }
 
 /// max over orders o of U_o^(1/o) from the largest utilisation per order.
-pub fn order_excess(by_order: &[f64; 6]) -> f64 {
+pub(crate) fn order_excess(by_order: &[f64; 6]) -> f64 {
     let mut e = by_order[1];
     if by_order[2] > 0.0 {
         e = e.max(by_order[2].sqrt());

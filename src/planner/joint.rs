@@ -29,13 +29,13 @@ const PHASE_STEPS: usize = 400;
 /// Per-axis limits by derivative order (index 1 = velocity … 5 = crackle) and the servo period.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLimits {
-    pub period_s: f64,
-    pub limits: [[Option<f64>; 6]; 3],
+    pub(crate) period_s: f64,
+    pub(crate) limits: [[Option<f64>; 6]; 3],
     kappa: [[f64; 6]; 6],
 }
 
 impl JointLimits {
-    pub fn new(period_s: f64, limits: [[Option<f64>; 6]; 3]) -> Self {
+    pub(crate) fn new(period_s: f64, limits: [[Option<f64>; 6]; 3]) -> Self {
         let mut kappa = [[0.0; 6]; 6];
         for (q, row) in kappa.iter_mut().enumerate().skip(1) {
             for (o, k) in row.iter_mut().enumerate().skip(q + 1) {
@@ -50,7 +50,7 @@ impl JointLimits {
     }
 
     /// Highest limited order (0 if none).
-    pub fn highest_order(&self) -> usize {
+    pub(crate) fn highest_order(&self) -> usize {
         (1..6)
             .rev()
             .find(|&o| self.limits.iter().any(|axis| axis[o].is_some()))
@@ -58,7 +58,7 @@ impl JointLimits {
     }
 
     /// True when some order ≥ 3 is limited (only then can a jump at a joint bind).
-    pub fn active(&self) -> bool {
+    pub(crate) fn active(&self) -> bool {
         self.period_s > 0.0
             && self
                 .limits
@@ -67,12 +67,13 @@ impl JointLimits {
     }
 
     /// κ(q, o): worst sampled o-th derivative of a unit jump in the q-th derivative (× T^(o−q)).
-    pub fn kappa(&self, q: usize, o: usize) -> f64 {
+    #[cfg(test)]
+    pub(crate) fn kappa(&self, q: usize, o: usize) -> f64 {
         self.kappa[q][o]
     }
 
     /// Utilisation of the sampled joint (≤ 1 feasible).
-    pub fn utilisation(&self, left: &PathSample, right: &PathSample, m: &UMotion) -> f64 {
+    pub(crate) fn utilisation(&self, left: &PathSample, right: &PathSample, m: &UMotion) -> f64 {
         let dl = axis_derivatives(left, m);
         let dr = axis_derivatives(right, m);
         let t = self.period_s;

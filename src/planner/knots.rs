@@ -11,14 +11,14 @@ use super::bspline::KnotVector;
 use crate::path::Toolpath;
 
 /// Highest knot density relative to the straight parts.
-pub const MAX_DENSITY: f64 = 16.0;
+pub(crate) const MAX_DENSITY: f64 = 16.0;
 /// Grid points per span of the finest level for the cumulative density.
 const GRID_PER_SPAN: usize = 4;
 
 /// The knot vectors of the coarse-to-fine levels, coarsest first: the finest is placed, each
 /// coarser one keeps every other break point of the next, so refinement is exact knot
 /// insertion.
-pub fn levels(finest: &KnotVector, coarsest_spans: usize) -> Vec<KnotVector> {
+pub(crate) fn levels(finest: &KnotVector, coarsest_spans: usize) -> Vec<KnotVector> {
     let mut out = vec![finest.clone()];
     let mut step = 1;
     while finest.spans() / (2 * step) >= coarsest_spans {
@@ -30,7 +30,7 @@ pub fn levels(finest: &KnotVector, coarsest_spans: usize) -> Vec<KnotVector> {
 }
 
 /// A knot vector with `spans` spans on [a, b], uniform or curvature-weighted.
-pub fn place(toolpath: &Toolpath, a: f64, b: f64, spans: usize, by_curvature: bool) -> KnotVector {
+pub(crate) fn place(toolpath: &Toolpath, a: f64, b: f64, spans: usize, by_curvature: bool) -> KnotVector {
     if !by_curvature || spans < 2 {
         return KnotVector::uniform(a, b, spans);
     }

@@ -15,21 +15,21 @@
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
 
-pub mod api;
-pub mod bspline;
-pub mod feasibility;
-pub mod joint;
-pub mod knots;
-pub mod motion;
-pub mod profile;
-pub mod quadrature;
-pub mod repair;
-pub mod run;
-pub mod samples;
-pub mod search;
-pub mod section;
-pub mod state;
-pub mod verify;
+pub(crate) mod api;
+pub(crate) mod bspline;
+pub(crate) mod feasibility;
+pub(crate) mod joint;
+pub(crate) mod knots;
+pub(crate) mod motion;
+pub(crate) mod profile;
+pub(crate) mod quadrature;
+pub(crate) mod repair;
+pub(crate) mod run;
+pub(crate) mod samples;
+pub(crate) mod search;
+pub(crate) mod section;
+pub(crate) mod state;
+pub(crate) mod verify;
 
 pub use api::{Plan, PlanError, PlannerKind, PlannerOptions, ScanRecord, SectionStats};
 pub use joint::JointLimits;

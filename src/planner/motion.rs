@@ -31,13 +31,13 @@ struct Term {
 
 /// Precomputed chain-rule terms for one rest exponent m.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ChainRule {
+pub(crate) struct ChainRule {
     r: f64,
     orders: Vec<Vec<Term>>,
 }
 
 impl ChainRule {
-    pub fn new(m: f64) -> Self {
+    pub(crate) fn new(m: f64) -> Self {
         let r = 1.0 / m;
         let mut orders = vec![vec![Term {
             coeff: 1.0,
@@ -54,7 +54,7 @@ impl ChainRule {
 
     /// `[u̇, ü, u⃛, u⁗, u⁽⁵⁾]` from `gd = [g, g', g'', g''', g'''']`; only the first `n` orders
     /// are computed (the rest are 0).
-    pub fn motion(&self, gd: &[f64], n: usize) -> [f64; 5] {
+    pub(crate) fn motion(&self, gd: &[f64], n: usize) -> [f64; 5] {
         let g = gd[0].max(0.0);
         let mut out = [0.0; 5];
         if g <= 0.0 {

@@ -18,22 +18,13 @@ pub struct SplineProfile {
 }
 
 impl SplineProfile {
-    pub fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
+    pub(crate) fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
         SplineProfile {
             kv,
             c,
             m,
             chain: ChainRule::new(m),
         }
-    }
-
-    pub fn knot_vector(&self) -> &KnotVector {
-        &self.kv
-    }
-
-    /// Control points (values of g).
-    pub fn controls(&self) -> &[f64] {
-        &self.c
     }
 }
 

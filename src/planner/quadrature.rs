@@ -13,7 +13,7 @@
 use super::bspline::{KnotVector, ORDER};
 
 /// Gauss–Legendre points per span (exact for polynomials of degree 2·NODES − 1).
-pub const NODES: usize = 10;
+pub(crate) const NODES: usize = 10;
 
 /// Gauss–Legendre nodes/weights on [0, 1] for `NODES` points (Golub–Welsch free: Newton on P_n).
 fn gauss_legendre_01() -> [(f64, f64); NODES] {
@@ -44,7 +44,7 @@ fn gauss_legendre_01() -> [(f64, f64); NODES] {
 
 /// Quadrature nodes of one span: basis values and weights (Jacobian included).
 #[derive(Debug, Clone)]
-pub struct SpanNodes {
+pub(crate) struct SpanNodes {
     /// `basis[q][j]` = N_{s+j}(u_q).
     basis: [[f64; ORDER]; NODES],
     weight: [f64; NODES],
@@ -52,14 +52,14 @@ pub struct SpanNodes {
 
 /// All spans' nodes of one knot vector.
 #[derive(Debug, Clone)]
-pub struct TimeQuadrature {
+pub(crate) struct TimeQuadrature {
     spans: Vec<SpanNodes>,
     r: f64,
 }
 
 impl TimeQuadrature {
     /// Nodes for every span; `m` is the rest exponent (q = m/(m−1) on the end spans).
-    pub fn new(kv: &KnotVector, m: f64) -> Self {
+    pub(crate) fn new(kv: &KnotVector, m: f64) -> Self {
         let gl = gauss_legendre_01();
         let q = m / (m - 1.0);
         let last = kv.spans() - 1;
@@ -87,7 +87,7 @@ impl TimeQuadrature {
     }
 
     /// Time to traverse span s with control points c (∞ if g ≤ 0 at a node).
-    pub fn span_time(&self, s: usize, c: &[f64]) -> f64 {
+    pub(crate) fn span_time(&self, s: usize, c: &[f64]) -> f64 {
         let nodes = &self.spans[s];
         let cs = &c[s..s + ORDER];
         let mut t = 0.0;
@@ -101,7 +101,7 @@ impl TimeQuadrature {
         t
     }
 
-    pub fn spans(&self) -> usize {
+    pub(crate) fn spans(&self) -> usize {
         self.spans.len()
     }
 }

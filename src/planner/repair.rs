@@ -14,10 +14,10 @@
 use super::state::{SEARCH_FEASIBLE, SEARCH_MARGIN, State};
 
 /// Knots on each side over which a local lowering fades out.
-pub const TAPER_KNOTS: usize = 4;
+pub(crate) const TAPER_KNOTS: usize = 4;
 
 /// Excess of every span (max over its samples and joints).
-pub fn span_excess(st: &State) -> Vec<f64> {
+pub(crate) fn span_excess(st: &State) -> Vec<f64> {
     (0..st.kv.spans())
         .map(|s| st.chk.max_util(&st.set, &st.c, s, s, f64::INFINITY))
         .collect()
@@ -25,7 +25,7 @@ pub fn span_excess(st: &State) -> Vec<f64> {
 
 /// Lowering factors (per control point) for spans `bad` = (span, excess), fading out over
 /// `taper` knots on each side.
-pub fn local_factors(n: usize, taper: usize, bad: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
+pub(crate) fn local_factors(n: usize, taper: usize, bad: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
     let mut factor = vec![1.0f64; n];
     for (s, e) in bad {
         let f = if e.is_finite() {
@@ -50,7 +50,7 @@ pub fn local_factors(n: usize, taper: usize, bad: impl Iterator<Item = (usize, f
 /// Lowers knots near the violations on the search samples until all are feasible, widening
 /// the taper round by round; returns the taper used, or None if `max_rounds` did not suffice
 /// (the profile is then left as it was).
-pub fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
+pub(crate) fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
     let ex = span_excess(st);
     if ex.iter().all(|&e| e <= SEARCH_FEASIBLE) {
         return Some(0);
@@ -68,7 +68,7 @@ pub fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
 
 /// Tries tapers TAPER_KNOTS·2^r for r < rounds on the original profile; keeps the first that
 /// `ok` accepts.
-pub fn repair_tapered(
+pub(crate) fn repair_tapered(
     st: &mut State,
     rounds: usize,
     bad: &[(usize, f64)],
@@ -93,7 +93,7 @@ pub fn repair_tapered(
 }
 
 /// Multiplies u̇ of control i by factor[i] (g by factor^m), pinned ends untouched.
-pub fn lower(st: &mut State, factor: &[f64]) {
+pub(crate) fn lower(st: &mut State, factor: &[f64]) {
     let m = st.chk.m;
     let n = st.controls();
     for (c, &f) in st.c[1..n - 1].iter_mut().zip(&factor[1..n - 1]) {

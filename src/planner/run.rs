@@ -16,18 +16,18 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// The time-optimal reference of one section: (duration, curve (u, u̇), profile).
-pub type ReferenceResult = (f64, Vec<(f64, f64)>, Box<dyn Profile>);
+pub(crate) type ReferenceResult = (f64, Vec<(f64, f64)>, Box<dyn Profile>);
 /// Computes the reference for (toolpath, section, constraints, grid step).
-pub type ReferenceFn =
+pub(crate) type ReferenceFn =
     dyn Fn(&Toolpath, (f64, f64), &[Box<dyn Constraint>], f64) -> ReferenceResult + Send + Sync;
 
 /// What the planner needs from a stage.
 pub struct PlanContext {
-    pub constraints: Vec<Box<dyn Constraint>>,
-    pub joint: JointLimits,
+    pub(crate) constraints: Vec<Box<dyn Constraint>>,
+    pub(crate) joint: JointLimits,
     /// Highest limited derivative order k (2 … 5); m = k/(k−1).
-    pub order_k: usize,
-    pub period_s: f64,
+    pub(crate) order_k: usize,
+    pub(crate) period_s: f64,
     pub reference: Option<Box<ReferenceFn>>,
 }
 
@@ -51,7 +51,7 @@ impl PlanContext {
         }
     }
 
-    pub fn rest_exponent(&self) -> f64 {
+    pub(crate) fn rest_exponent(&self) -> f64 {
         let k = self.order_k.clamp(2, 5) as f64;
         k / (k - 1.0)
     }

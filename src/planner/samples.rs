@@ -13,17 +13,17 @@ use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
 /// Uniform constraint samples per knot span.
-pub const PER_SPAN: usize = 8;
+pub(crate) const PER_SPAN: usize = 8;
 /// Extra samples in each end span, graded toward the rest point (u − a ∝ τ²): there u̇ ∝
 /// (u − a)^(1/m) changes fastest and the limited order-k quantity varies most.
-pub const END_SPAN_SAMPLES: usize = 16;
+pub(crate) const END_SPAN_SAMPLES: usize = 16;
 /// Grid per segment for locating curvature maxima.
 const CURVATURE_GRID: usize = 24;
 
 /// Precomputed constraint samples of one section.
 #[derive(Debug, Clone)]
-pub struct SampleSet {
-    pub path: Vec<PathSample>,
+pub(crate) struct SampleSet {
+    pub(crate) path: Vec<PathSample>,
     /// Basis derivatives, `nd` rows of 6 per sample.
     basis: Vec<f64>,
     nd: usize,
@@ -31,13 +31,13 @@ pub struct SampleSet {
     /// Samples of span s: `span_start[s] .. span_start[s+1]`.
     span_start: Vec<usize>,
     /// Joint pairs (left sample, right sample) in u order; span of each in `joint_span`.
-    pub joints: Vec<(usize, usize)>,
+    pub(crate) joints: Vec<(usize, usize)>,
     joint_start: Vec<usize>,
 }
 
 impl SampleSet {
     /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)).
-    pub fn new(toolpath: &Toolpath, kv: &KnotVector, nd: usize) -> Self {
+    pub(crate) fn new(toolpath: &Toolpath, kv: &KnotVector, nd: usize) -> Self {
         let (a, b) = (kv.a(), kv.b());
         let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
         for s in 0..kv.spans() {
@@ -116,30 +116,22 @@ impl SampleSet {
         set
     }
 
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.path.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.path.is_empty()
-    }
-
     /// Sample indices of spans lo..=hi.
-    pub fn range(&self, lo: usize, hi: usize) -> std::ops::Range<usize> {
+    pub(crate) fn range(&self, lo: usize, hi: usize) -> std::ops::Range<usize> {
         self.span_start[lo]..self.span_start[hi + 1]
     }
 
     /// Joint indices of spans lo..=hi.
-    pub fn joint_range(&self, lo: usize, hi: usize) -> std::ops::Range<usize> {
+    pub(crate) fn joint_range(&self, lo: usize, hi: usize) -> std::ops::Range<usize> {
         self.joint_start[lo]..self.joint_start[hi + 1]
     }
 
-    pub fn span(&self, i: usize) -> usize {
-        self.span[i] as usize
-    }
-
     /// `[g, g', …]` (first `nd` entries) at sample i for control points c.
-    pub fn g_ders(&self, i: usize, c: &[f64]) -> [f64; ORDER] {
+    pub(crate) fn g_ders(&self, i: usize, c: &[f64]) -> [f64; ORDER] {
         let s = self.span[i] as usize;
         let cs = &c[s..s + ORDER];
         let base = i * self.nd * ORDER;

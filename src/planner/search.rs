@@ -15,7 +15,7 @@
 use super::state::{SEARCH_FEASIBLE, State};
 
 /// Bisection stops when the step falls below this fraction of the value.
-pub const SEARCH_REL_TOL: f64 = 2e-3;
+pub(crate) const SEARCH_REL_TOL: f64 = 2e-3;
 /// First step of a warm knot, relative to its value.
 const WARM_STEP_REL: f64 = 0.05;
 /// First step of a cold (zero) knot, relative to the speed scale's g.
@@ -25,11 +25,11 @@ const MAX_TRIALS: usize = 80;
 
 /// Tuning of one scan.
 #[derive(Debug, Clone, Copy)]
-pub struct ScanParams {
-    pub retract: f64,
+pub(crate) struct ScanParams {
+    pub(crate) retract: f64,
     /// g of the speed scale (for cold knots).
-    pub g_scale: f64,
-    pub forward: bool,
+    pub(crate) g_scale: f64,
+    pub(crate) forward: bool,
 }
 
 /// First relative bump of a window move (most moves of a converging profile are small).
@@ -71,7 +71,7 @@ fn largest_feasible(
 }
 
 /// Scans the interior knots once, each by the single-knot search. Returns the trials made.
-pub fn scan(st: &mut State, p: &ScanParams) -> usize {
+pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
     let n = st.controls();
     let mut trials = 0;
     let order: Vec<usize> = if p.forward {
@@ -101,7 +101,7 @@ pub fn scan(st: &mut State, p: &ScanParams) -> usize {
 }
 
 /// Window moves of half-width `half` centred on every `stride`-th knot. Returns trials made.
-pub fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: usize) -> usize {
+pub(crate) fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: usize) -> usize {
     let n = st.controls();
     if n < 3 || half == 0 {
         return 0;

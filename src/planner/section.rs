@@ -20,9 +20,9 @@ use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 
 /// Spans of the coarsest level (when coarse-to-fine is on).
-pub const COARSEST_SPANS: usize = 8;
+pub(crate) const COARSEST_SPANS: usize = 8;
 /// Fewest spans of any section (two end spans with the singular quadrature and one between).
-pub const MIN_SPANS: usize = 3;
+pub(crate) const MIN_SPANS: usize = 3;
 /// Local repair rounds for a warm start.
 const WARM_REPAIR_ROUNDS: usize = 8;
 /// Fraction of the reference speed used for the warm start.
@@ -32,42 +32,42 @@ const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 
 /// Settings for one section.
 #[derive(Debug, Clone)]
-pub struct SectionConfig {
-    pub spans: usize,
-    pub retract: f64,
-    pub tolerance: f64,
-    pub max_scans: usize,
-    pub coarse_to_fine: bool,
-    pub curvature_knots: bool,
-    pub window_moves: bool,
-    pub period_s: f64,
-    pub order_k: usize,
+pub(crate) struct SectionConfig {
+    pub(crate) spans: usize,
+    pub(crate) retract: f64,
+    pub(crate) tolerance: f64,
+    pub(crate) max_scans: usize,
+    pub(crate) coarse_to_fine: bool,
+    pub(crate) curvature_knots: bool,
+    pub(crate) window_moves: bool,
+    pub(crate) period_s: f64,
+    pub(crate) order_k: usize,
 }
 
 /// One scan's record.
 #[derive(Debug, Clone)]
-pub struct ScanRec {
-    pub spans: usize,
-    pub duration_s: f64,
-    pub knot_ud: Vec<f64>,
+pub(crate) struct ScanRec {
+    pub(crate) spans: usize,
+    pub(crate) duration_s: f64,
+    pub(crate) knot_ud: Vec<f64>,
 }
 
 /// The planned section.
 #[derive(Debug, Clone)]
-pub struct SectionOutcome {
-    pub kv: KnotVector,
-    pub c: Vec<f64>,
-    pub duration_s: f64,
-    pub knots: Vec<(f64, f64)>,
-    pub scans: Vec<ScanRec>,
-    pub repairs: Vec<String>,
-    pub trials: usize,
-    pub peak_utilisation: f64,
+pub(crate) struct SectionOutcome {
+    pub(crate) kv: KnotVector,
+    pub(crate) c: Vec<f64>,
+    pub(crate) duration_s: f64,
+    pub(crate) knots: Vec<(f64, f64)>,
+    pub(crate) scans: Vec<ScanRec>,
+    pub(crate) repairs: Vec<String>,
+    pub(crate) trials: usize,
+    pub(crate) peak_utilisation: f64,
 }
 
 /// Why a section could not be planned.
 #[derive(Debug, Clone, PartialEq)]
-pub enum SectionError {
+pub(crate) enum SectionError {
     /// Even at rest a constraint fails (e.g. outside the travel).
     AtRest(Violation),
     /// The verified profile still violates a limit after every repair.
@@ -126,7 +126,7 @@ fn from_reference(kv: &KnotVector, reference: &[(f64, f64)], m: f64) -> Vec<f64>
 }
 
 /// Plans the section [a, b].
-pub fn plan_section(
+pub(crate) fn plan_section(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
     chk: &Checker,

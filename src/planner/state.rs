@@ -12,31 +12,31 @@ use super::samples::SampleSet;
 use crate::path::Toolpath;
 
 /// A profile is feasible when every utilisation is at most this (1 = at the limit).
-pub const FEASIBLE: f64 = 1.0;
+pub(crate) const FEASIBLE: f64 = 1.0;
 
 /// A utilisation (or excess) that is over the limit, or not a number (counted as a violation).
-pub fn violates(x: f64) -> bool {
+pub(crate) fn violates(x: f64) -> bool {
     x.is_nan() || x > FEASIBLE
 }
 /// Margin kept by the search below the limits, so that the dense verification (which sees
 /// points between the search samples) rarely finds the profile over a limit. Costs at most
 /// about this fraction of the time.
-pub const SEARCH_MARGIN: f64 = 2e-4;
+pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
 /// A search trial is accepted when every utilisation on its samples is at most this.
-pub const SEARCH_FEASIBLE: f64 = FEASIBLE - SEARCH_MARGIN;
+pub(crate) const SEARCH_FEASIBLE: f64 = FEASIBLE - SEARCH_MARGIN;
 
-pub struct State<'a> {
-    pub kv: KnotVector,
+pub(crate) struct State<'a> {
+    pub(crate) kv: KnotVector,
     /// Control points (g values); c[0] = c[n−1] = 0 are the pinned rest knots.
-    pub c: Vec<f64>,
-    pub set: SampleSet,
+    pub(crate) c: Vec<f64>,
+    pub(crate) set: SampleSet,
     tq: TimeQuadrature,
     span_t: Vec<f64>,
-    pub chk: &'a Checker<'a>,
+    pub(crate) chk: &'a Checker<'a>,
 }
 
 impl<'a> State<'a> {
-    pub fn new(toolpath: &Toolpath, kv: KnotVector, c: Vec<f64>, chk: &'a Checker<'a>) -> Self {
+    pub(crate) fn new(toolpath: &Toolpath, kv: KnotVector, c: Vec<f64>, chk: &'a Checker<'a>) -> Self {
         let set = SampleSet::new(toolpath, &kv, chk.orders);
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
@@ -50,30 +50,30 @@ impl<'a> State<'a> {
         }
     }
 
-    pub fn controls(&self) -> usize {
+    pub(crate) fn controls(&self) -> usize {
         self.c.len()
     }
 
     /// Exact traverse time of the current profile (∞ while some span has g = 0 inside).
-    pub fn time(&self) -> f64 {
+    pub(crate) fn time(&self) -> f64 {
         self.span_t.iter().sum()
     }
 
     /// Spans on which control points lo..=hi act.
-    pub fn spans_of(&self, lo: usize, hi: usize) -> (usize, usize) {
+    pub(crate) fn spans_of(&self, lo: usize, hi: usize) -> (usize, usize) {
         let a = *self.kv.spans_of_control(lo).start();
         let b = *self.kv.spans_of_control(hi).end();
         (a, b)
     }
 
     /// Max utilisation over the spans touched by controls lo..=hi (early exit above cutoff).
-    pub fn util_of(&self, lo: usize, hi: usize, cutoff: f64) -> f64 {
+    pub(crate) fn util_of(&self, lo: usize, hi: usize, cutoff: f64) -> f64 {
         let (a, b) = self.spans_of(lo, hi);
         self.chk.max_util(&self.set, &self.c, a, b, cutoff)
     }
 
     /// Would control i at value x be feasible?
-    pub fn feasible_single(&mut self, i: usize, x: f64) -> bool {
+    pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
         let old = std::mem::replace(&mut self.c[i], x);
         let ok = self.util_of(i, i, SEARCH_FEASIBLE) <= SEARCH_FEASIBLE;
         self.c[i] = old;
@@ -81,7 +81,7 @@ impl<'a> State<'a> {
     }
 
     /// Sets controls lo.. to `values` and updates the affected span times.
-    pub fn assign(&mut self, lo: usize, values: &[f64]) {
+    pub(crate) fn assign(&mut self, lo: usize, values: &[f64]) {
         self.c[lo..lo + values.len()].copy_from_slice(values);
         let (a, b) = self.spans_of(lo, lo + values.len() - 1);
         for s in a..=b {
@@ -90,14 +90,14 @@ impl<'a> State<'a> {
     }
 
     /// Recomputes every span time (after bulk edits of `c`).
-    pub fn retime(&mut self) {
+    pub(crate) fn retime(&mut self) {
         for s in 0..self.span_t.len() {
             self.span_t[s] = self.tq.span_time(s, &self.c);
         }
     }
 
     /// Knot speeds u̇ = c^(1/m) of all control points.
-    pub fn knot_ud(&self) -> Vec<f64> {
+    pub(crate) fn knot_ud(&self) -> Vec<f64> {
         self.c
             .iter()
             .map(|&g| g.max(0.0).powf(1.0 / self.chk.m))
@@ -105,7 +105,7 @@ impl<'a> State<'a> {
     }
 
     /// (Greville abscissa, u̇) per control point.
-    pub fn knots(&self) -> Vec<(f64, f64)> {
+    pub(crate) fn knots(&self) -> Vec<(f64, f64)> {
         let ud = self.knot_ud();
         (0..self.c.len())
             .map(|i| (self.kv.greville(i), ud[i]))

@@ -15,7 +15,7 @@ use crate::path::Toolpath;
 
 /// Verification points per servo period of motion (a limit can peak for less than one servo
 /// period near a rest end, where the order-k quantity changes fastest).
-pub const OVERSAMPLE: f64 = 8.0;
+pub(crate) const OVERSAMPLE: f64 = 8.0;
 /// Smallest verification step, relative to the section length (ends the march near rest).
 const MIN_STEP_REL: f64 = 1e-7;
 /// Local repair rounds before the uniform slow-down.
@@ -27,17 +27,17 @@ const GLOBAL_MARGIN: f64 = 1.0 - SEARCH_MARGIN;
 
 /// A violation found by the dense check.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Violation {
-    pub u: f64,
+pub(crate) struct Violation {
+    pub(crate) u: f64,
     /// Utilisation U of the violated limit (> 1).
-    pub utilisation: f64,
+    pub(crate) utilisation: f64,
     /// Excess max U^(1/order) at that point (the uniform speed factor needed is 1/excess).
-    pub excess: f64,
-    pub constraint: &'static str,
+    pub(crate) excess: f64,
+    pub(crate) constraint: &'static str,
 }
 
 /// Dense check: every violation, worst first (at most `limit`).
-pub fn violations(toolpath: &Toolpath, st: &State, period_s: f64, limit: usize) -> Vec<Violation> {
+pub(crate) fn violations(toolpath: &Toolpath, st: &State, period_s: f64, limit: usize) -> Vec<Violation> {
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let mut out = Vec::new();
@@ -100,7 +100,7 @@ pub fn violations(toolpath: &Toolpath, st: &State, period_s: f64, limit: usize) 
 /// U^(−1/k), a few rounds); if it does not converge — lowering a dip into an
 /// acceleration-limited ramp can raise the acceleration at the dip's flanks — the local edits
 /// are undone and the whole section is slowed uniformly.
-pub fn verify_and_repair(
+pub(crate) fn verify_and_repair(
     toolpath: &Toolpath,
     st: &mut State,
     period_s: f64,
