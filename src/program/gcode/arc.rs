@@ -32,40 +32,40 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 const ESTIMATE_SHARE: f64 = 0.5;
 /// max |n_B(t) − n(ψ(t))| / (|dn/dψ|·|Δ|⁵) for a standard-handle piece, rounded up from the
 /// values 1.118e-4 (Δ → 0) … 1.139e-4 (Δ = π/2).
-pub const HELIX_ERROR_COEFF: f64 = 1.15e-4;
+pub(crate) const HELIX_ERROR_COEFF: f64 = 1.15e-4;
 /// No piece sweeps more than a quarter turn (handles stay short and well-conditioned).
 const MAX_PIECE_SWEEP_RAD: f64 = FRAC_PI_2;
 /// Points per piece at which the approximation error is measured.
-pub const CHECK_SAMPLES: usize = 16;
+pub(crate) const CHECK_SAMPLES: usize = 16;
 /// More pieces than this for one arc means the tolerance is unreasonably small for its size.
-pub const MAX_ARC_PIECES: usize = 1 << 17;
+pub(crate) const MAX_ARC_PIECES: usize = 1 << 17;
 /// Positions are doubles: a tolerance below this fraction of the coordinates' size cannot be
 /// verified (rounding alone is about 1e-16 of it; the sampled check needs headroom).
 const FLOAT_RESOLUTION_REL: f64 = 1e-13;
 /// Turns (`P` word) beyond this are surely a mistake.
-pub const MAX_TURNS: i64 = 10_000;
+pub(crate) const MAX_TURNS: i64 = 10_000;
 /// LinuxCNC arc_data_r: when half the chord exceeds |R| by less than TINY relative, it is a
 /// semicircle.
 const SEMICIRCLE_TINY: f64 = 1e-12;
 
 /// The closed-form maximum radial error of one standard-handle Bézier piece of sweep `delta`
 /// on a circle of `radius`.
-pub fn radial_error(radius: f64, delta: f64) -> f64 {
+pub(crate) fn radial_error(radius: f64, delta: f64) -> f64 {
     let q = delta.abs() / 4.0;
     radius * 2.0 / 27.0 * q.sin().powi(6) / q.cos().powi(2)
 }
 
 /// An arc in 3-D, in stage units.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Arc {
-    pub start: Vector3<f64>,
-    pub end: Vector3<f64>,
+pub(crate) struct Arc {
+    pub(crate) start: Vector3<f64>,
+    pub(crate) end: Vector3<f64>,
     /// Centre in plane coordinates (a, b).
-    pub center: [f64; 2],
+    pub(crate) center: [f64; 2],
     /// Plane axes (a, b, normal) as indices 0 = x, 1 = y, 2 = z.
-    pub axes: [usize; 3],
+    pub(crate) axes: [usize; 3],
     /// Signed sweep in radians (CCW, seen from the positive normal, is positive).
-    pub sweep: f64,
+    pub(crate) sweep: f64,
 }
 
 impl Arc {
@@ -75,11 +75,11 @@ impl Arc {
             p[self.axes[1]] - self.center[1],
         ]
     }
-    pub fn r_start(&self) -> f64 {
+    pub(crate) fn r_start(&self) -> f64 {
         let [x, y] = self.planar(&self.start);
         x.hypot(y)
     }
-    pub fn r_end(&self) -> f64 {
+    pub(crate) fn r_end(&self) -> f64 {
         let [x, y] = self.planar(&self.end);
         x.hypot(y)
     }
@@ -90,7 +90,7 @@ impl Arc {
 
     /// The curve point and its derivative with respect to the angle ψ, at angle offset
     /// `dpsi` = ψ − θ₀ from the start.
-    pub fn point_and_tangent(&self, dpsi: f64) -> (Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn point_and_tangent(&self, dpsi: f64) -> (Vector3<f64>, Vector3<f64>) {
         let [a, b, n] = self.axes;
         let f = dpsi / self.sweep;
         let (r0, r1) = (self.r_start(), self.r_end());
@@ -155,7 +155,7 @@ impl Arc {
     }
 
     /// Cubic Bézier pieces within `tolerance` (stage units) of the arc.
-    pub fn pieces(&self, tolerance: f64) -> Result<Vec<[Vector3<f64>; 4]>, String> {
+    pub(crate) fn pieces(&self, tolerance: f64) -> Result<Vec<[Vector3<f64>; 4]>, String> {
         let r = self.r_start().max(self.r_end());
         let size = [
             self.start.amax(),
@@ -204,14 +204,14 @@ fn next_count(n: usize) -> Result<usize, String> {
     }
 }
 
-pub fn bezier_point(b: &[Vector3<f64>; 4], t: f64) -> Vector3<f64> {
+pub(crate) fn bezier_point(b: &[Vector3<f64>; 4], t: f64) -> Vector3<f64> {
     let s = 1.0 - t;
     b[0] * (s * s * s) + b[1] * (3.0 * s * s * t) + b[2] * (3.0 * s * t * t) + b[3] * (t * t * t)
 }
 
 /// Signed sweep from the start angle to the end angle (LinuxCNC's rule): `turns` > 0 CCW,
 /// < 0 CW; equal angles make a full turn; each extra turn adds 2π.
-pub fn sweep(theta_start: f64, theta_end: f64, turns: i64) -> f64 {
+pub(crate) fn sweep(theta_start: f64, theta_end: f64, turns: i64) -> f64 {
     let mut t2 = theta_end;
     if turns > 0 {
         if t2 <= theta_start {
@@ -229,7 +229,7 @@ pub fn sweep(theta_start: f64, theta_end: f64, turns: i64) -> f64 {
 /// Centre of an R-form arc from `start` to `end` (plane coordinates), LinuxCNC's construction:
 /// on the chord's perpendicular bisector, on the side that makes the arc ≤ 180° for R > 0 and
 /// > 180° for R < 0. `tolerance`: how much too short |R| may be (then it is a semicircle).
-pub fn center_from_radius(
+pub(crate) fn center_from_radius(
     start: [f64; 2],
     end: [f64; 2],
     radius: f64,
@@ -265,22 +265,22 @@ pub fn center_from_radius(
 
 /// LinuxCNC's IJK radius check: start and end radii may differ by `abs_tol` (always fine),
 /// and up to 100·`abs_tol` when also within [`SPIRAL_RELATIVE_TOLERANCE`] relative.
-pub fn radii_mismatch(r1: f64, r2: f64, abs_tol: f64) -> bool {
+pub(crate) fn radii_mismatch(r1: f64, r2: f64, abs_tol: f64) -> bool {
     let abs_err = (r1 - r2).abs();
     let rel_err = abs_err / r1.max(r2);
     abs_err > 100.0 * abs_tol || (abs_err > abs_tol && rel_err > SPIRAL_RELATIVE_TOLERANCE)
 }
 
 /// LinuxCNC SPIRAL_RELATIVE_TOLERANCE.
-pub const SPIRAL_RELATIVE_TOLERANCE: f64 = 0.001;
+pub(crate) const SPIRAL_RELATIVE_TOLERANCE: f64 = 0.001;
 /// LinuxCNC CENTER_ARC_RADIUS_TOLERANCE_INCH = 2·0.001·√2 (start/end radius mismatch, IJK).
-pub const CENTER_ARC_RADIUS_TOLERANCE_INCH: f64 = 2.0 * 0.001 * std::f64::consts::SQRT_2;
+pub(crate) const CENTER_ARC_RADIUS_TOLERANCE_INCH: f64 = 2.0 * 0.001 * std::f64::consts::SQRT_2;
 /// LinuxCNC CENTER_ARC_RADIUS_TOLERANCE_MM = 2·0.01·√2.
-pub const CENTER_ARC_RADIUS_TOLERANCE_MM: f64 = 2.0 * 0.01 * std::f64::consts::SQRT_2;
+pub(crate) const CENTER_ARC_RADIUS_TOLERANCE_MM: f64 = 2.0 * 0.01 * std::f64::consts::SQRT_2;
 /// LinuxCNC RADIUS_TOLERANCE_INCH (zero radius; R too short to reach the end).
-pub const RADIUS_TOLERANCE_INCH: f64 = 0.00005;
+pub(crate) const RADIUS_TOLERANCE_INCH: f64 = 0.00005;
 /// LinuxCNC RADIUS_TOLERANCE_MM = RADIUS_TOLERANCE_INCH · 25.4.
-pub const RADIUS_TOLERANCE_MM: f64 = RADIUS_TOLERANCE_INCH * 25.4;
+pub(crate) const RADIUS_TOLERANCE_MM: f64 = RADIUS_TOLERANCE_INCH * 25.4;
 
 #[cfg(test)]
 mod tests {

@@ -7,7 +7,7 @@ use super::unsupported::unsupported_g;
 use crate::units::LengthUnit;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Motion {
+pub(crate) enum Motion {
     /// G0
     Rapid,
     /// G1
@@ -23,17 +23,17 @@ pub enum Motion {
 }
 
 impl Motion {
-    pub fn is_arc(self) -> bool {
+    pub(crate) fn is_arc(self) -> bool {
         matches!(self, Motion::ArcCw | Motion::ArcCcw)
     }
-    pub fn is_spline(self) -> bool {
+    pub(crate) fn is_spline(self) -> bool {
         matches!(self, Motion::Cubic | Motion::Quadratic)
     }
 }
 
 /// The arc plane: G17 (XY, normal Z), G18 (ZX, normal Y), G19 (YZ, normal X).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Plane {
+pub(crate) enum Plane {
     Xy,
     Zx,
     Yz,
@@ -42,14 +42,14 @@ pub enum Plane {
 impl Plane {
     /// Axis indices (first, second, normal); the arc turns counter-clockwise from first to
     /// second, seen from the positive normal (LinuxCNC orders the G18 plane as Z then X).
-    pub fn axes(self) -> [usize; 3] {
+    pub(crate) fn axes(self) -> [usize; 3] {
         match self {
             Plane::Xy => [0, 1, 2],
             Plane::Zx => [2, 0, 1],
             Plane::Yz => [1, 2, 0],
         }
     }
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Plane::Xy => "XY (G17)",
             Plane::Zx => "XZ (G18)",
@@ -60,14 +60,14 @@ impl Plane {
 
 /// G61 / G61.1 / G64.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PathControl {
+pub(crate) enum PathControl {
     ExactPath,
     ExactStop,
     Blend,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GEffect {
+pub(crate) enum GEffect {
     Motion(Motion),
     Dwell,
     Plane(Plane),
@@ -84,13 +84,13 @@ pub enum GEffect {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GInfo {
+pub(crate) struct GInfo {
     /// LinuxCNC modal group (0 = non-modal); `None` for codes outside any group here.
-    pub group: Option<u8>,
-    pub effect: GEffect,
+    pub(crate) group: Option<u8>,
+    pub(crate) effect: GEffect,
 }
 
-pub fn group_name(group: u8) -> &'static str {
+pub(crate) fn group_name(group: u8) -> &'static str {
     match group {
         0 => "non-modal codes",
         1 => "motion",
@@ -111,7 +111,7 @@ pub fn group_name(group: u8) -> &'static str {
 }
 
 /// A G number in tenths (`G61.1` → 611); `None` when it is not a multiple of 0.1.
-pub fn tenths(value: f64) -> Option<i64> {
+pub(crate) fn tenths(value: f64) -> Option<i64> {
     /// A code's decimal part is read to a tenth; anything finer is a malformed code.
     const CODE_FRACTION_TOLERANCE: f64 = 1e-6;
     let t = (value * 10.0).round();
@@ -119,7 +119,7 @@ pub fn tenths(value: f64) -> Option<i64> {
 }
 
 /// Formats tenths as the code is written: 611 → "61.1", 10 → "1".
-pub fn code_text(letter: char, tenths: i64) -> String {
+pub(crate) fn code_text(letter: char, tenths: i64) -> String {
     if tenths % 10 == 0 {
         format!("{letter}{}", tenths / 10)
     } else {
@@ -128,7 +128,7 @@ pub fn code_text(letter: char, tenths: i64) -> String {
 }
 
 /// Classifies a G code (in tenths). `Err` holds the message for an unsupported or unknown code.
-pub fn classify_g(t: i64) -> Result<GInfo, String> {
+pub(crate) fn classify_g(t: i64) -> Result<GInfo, String> {
     use GEffect::*;
     let m = |group, effect| {
         Ok(GInfo {
@@ -183,7 +183,7 @@ pub fn classify_g(t: i64) -> Result<GInfo, String> {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MEffect {
+pub(crate) enum MEffect {
     /// M0, M1, M60: a stop point.
     Pause,
     /// M2, M30: end of program.
@@ -192,12 +192,12 @@ pub enum MEffect {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MInfo {
-    pub group: u8,
-    pub effect: MEffect,
+pub(crate) struct MInfo {
+    pub(crate) group: u8,
+    pub(crate) effect: MEffect,
 }
 
-pub fn m_group_name(group: u8) -> &'static str {
+pub(crate) fn m_group_name(group: u8) -> &'static str {
     match group {
         4 => "stopping",
         5 => "digital/analog I/O",
@@ -211,7 +211,7 @@ pub fn m_group_name(group: u8) -> &'static str {
 }
 
 /// Classifies an M code. `Err` holds the message for an unsupported or unknown code.
-pub fn classify_m(n: i64) -> Result<MInfo, String> {
+pub(crate) fn classify_m(n: i64) -> Result<MInfo, String> {
     use MEffect::*;
     let m = |group, effect| Ok(MInfo { group, effect });
     match n {

@@ -12,17 +12,17 @@ use nom::{IResult, Parser};
 
 /// A syntax error at a place in the input: what is wrong and what was expected there.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SyntaxError<'a> {
+pub(crate) struct SyntaxError<'a> {
     /// The input from the offending character on.
-    pub at: &'a str,
-    pub message: String,
-    pub label: String,
+    pub(crate) at: &'a str,
+    pub(crate) message: String,
+    pub(crate) label: String,
     /// Bytes to highlight.
-    pub span: usize,
+    pub(crate) span: usize,
 }
 
 impl<'a> SyntaxError<'a> {
-    pub fn new(at: &'a str, message: impl Into<String>, label: impl Into<String>) -> Self {
+    pub(crate) fn new(at: &'a str, message: impl Into<String>, label: impl Into<String>) -> Self {
         SyntaxError {
             at,
             message: message.into(),
@@ -46,7 +46,7 @@ impl<'a> ParseError<&'a str> for SyntaxError<'a> {
     }
 }
 
-pub type PResult<'a, T> = IResult<&'a str, T, SyntaxError<'a>>;
+pub(crate) type PResult<'a, T> = IResult<&'a str, T, SyntaxError<'a>>;
 
 fn fail<T>(e: SyntaxError<'_>) -> PResult<'_, T> {
     Err(nom::Err::Failure(e))
@@ -54,19 +54,19 @@ fn fail<T>(e: SyntaxError<'_>) -> PResult<'_, T> {
 
 /// A word as read, before offsets are attached: the letter (upper case), value and its text.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RawWord<'a> {
-    pub letter: char,
-    pub value: f64,
-    pub text: &'a str,
+pub(crate) struct RawWord<'a> {
+    pub(crate) letter: char,
+    pub(crate) value: f64,
+    pub(crate) text: &'a str,
 }
 
 /// `blank = " " | "\t" ;` — any run of them (possibly empty).
-pub fn blanks(input: &str) -> PResult<'_, &str> {
+pub(crate) fn blanks(input: &str) -> PResult<'_, &str> {
     take_while(|c| c == ' ' || c == '\t').parse(input)
 }
 
 /// `comment = "(" , { comment_char } , ")" ;  comment_char = ? any character but "(" and ")" ? ;`
-pub fn comment(input: &str) -> PResult<'_, &str> {
+pub(crate) fn comment(input: &str) -> PResult<'_, &str> {
     let (rest, _) = nom::character::complete::char('(').parse(input)?;
     let (rest, text) = take_while(|c| c != ')' && c != '(').parse(rest)?;
     match rest.chars().next() {
@@ -88,13 +88,13 @@ pub fn comment(input: &str) -> PResult<'_, &str> {
 }
 
 /// `eol_comment = ";" , { ? any character ? } ;` — to the end of the line.
-pub fn eol_comment(input: &str) -> PResult<'_, &str> {
+pub(crate) fn eol_comment(input: &str) -> PResult<'_, &str> {
     let (rest, _) = nom::character::complete::char(';').parse(input)?;
     Ok(("", rest))
 }
 
 /// `word = letter , real_value ;  letter = ? "A".."Z" | "a".."z" ? ;`
-pub fn word(input: &str) -> PResult<'_, RawWord<'_>> {
+pub(crate) fn word(input: &str) -> PResult<'_, RawWord<'_>> {
     let (rest, letter) = satisfy(|c: char| c.is_ascii_alphabetic()).parse(input)?;
     let letter = letter.to_ascii_uppercase();
     match real_value(rest) {
@@ -136,7 +136,7 @@ fn unsupported_expression(at: &str) -> SyntaxError<'_> {
 }
 
 /// `line_number = "N" , real_value ;` (a non-negative number).
-pub fn line_number(input: &str) -> PResult<'_, RawWord<'_>> {
+pub(crate) fn line_number(input: &str) -> PResult<'_, RawWord<'_>> {
     let (rest, w) = word(input)?;
     if w.letter != 'N' {
         return Err(nom::Err::Error(SyntaxError::new(input, "", "")));
@@ -152,7 +152,7 @@ pub fn line_number(input: &str) -> PResult<'_, RawWord<'_>> {
 }
 
 /// `segment = word | comment | eol_comment ;` (blanks between segments are skipped by `line`).
-pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
+pub(crate) fn segment(input: &str) -> PResult<'_, Segment<'_>> {
     let Some(c) = input.chars().next() else {
         return Err(nom::Err::Error(SyntaxError::new(input, "", "")));
     };
@@ -199,7 +199,7 @@ pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
 
 /// One item of a line.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Segment<'a> {
+pub(crate) enum Segment<'a> {
     Word(RawWord<'a>),
     Comment(&'a str),
     /// A control character (C0 other than tab, or DEL, or a byte-order mark): meaningless,
@@ -208,22 +208,22 @@ pub enum Segment<'a> {
 }
 
 /// `control = ? U+0000..U+001F except tab, U+007F, U+FEFF ? ;`
-pub fn is_ignorable_control(c: char) -> bool {
+pub(crate) fn is_ignorable_control(c: char) -> bool {
     (c.is_ascii_control() && c != '\t') || c == '\u{feff}'
 }
 
 /// A line as read, before offsets are attached.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RawLine<'a> {
-    pub block_delete: bool,
-    pub line_number: Option<RawWord<'a>>,
-    pub percent: bool,
-    pub segments: Vec<Segment<'a>>,
+pub(crate) struct RawLine<'a> {
+    pub(crate) block_delete: bool,
+    pub(crate) line_number: Option<RawWord<'a>>,
+    pub(crate) percent: bool,
+    pub(crate) segments: Vec<Segment<'a>>,
 }
 
 /// `line = { blank } , [ "/" ] , { blank } , [ line_number ] , ( percent | { { blank } , segment } ) , { blank } ;`
 /// `percent = "%" , { { blank } , ( comment | eol_comment ) } ;`
-pub fn line(input: &str) -> PResult<'_, RawLine<'_>> {
+pub(crate) fn line(input: &str) -> PResult<'_, RawLine<'_>> {
     let (rest, _) = blanks(input)?;
     let (rest, block_delete) = match rest.strip_prefix('/') {
         Some(r) => (r, true),
@@ -273,7 +273,7 @@ fn offset_in(whole: &str, part: &str) -> usize {
 /// `program = { line , line_end } , [ line ] ;  line_end = [ "\r" ] , "\n" ;` — the lines
 /// read lazily (the interpreter stops at M2 / M30 or a closing `%`, and later lines are not
 /// read at all).
-pub fn program<'s>(
+pub(crate) fn program<'s>(
     name: &'s str,
     source: &'s str,
 ) -> impl Iterator<Item = Result<Line, Diagnostic>> + 's {
@@ -281,7 +281,7 @@ pub fn program<'s>(
 }
 
 /// The source split into lines: (1-based number, text without its `\n` / `\r\n`).
-pub fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> {
+pub(crate) fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> {
     source
         .split('\n')
         .enumerate()
@@ -289,7 +289,7 @@ pub fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> {
 }
 
 /// Reads one line of `source` (`text` must be a subslice of it) into the syntax tree.
-pub fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<Line, Diagnostic> {
+pub(crate) fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<Line, Diagnostic> {
     let located = |w: &RawWord| Word {
         letter: w.letter,
         value: w.value,

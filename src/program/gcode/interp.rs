@@ -21,7 +21,7 @@ use std::collections::HashSet;
 /// Seconds per minute: F is in length units per minute, feed caps in units per second.
 const SECONDS_PER_MINUTE: f64 = 60.0;
 
-pub struct Interp<'s> {
+pub(crate) struct Interp<'s> {
     pub(super) name: &'s str,
     pub(super) source: &'s str,
     pub(super) opts: ParseOptions,
@@ -51,7 +51,7 @@ pub struct Interp<'s> {
 type Res = Result<(), Diagnostic>;
 
 impl<'s> Interp<'s> {
-    pub fn new(name: &'s str, source: &'s str, opts: &ParseOptions) -> Self {
+    pub(crate) fn new(name: &'s str, source: &'s str, opts: &ParseOptions) -> Self {
         Interp {
             name,
             source,
@@ -76,7 +76,7 @@ impl<'s> Interp<'s> {
         }
     }
 
-    pub fn finish(mut self) -> (Toolpath, Vec<Diagnostic>, usize) {
+    pub(crate) fn finish(mut self) -> (Toolpath, Vec<Diagnostic>, usize) {
         self.warnings
             .sort_by_key(|d| (d.location.line, d.location.col));
         (
@@ -87,7 +87,7 @@ impl<'s> Interp<'s> {
     }
 
     /// Warns (once) that `/` lines run (the block-delete switch is off, LinuxCNC's default).
-    pub fn block_delete(&mut self, line: &super::syntax::Line) {
+    pub(crate) fn block_delete(&mut self, line: &super::syntax::Line) {
         let offset = self.source[line.offset..]
             .find('/')
             .map_or(line.offset, |i| line.offset + i);
@@ -107,7 +107,7 @@ impl<'s> Interp<'s> {
     }
 
     /// Warns (once) about a skipped control character at byte `offset`.
-    pub fn control_character(&mut self, c: char, offset: usize) {
+    pub(crate) fn control_character(&mut self, c: char, offset: usize) {
         let w = Word {
             letter: c,
             value: 0.0,
@@ -152,7 +152,7 @@ impl<'s> Interp<'s> {
         }
     }
 
-    pub fn execute(&mut self, b: &Block) -> Res {
+    pub(crate) fn execute(&mut self, b: &Block) -> Res {
         self.blocks += 1;
         self.last_line = b.line;
         self.ignored_words(b)?;

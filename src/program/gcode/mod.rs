@@ -11,16 +11,16 @@
 //! read. Limits: no parameters, expressions, subroutines, canned cycles, offsets (see the
 //! grammar's header for the full list).
 
-pub mod arc;
-pub mod bezier;
-pub mod codes;
-pub mod grammar;
-pub mod interp;
-pub mod modal;
+pub(crate) mod arc;
+pub(crate) mod bezier;
+pub(crate) mod codes;
+pub(crate) mod grammar;
+pub(crate) mod interp;
+pub(crate) mod modal;
 mod motion;
-pub mod number;
-pub mod syntax;
-pub mod unsupported;
+pub(crate) mod number;
+pub(crate) mod syntax;
+pub(crate) mod unsupported;
 
 use crate::diag::Diagnostic;
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};

@@ -9,40 +9,35 @@ use crate::diag::Diagnostic;
 
 /// A checked block: its G and M codes with their meaning, and the other words by letter.
 #[derive(Debug, Clone)]
-pub struct Block {
-    pub line: usize,
-    pub g: Vec<(Word, i64, GInfo)>,
-    pub m: Vec<(Word, i64, MInfo)>,
+pub(crate) struct Block {
+    pub(crate) line: usize,
+    pub(crate) g: Vec<(Word, i64, GInfo)>,
+    pub(crate) m: Vec<(Word, i64, MInfo)>,
     args: [Option<Word>; 26],
-    /// First word of the line (where block-level errors point).
-    pub first: Option<Word>,
 }
 
 impl Block {
-    pub fn word(&self, letter: char) -> Option<Word> {
+    pub(crate) fn word(&self, letter: char) -> Option<Word> {
         self.args[(letter as u8 - b'A') as usize]
     }
-    pub fn value(&self, letter: char) -> Option<f64> {
+    pub(crate) fn value(&self, letter: char) -> Option<f64> {
         self.word(letter).map(|w| w.value)
     }
-    pub fn has(&self, letter: char) -> bool {
-        self.word(letter).is_some()
-    }
     /// The first of X, Y, Z given.
-    pub fn axis_word(&self) -> Option<Word> {
+    pub(crate) fn axis_word(&self) -> Option<Word> {
         ['X', 'Y', 'Z'].into_iter().find_map(|c| self.word(c))
     }
     /// The motion code given on this line, if any.
-    pub fn motion(&self) -> Option<(Word, Motion)> {
+    pub(crate) fn motion(&self) -> Option<(Word, Motion)> {
         self.g.iter().find_map(|(w, _, info)| match info.effect {
             codes::GEffect::Motion(m) => Some((*w, m)),
             _ => None,
         })
     }
-    pub fn has_g(&self, t: i64) -> bool {
+    pub(crate) fn has_g(&self, t: i64) -> bool {
         self.g.iter().any(|(_, c, _)| *c == t)
     }
-    pub fn has_m(&self, n: i64) -> bool {
+    pub(crate) fn has_m(&self, n: i64) -> bool {
         self.m.iter().any(|(_, c, _)| *c == n)
     }
 }
@@ -52,13 +47,12 @@ fn at(name: &str, source: &str, w: &Word, message: String, label: &str) -> Diagn
 }
 
 /// Checks `line`'s words into a [`Block`].
-pub fn block(name: &str, source: &str, line: &Line) -> Result<Block, Diagnostic> {
+pub(crate) fn block(name: &str, source: &str, line: &Line) -> Result<Block, Diagnostic> {
     let mut b = Block {
         line: line.number,
         g: Vec::new(),
         m: Vec::new(),
         args: [None; 26],
-        first: line.words().first().copied(),
     };
     for w in line.words() {
         match w.letter {

@@ -34,7 +34,7 @@ fn digits(input: &str) -> (&str, String) {
 }
 
 /// `real_value` (see the module doc). Leading blanks are skipped.
-pub fn real_value(input: &str) -> PResult<'_, f64> {
+pub(crate) fn real_value(input: &str) -> PResult<'_, f64> {
     let (start, _) = blanks(input)?;
     let mut text = String::new();
     let mut rest = start;

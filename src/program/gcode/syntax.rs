@@ -5,25 +5,25 @@
 
 /// One `letter real_value` word, e.g. `X-1.5`. The letter is upper-cased.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Word {
-    pub letter: char,
-    pub value: f64,
+pub(crate) struct Word {
+    pub(crate) letter: char,
+    pub(crate) value: f64,
     /// Byte offset of the letter in the source.
-    pub offset: usize,
+    pub(crate) offset: usize,
     /// Byte length of the word (letter through the last character of the number).
-    pub len: usize,
+    pub(crate) len: usize,
 }
 
 /// A `( ... )` or `; ...` comment; `text` excludes the delimiters.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Comment {
-    pub text: String,
-    pub offset: usize,
+pub(crate) struct Comment {
+    pub(crate) text: String,
+    pub(crate) offset: usize,
 }
 
 /// What a line holds.
 #[derive(Debug, Clone, PartialEq)]
-pub enum LineBody {
+pub(crate) enum LineBody {
     /// Words and comments (possibly none: a blank or comment-only line).
     Block(Vec<Word>),
     /// A `%` program delimiter.
@@ -32,24 +32,24 @@ pub enum LineBody {
 
 /// One source line.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Line {
+pub(crate) struct Line {
     /// 1-based line number in the file.
-    pub number: usize,
+    pub(crate) number: usize,
     /// Byte offset where the line starts.
-    pub offset: usize,
+    pub(crate) offset: usize,
     /// The line began with `/` (block delete).
-    pub block_delete: bool,
+    pub(crate) block_delete: bool,
     /// The `N` word, if any.
-    pub line_number: Option<Word>,
-    pub body: LineBody,
-    pub comments: Vec<Comment>,
+    pub(crate) line_number: Option<Word>,
+    pub(crate) body: LineBody,
+    pub(crate) comments: Vec<Comment>,
     /// Skipped control characters and their byte offsets.
-    pub controls: Vec<(char, usize)>,
+    pub(crate) controls: Vec<(char, usize)>,
 }
 
 impl Line {
     /// The line's words (empty for `%` lines).
-    pub fn words(&self) -> &[Word] {
+    pub(crate) fn words(&self) -> &[Word] {
         match &self.body {
             LineBody::Block(words) => words,
             LineBody::Percent => &[],

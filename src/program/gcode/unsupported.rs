@@ -5,7 +5,7 @@
 use super::codes::code_text;
 
 /// The error message for a G code (in tenths) that is not implemented or does not exist.
-pub fn unsupported_g(t: i64) -> String {
+pub(crate) fn unsupported_g(t: i64) -> String {
     let code = code_text('G', t);
     let feature = match t {
         52 => "NURBS motion",
@@ -27,7 +27,7 @@ pub fn unsupported_g(t: i64) -> String {
 }
 
 /// Axis letters of machines with more than X, Y, Z.
-pub fn unsupported_axis(letter: char) -> Option<String> {
+pub(crate) fn unsupported_axis(letter: char) -> Option<String> {
     "ABCUVW"
         .contains(letter)
         .then(|| format!("axis `{letter}` is not supported (a piezo stage here has X, Y and Z)"))

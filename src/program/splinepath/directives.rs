@@ -24,21 +24,21 @@ use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
 /// Every directive keyword, for "unknown directive" messages.
-pub const KEYWORDS: [&str; 7] = ["units", "curve", "param", "ends", "feed", "scale", "offset"];
+pub(crate) const KEYWORDS: [&str; 7] = ["units", "curve", "param", "ends", "feed", "scale", "offset"];
 
 /// What the directives said.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Settings {
+pub(crate) struct Settings {
     /// `None`: the stage's unit.
-    pub units: Option<LengthUnit>,
-    pub closed: bool,
-    pub parametrisation: Parametrisation,
+    pub(crate) units: Option<LengthUnit>,
+    pub(crate) closed: bool,
+    pub(crate) parametrisation: Parametrisation,
     /// `None`: the default for the curve kind.
-    pub ends: Option<EndCondition>,
+    pub(crate) ends: Option<EndCondition>,
     /// Program units per second.
-    pub feed: Option<f64>,
-    pub scale: f64,
-    pub offset: Vector3<f64>,
+    pub(crate) feed: Option<f64>,
+    pub(crate) scale: f64,
+    pub(crate) offset: Vector3<f64>,
 }
 
 impl Default for Settings {
@@ -56,7 +56,7 @@ impl Default for Settings {
 }
 
 impl Settings {
-    pub fn end_condition(&self) -> EndCondition {
+    pub(crate) fn end_condition(&self) -> EndCondition {
         self.ends.unwrap_or(if self.closed {
             EndCondition::Periodic
         } else {
@@ -66,7 +66,7 @@ impl Settings {
 }
 
 /// Applies one directive. `seen` lists the keywords already given (each may appear once).
-pub fn apply<'a>(
+pub(crate) fn apply<'a>(
     settings: &mut Settings,
     seen: &mut Vec<&'a str>,
     d: &Directive<'a>,

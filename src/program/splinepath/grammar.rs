@@ -14,12 +14,12 @@ use nom::{IResult, Parser};
 
 /// Where and why parsing stopped. `at` is the unparsed rest of the source.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct SyntaxError<'a> {
-    pub at: &'a str,
+pub(crate) struct SyntaxError<'a> {
+    pub(crate) at: &'a str,
     /// Bytes to highlight (0: a caret at `at`).
-    pub len: usize,
-    pub message: String,
-    pub label: &'static str,
+    pub(crate) len: usize,
+    pub(crate) message: String,
+    pub(crate) label: &'static str,
 }
 
 impl<'a> ParseError<&'a str> for SyntaxError<'a> {
@@ -37,7 +37,7 @@ impl<'a> ParseError<&'a str> for SyntaxError<'a> {
     }
 }
 
-pub type PResult<'a, T> = IResult<&'a str, T, SyntaxError<'a>>;
+pub(crate) type PResult<'a, T> = IResult<&'a str, T, SyntaxError<'a>>;
 
 fn failure<'a, T>(
     at: &'a str,
@@ -62,7 +62,7 @@ fn is_line_break(c: char) -> bool {
 }
 
 /// `program = { line } ;` — the whole source as lines.
-pub fn program(source: &str) -> Result<Vec<Line<'_>>, SyntaxError<'_>> {
+pub(crate) fn program(source: &str) -> Result<Vec<Line<'_>>, SyntaxError<'_>> {
     let mut rest = source;
     let mut lines = Vec::new();
     while !rest.is_empty() {
@@ -86,7 +86,7 @@ pub fn program(source: &str) -> Result<Vec<Line<'_>>, SyntaxError<'_>> {
 
 /// `line = [ blanks ] [ statement ] [ blanks ] [ comment ] line_end ;`
 /// Returns the line's text (without its line end) and its statement.
-pub fn line(input: &str) -> PResult<'_, (&str, Statement<'_>)> {
+pub(crate) fn line(input: &str) -> PResult<'_, (&str, Statement<'_>)> {
     let (rest, _) = opt(blanks).parse(input)?;
     let (rest, statement) = opt(statement).parse(rest)?;
     let (rest, _) = opt(blanks).parse(rest)?;
@@ -115,7 +115,7 @@ pub fn line(input: &str) -> PResult<'_, (&str, Statement<'_>)> {
 }
 
 /// `statement = directive | record ;`
-pub fn statement(input: &str) -> PResult<'_, Statement<'_>> {
+pub(crate) fn statement(input: &str) -> PResult<'_, Statement<'_>> {
     alt((
         directive.map(Statement::Directive),
         record.map(Statement::Record),
@@ -124,22 +124,22 @@ pub fn statement(input: &str) -> PResult<'_, Statement<'_>> {
 }
 
 /// `line_end = [ "\r" ] "\n" | end_of_input ;`
-pub fn line_end(input: &str) -> PResult<'_, &str> {
+pub(crate) fn line_end(input: &str) -> PResult<'_, &str> {
     alt((tag("\r\n"), tag("\n"), eof)).parse(input)
 }
 
 /// `blanks = blank , { blank } ;`
-pub fn blanks(input: &str) -> PResult<'_, &str> {
+pub(crate) fn blanks(input: &str) -> PResult<'_, &str> {
     take_while1(is_blank).parse(input)
 }
 
 /// `comment = "#" , { any_char - line_break } ;`
-pub fn comment(input: &str) -> PResult<'_, &str> {
+pub(crate) fn comment(input: &str) -> PResult<'_, &str> {
     recognize((char('#'), take_while(|c| !is_line_break(c)))).parse(input)
 }
 
 /// `directive = "@" , keyword , { blanks , argument } ;`
-pub fn directive(input: &str) -> PResult<'_, Directive<'_>> {
+pub(crate) fn directive(input: &str) -> PResult<'_, Directive<'_>> {
     let (rest, _) = char('@').parse(input)?;
     let Ok((mut rest, keyword)) = keyword(rest) else {
         return failure(
@@ -166,7 +166,7 @@ pub fn directive(input: &str) -> PResult<'_, Directive<'_>> {
 }
 
 /// `keyword = letter , { letter | digit | "-" | "_" } ;`
-pub fn keyword(input: &str) -> PResult<'_, &str> {
+pub(crate) fn keyword(input: &str) -> PResult<'_, &str> {
     recognize((
         satisfy(|c| c.is_ascii_alphabetic()),
         take_while(|c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_'),
@@ -175,12 +175,12 @@ pub fn keyword(input: &str) -> PResult<'_, &str> {
 }
 
 /// `argument = token ;`
-pub fn argument(input: &str) -> PResult<'_, &str> {
+pub(crate) fn argument(input: &str) -> PResult<'_, &str> {
     token(input)
 }
 
 /// `record = field , { separator , field } ;`
-pub fn record(input: &str) -> PResult<'_, Vec<Field<'_>>> {
+pub(crate) fn record(input: &str) -> PResult<'_, Vec<Field<'_>>> {
     let (mut rest, first) = field(input)?;
     let mut fields = vec![first];
     while let Ok((after_sep, sep)) = separator(rest) {
@@ -202,12 +202,12 @@ pub fn record(input: &str) -> PResult<'_, Vec<Field<'_>>> {
 }
 
 /// `separator = [ blanks ] , "," , [ blanks ] | blanks ;`
-pub fn separator(input: &str) -> PResult<'_, &str> {
+pub(crate) fn separator(input: &str) -> PResult<'_, &str> {
     alt((recognize((opt(blanks), char(','), opt(blanks))), blanks)).parse(input)
 }
 
 /// `field = quoted | token ;`
-pub fn field(input: &str) -> PResult<'_, Field<'_>> {
+pub(crate) fn field(input: &str) -> PResult<'_, Field<'_>> {
     if input.starts_with('"') {
         let (rest, value) = quoted(input)?;
         let raw = &input[..input.len() - rest.len()];
@@ -232,7 +232,7 @@ pub fn field(input: &str) -> PResult<'_, Field<'_>> {
 }
 
 /// `quoted = '"' , { any_char - ( '"' | line_break ) } , '"' ;` — returns the content.
-pub fn quoted(input: &str) -> PResult<'_, &str> {
+pub(crate) fn quoted(input: &str) -> PResult<'_, &str> {
     let (rest, _) = char('"').parse(input)?;
     let (rest, content) = take_while(|c| c != '"' && !is_line_break(c)).parse(rest)?;
     match char::<_, SyntaxError>('"').parse(rest) {
@@ -248,12 +248,12 @@ pub fn quoted(input: &str) -> PResult<'_, &str> {
 
 /// `token = token_char , { token_char } ;`
 /// `token_char = any_char - ( blank | "," | "#" | '"' | line_break ) ;`
-pub fn token(input: &str) -> PResult<'_, &str> {
+pub(crate) fn token(input: &str) -> PResult<'_, &str> {
     take_while1(|c: char| !is_blank(c) && !is_line_break(c) && !",#\"".contains(c)).parse(input)
 }
 
 /// `column_name = letter , { letter | digit | "_" | "-" | "." } ;`
-pub fn column_name(input: &str) -> PResult<'_, &str> {
+pub(crate) fn column_name(input: &str) -> PResult<'_, &str> {
     recognize((
         satisfy(|c| c.is_ascii_alphabetic()),
         take_while(|c: char| c.is_ascii_alphanumeric() || "_-.".contains(c)),
@@ -263,7 +263,7 @@ pub fn column_name(input: &str) -> PResult<'_, &str> {
 
 /// `number = [ sign ] , ( digits , [ "." , [ digits ] ] | "." , digits ) , [ exponent ] ;`
 /// Recognises the text; [`number_value`] converts a whole field.
-pub fn number(input: &str) -> PResult<'_, &str> {
+pub(crate) fn number(input: &str) -> PResult<'_, &str> {
     recognize((
         opt(sign),
         alt((
@@ -276,17 +276,17 @@ pub fn number(input: &str) -> PResult<'_, &str> {
 }
 
 /// `exponent = ( "e" | "E" ) , [ sign ] , digits ;`
-pub fn exponent(input: &str) -> PResult<'_, &str> {
+pub(crate) fn exponent(input: &str) -> PResult<'_, &str> {
     recognize((one_of("eE"), opt(sign), digit1)).parse(input)
 }
 
 /// `sign = "+" | "-" ;`
-pub fn sign(input: &str) -> PResult<'_, char> {
+pub(crate) fn sign(input: &str) -> PResult<'_, char> {
     one_of("+-").parse(input)
 }
 
 /// A whole field as a finite number, or why not.
-pub fn number_value(text: &str) -> Result<f64, &'static str> {
+pub(crate) fn number_value(text: &str) -> Result<f64, &'static str> {
     match number(text) {
         Ok(("", digits)) => match digits.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
@@ -297,7 +297,7 @@ pub fn number_value(text: &str) -> Result<f64, &'static str> {
 }
 
 /// Whether a whole field is a column name.
-pub fn is_column_name(text: &str) -> bool {
+pub(crate) fn is_column_name(text: &str) -> bool {
     matches!(column_name(text), Ok(("", _)))
 }
 

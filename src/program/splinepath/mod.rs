@@ -16,10 +16,10 @@
 //! A closed curve's last point may repeat its first: it is dropped silently (airfoil tables
 //! list the trailing edge twice).
 
-pub mod directives;
-pub mod grammar;
-pub mod syntax;
-pub mod table;
+pub(crate) mod directives;
+pub(crate) mod grammar;
+pub(crate) mod syntax;
+pub(crate) mod table;
 
 use crate::diag::Diagnostic;
 use crate::path::ToolpathBuilder;
@@ -32,14 +32,14 @@ use table::{SourcePoint, TableReader};
 
 /// A located problem before it is rendered: `at` is a sub-slice of the source.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Problem<'a> {
-    pub at: &'a str,
-    pub message: String,
-    pub label: String,
+pub(crate) struct Problem<'a> {
+    pub(crate) at: &'a str,
+    pub(crate) message: String,
+    pub(crate) label: String,
 }
 
 impl<'a> Problem<'a> {
-    pub fn new(at: &'a str, message: impl Into<String>, label: impl Into<String>) -> Self {
+    pub(crate) fn new(at: &'a str, message: impl Into<String>, label: impl Into<String>) -> Self {
         Problem {
             at,
             message: message.into(),
@@ -180,7 +180,7 @@ fn stage_tangents(ends: EndCondition, pts: &[Vector3<f64>], settings: &Settings)
 /// Points closer than this fraction of the point set's extent are the same point: a knot
 /// interval that small (relative rounding of the coordinates themselves is ~1e-16) would make
 /// the spline's system singular in floating point.
-pub const DUPLICATE_RELATIVE: f64 = 1e-12;
+pub(crate) const DUPLICATE_RELATIVE: f64 = 1e-12;
 
 /// Merges consecutive duplicates (with a warning) and a closed curve's repeated first point.
 fn merge_duplicates<'a>(

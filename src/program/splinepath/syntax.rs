@@ -6,7 +6,7 @@
 
 /// Byte offset of `part` in `source`. Precondition: `part` is a sub-slice of `source` (true of
 /// every slice in the syntax tree); anything else is clamped to the source.
-pub fn offset_in(source: &str, part: &str) -> usize {
+pub(crate) fn offset_in(source: &str, part: &str) -> usize {
     let base = source.as_ptr() as usize;
     (part.as_ptr() as usize)
         .saturating_sub(base)
@@ -15,26 +15,26 @@ pub fn offset_in(source: &str, part: &str) -> usize {
 
 /// `@keyword arg arg …`.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Directive<'a> {
+pub(crate) struct Directive<'a> {
     /// The whole directive, `@` included.
-    pub text: &'a str,
-    pub keyword: &'a str,
-    pub args: Vec<&'a str>,
+    pub(crate) text: &'a str,
+    pub(crate) keyword: &'a str,
+    pub(crate) args: Vec<&'a str>,
 }
 
 /// One field of a record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Field<'a> {
+pub(crate) struct Field<'a> {
     /// The content (quotes stripped).
-    pub value: &'a str,
+    pub(crate) value: &'a str,
     /// The field as written (quotes included).
-    pub raw: &'a str,
-    pub quoted: bool,
+    pub(crate) raw: &'a str,
+    pub(crate) quoted: bool,
 }
 
 /// What one line holds.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Statement<'a> {
+pub(crate) enum Statement<'a> {
     /// Blank or comment only.
     Empty,
     Directive(Directive<'a>),
@@ -44,8 +44,8 @@ pub enum Statement<'a> {
 
 /// A source line: its 1-based number, its text (without the line end) and its statement.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Line<'a> {
-    pub number: usize,
-    pub text: &'a str,
-    pub statement: Statement<'a>,
+pub(crate) struct Line<'a> {
+    pub(crate) number: usize,
+    pub(crate) text: &'a str,
+    pub(crate) statement: Statement<'a>,
 }

@@ -12,15 +12,15 @@ use nalgebra::Vector3;
 
 /// Coordinates beyond this magnitude (program units) are rejected: they cannot be a
 /// nanopositioning path and would overflow the spline's arithmetic.
-pub const MAX_COORDINATE: f64 = 1e12;
+pub(crate) const MAX_COORDINATE: f64 = 1e12;
 
 /// A point as written, with where it came from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SourcePoint<'a> {
-    pub p: Vector3<f64>,
-    pub line: usize,
+pub(crate) struct SourcePoint<'a> {
+    pub(crate) p: Vector3<f64>,
+    pub(crate) line: usize,
     /// The record's text (for locating messages about the point).
-    pub text: &'a str,
+    pub(crate) text: &'a str,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,9 +40,9 @@ enum Layout {
 
 /// Reads records one at a time.
 #[derive(Debug)]
-pub struct TableReader<'a> {
+pub(crate) struct TableReader<'a> {
     layout: Layout,
-    pub points: Vec<SourcePoint<'a>>,
+    pub(crate) points: Vec<SourcePoint<'a>>,
 }
 
 impl Default for TableReader<'_> {
@@ -60,13 +60,13 @@ fn all_names(fields: &[Field]) -> bool {
 
 impl<'a> TableReader<'a> {
     /// True once a header or a point has been read (directives are no longer allowed).
-    pub fn started(&self) -> bool {
+    pub(crate) fn started(&self) -> bool {
         self.layout != Layout::Unknown
     }
 
     /// Takes one record on source line `line` whose text is `text` (end of text used to
     /// locate "missing field" messages).
-    pub fn record(
+    pub(crate) fn record(
         &mut self,
         fields: &[Field<'a>],
         line: usize,
