@@ -15,7 +15,7 @@ pub mod path;
 pub mod pipeline;
 pub mod planner;
 pub mod program;
-pub mod quadrature;
+mod quadrature;
 pub mod reference;
 pub mod stage;
 pub mod trajectory;

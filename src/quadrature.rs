@@ -7,7 +7,7 @@
 
 /// Nodes and weights on [-1, 1], 8 points (digits as tabulated).
 #[allow(clippy::excessive_precision)]
-pub const GL8: [(f64, f64); 8] = [
+pub(crate) const GL8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
     (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
     (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
@@ -34,7 +34,7 @@ const LOBATTO8: [(f64, f64); 8] = [
 ];
 
 /// ∫ₐᵇ f(τ) dτ by the 8-point Gauss–Lobatto rule (evaluates f at a and b).
-pub fn lobatto8(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
+pub(crate) fn lobatto8(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
     rule(&LOBATTO8, f, a, b)
 }
 
@@ -50,7 +50,7 @@ fn rule(nodes: &[(f64, f64)], f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) ->
 
 /// ∫ₐᵇ f(τ) dτ by the 8-point Gauss–Legendre rule. The end points themselves are never
 /// evaluated, which is what makes the rest-end substitution usable (f is 0/0 there).
-pub fn gauss8(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
+pub(crate) fn gauss8(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
     rule(&GL8, f, a, b)
 }
 

@@ -16,10 +16,10 @@ use crate::constraints::{Constraint, UNBOUNDED, intersect};
 /// Relative precision of the searches for x_max and the controllable sets. The searches keep
 /// the feasible end of their bracket, so imprecision only makes the reference slightly slower,
 /// never infeasible.
-pub const X_REL_TOL: f64 = 1e-12;
+pub(crate) const X_REL_TOL: f64 = 1e-12;
 
 /// Upper bracket for x where nothing caps the speed: the search stops there.
-pub const X_UNBOUNDED: f64 = 1e300;
+pub(crate) const X_UNBOUNDED: f64 = 1e300;
 
 /// Iteration cap of the root finder (every [`BISECT_EVERY`]-th step bisects, so 4·45 steps
 /// reach 1e-12 relative even if no Illinois step helps).
@@ -29,7 +29,7 @@ const MAX_ROOT_STEPS: usize = 240;
 const BISECT_EVERY: usize = 4;
 
 /// The order ≤ 2 constraints, evaluated together at grid points.
-pub struct Bounds<'a> {
+pub(crate) struct Bounds<'a> {
     /// Give ü intervals.
     interval: Vec<&'a dyn Constraint>,
     /// x_cap,i = min over `capped` and the point's samples of u̇_max².
@@ -37,7 +37,7 @@ pub struct Bounds<'a> {
 }
 
 impl<'a> Bounds<'a> {
-    pub fn new(constraints: &'a [Box<dyn Constraint>], grid: &Grid) -> Self {
+    pub(crate) fn new(constraints: &'a [Box<dyn Constraint>], grid: &Grid) -> Self {
         let probe = &grid.samples(0)[0];
         let (capped, interval): (Vec<&dyn Constraint>, Vec<&dyn Constraint>) = constraints
             .iter()
@@ -60,7 +60,7 @@ impl<'a> Bounds<'a> {
     }
 
     /// The interval of ü admissible at point i with u̇² = x ≤ x_cap,i (empty: lo > hi).
-    pub fn ddu(&self, grid: &Grid, i: usize, x: f64) -> (f64, f64) {
+    pub(crate) fn ddu(&self, grid: &Grid, i: usize, x: f64) -> (f64, f64) {
         let ud = x.max(0.0).sqrt();
         let mut out = UNBOUNDED;
         for s in grid.samples(i) {
@@ -74,7 +74,7 @@ impl<'a> Bounds<'a> {
     }
 
     /// hi − lo at point i (≥ 0 iff some ü is admissible), −∞ above the cap.
-    pub fn margin(&self, grid: &Grid, i: usize, x: f64) -> f64 {
+    pub(crate) fn margin(&self, grid: &Grid, i: usize, x: f64) -> f64 {
         if x > self.x_cap[i] {
             return f64::NEG_INFINITY;
         }
@@ -83,7 +83,7 @@ impl<'a> Bounds<'a> {
     }
 
     /// The MVC at point i: the largest x ≤ x_cap,i with margin ≥ 0.
-    pub fn mvc(&self, grid: &Grid, i: usize, guess: f64) -> f64 {
+    pub(crate) fn mvc(&self, grid: &Grid, i: usize, guess: f64) -> f64 {
         let cap = self.x_cap[i];
         let f = |x: f64| self.margin(grid, i, x);
         if cap.is_finite() {
@@ -102,7 +102,7 @@ impl<'a> Bounds<'a> {
 /// each time it is retained again, so concave f — where plain regula falsi stalls — converges
 /// superlinearly) where f is finite at both ends, and a bisection every [`BISECT_EVERY`] steps
 /// or where it is not; returns the feasible end of the final bracket, 0 when f(lo) < 0.
-pub fn largest_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+pub(crate) fn largest_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     let mut f_lo = f(lo);
     // NaN counts as infeasible.
     if f_lo.is_nan() || f_lo < 0.0 {

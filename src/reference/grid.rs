@@ -6,8 +6,8 @@ use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
 /// Grid points u_0 < … < u_N with their path samples (one, or two at a joint).
-pub struct Grid {
-    pub u: Vec<f64>,
+pub(crate) struct Grid {
+    pub(crate) u: Vec<f64>,
     samples: Vec<PathSample>,
     /// Samples of point i are `samples[first[i]..first[i + 1]]`.
     first: Vec<usize>,
@@ -20,7 +20,7 @@ const MIN_PIECE_FRACTION: f64 = 1e-9;
 impl Grid {
     /// The grid over `section` with at most `step_u` between points (at least one interval per
     /// segment piece).
-    pub fn new(toolpath: &Toolpath, section: (f64, f64), step_u: f64) -> Grid {
+    pub(crate) fn new(toolpath: &Toolpath, section: (f64, f64), step_u: f64) -> Grid {
         let (u0, u1) = section;
         let mut grid = Grid {
             u: Vec::new(),
@@ -61,12 +61,12 @@ impl Grid {
     }
 
     /// Number of grid points.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.u.len()
     }
 
     /// The samples at point i (two at a segment joint).
-    pub fn samples(&self, i: usize) -> &[PathSample] {
+    pub(crate) fn samples(&self, i: usize) -> &[PathSample] {
         &self.samples[self.first[i]..self.first[i + 1]]
     }
 }

@@ -38,11 +38,11 @@ use crate::path::Toolpath;
 use crate::trajectory::Profile;
 
 /// Default grid resolution: intervals per section (segment joints add points).
-pub const DEFAULT_GRID_INTERVALS: f64 = 4000.0;
+pub(crate) const DEFAULT_GRID_INTERVALS: f64 = 4000.0;
 
 /// Upper bound on grid intervals per section (memory: ~200 bytes per point); a finer
 /// requested step is coarsened to this.
-pub const MAX_GRID_INTERVALS: f64 = 1.0e7;
+pub(crate) const MAX_GRID_INTERVALS: f64 = 1.0e7;
 
 /// The default grid step for a section: its length / [`DEFAULT_GRID_INTERVALS`].
 pub fn default_grid_step(_toolpath: &Toolpath, section: (f64, f64)) -> f64 {
@@ -123,6 +123,6 @@ impl ReferenceProfile {
 }
 
 /// The reference as a boxed [`Profile`] for a `trajectory::Section::Move`.
-pub fn boxed(profile: ReferenceProfile) -> Box<dyn Profile> {
+pub(crate) fn boxed(profile: ReferenceProfile) -> Box<dyn Profile> {
     Box::new(profile)
 }

@@ -19,7 +19,7 @@ pub struct ReferenceProfile {
 
 impl ReferenceProfile {
     /// From grid points u_i and x_i = u̇_i² (and the MVC, for reports).
-    pub fn new(u: Vec<f64>, x: Vec<f64>, mvc: Vec<f64>) -> Self {
+    pub(crate) fn new(u: Vec<f64>, x: Vec<f64>, mvc: Vec<f64>) -> Self {
         let curve = u.iter().zip(&x).map(|(&u, &x)| (u, x.sqrt())).collect();
         let duration_s = (0..u.len().saturating_sub(1))
             .map(|i| interval_time(u[i + 1] - u[i], x[i], x[i + 1]))
@@ -54,7 +54,7 @@ impl ReferenceProfile {
     }
 
     /// ü on interval i (between grid points i and i + 1).
-    pub fn ddu_on(&self, i: usize) -> f64 {
+    pub(crate) fn ddu_on(&self, i: usize) -> f64 {
         (self.x[i + 1] - self.x[i]) / (2.0 * (self.u[i + 1] - self.u[i]))
     }
 

@@ -23,12 +23,12 @@ use super::bounds::{Bounds, largest_root};
 use super::grid::Grid;
 
 /// The forward-pass x_i and the MVC x_max,i at every grid point.
-pub struct ScanResult {
-    pub x: Vec<f64>,
-    pub mvc: Vec<f64>,
+pub(crate) struct ScanResult {
+    pub(crate) x: Vec<f64>,
+    pub(crate) mvc: Vec<f64>,
 }
 
-pub fn scan(grid: &Grid, bounds: &Bounds) -> ScanResult {
+pub(crate) fn scan(grid: &Grid, bounds: &Bounds) -> ScanResult {
     let n = grid.len();
     let mut mvc = vec![0.0; n];
     let mut guess = 1.0;
