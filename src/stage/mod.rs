@@ -9,7 +9,7 @@
 //! (`constraints::travel::check_travel`) rejects a toolpath that moves along it.
 
 mod default;
-pub mod piezo;
+pub(crate) mod piezo;
 mod toml;
 
 pub use self::toml::StageError;
@@ -19,7 +19,7 @@ use crate::units::LengthUnit;
 use serde::Serialize;
 
 /// Axis names in index order.
-pub const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+pub(crate) const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
 /// A positioning stage: its length unit, servo rate, optional tangential speed cap and up to
 /// three axes (x, y, z).
@@ -55,7 +55,7 @@ pub struct Axis {
 
 impl Axis {
     /// The highest derivative order this axis limits: 2 (acceleration) … 5 (crackle).
-    pub fn highest_limited_order(&self) -> usize {
+    pub(crate) fn highest_limited_order(&self) -> usize {
         if self.crackle.is_some() {
             5
         } else if self.jounce.is_some() {
@@ -68,7 +68,7 @@ impl Axis {
     }
 
     /// The limit on the k-th time derivative of position (1 = velocity … 5 = crackle).
-    pub fn limit(&self, order: usize) -> Option<f64> {
+    pub(crate) fn limit(&self, order: usize) -> Option<f64> {
         match order {
             1 => Some(self.velocity),
             2 => Some(self.acceleration),
@@ -95,13 +95,8 @@ impl Stage {
             .unwrap_or(2)
     }
 
-    /// `["x", "y", "z"]`.
-    pub fn axis_names() -> [&'static str; 3] {
-        AXIS_NAMES
-    }
-
     /// The present axes with their indices.
-    pub fn present_axes(&self) -> impl Iterator<Item = (usize, &Axis)> {
+    pub(crate) fn present_axes(&self) -> impl Iterator<Item = (usize, &Axis)> {
         self.axes
             .iter()
             .enumerate()
@@ -109,7 +104,7 @@ impl Stage {
     }
 
     /// Metres per stage length unit (for the piezo model's SI parameters).
-    pub fn metres_per_unit(&self) -> f64 {
+    pub(crate) fn metres_per_unit(&self) -> f64 {
         self.units.in_um() * 1e-6
     }
 }

@@ -49,29 +49,29 @@ const M_PER_UM: f64 = 1e-6;
 
 impl Piezo {
     /// Stack extension δ (m) at axis position `x` (stage units).
-    pub fn extension_m(&self, x: f64, metres_per_unit: f64) -> f64 {
+    pub(crate) fn extension_m(&self, x: f64, metres_per_unit: f64) -> f64 {
         (x - self.retracted_at) * metres_per_unit
     }
 
     /// Largest push F_b·(1 − δ/δ_f) (N) at extension δ (m); negative beyond the free stroke.
-    pub fn max_push_n(&self, extension_m: f64) -> f64 {
+    pub(crate) fn max_push_n(&self, extension_m: f64) -> f64 {
         self.blocked_force_n * (1.0 - extension_m / (self.free_stroke_um * M_PER_UM))
     }
 
     /// The force the motion needs, F = m·a + c·v + k·δ + F_p (N), with position, velocity and
     /// acceleration in stage units.
-    pub fn required_force_n(&self, x: f64, v: f64, a: f64, metres_per_unit: f64) -> f64 {
+    pub(crate) fn required_force_n(&self, x: f64, v: f64, a: f64, metres_per_unit: f64) -> f64 {
         self.static_force_n(x, metres_per_unit)
             + (self.moving_mass_kg * a + self.damping_n_s_per_m * v) * metres_per_unit
     }
 
     /// Force to hold position x at rest: k·δ + F_p (N).
-    pub fn static_force_n(&self, x: f64, metres_per_unit: f64) -> f64 {
+    pub(crate) fn static_force_n(&self, x: f64, metres_per_unit: f64) -> f64 {
         self.flexure_stiffness_n_per_m * self.extension_m(x, metres_per_unit) + self.preload_n
     }
 
     /// The admissible force interval [0, F_max(δ)] at position x (empty when F_max < 0).
-    pub fn envelope_n(&self, x: f64, metres_per_unit: f64) -> (f64, f64) {
+    pub(crate) fn envelope_n(&self, x: f64, metres_per_unit: f64) -> (f64, f64) {
         (0.0, self.max_push_n(self.extension_m(x, metres_per_unit)))
     }
 }
