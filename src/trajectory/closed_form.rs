@@ -79,24 +79,27 @@ impl Profile for Trapezoid {
     }
 }
 
-/// Jerk-limited rest-to-rest motion over [u0, u1] at constant u⃛ = j (no cruise).
+/// Jerk-limited rest-to-rest motion over [u0, u1] at constant u⃛ = j (no cruise); an exact
+/// case for the trajectory tests.
+#[cfg(test)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JerkTriangle {
-    pub u0: f64,
-    pub u1: f64,
-    pub j: f64,
+pub(crate) struct JerkTriangle {
+    pub(crate) u0: f64,
+    pub(crate) u1: f64,
+    pub(crate) j: f64,
 }
 
+#[cfg(test)]
 impl JerkTriangle {
     fn half_s(&self) -> f64 {
         (3.0 * (self.u1 - self.u0) / self.j).cbrt()
     }
 
-    pub fn duration_s(&self) -> f64 {
+    pub(crate) fn duration_s(&self) -> f64 {
         2.0 * self.half_s()
     }
 
-    pub fn u_at(&self, t: f64) -> f64 {
+    pub(crate) fn u_at(&self, t: f64) -> f64 {
         let d = self.duration_s();
         let t = t.clamp(0.0, d);
         if t <= 0.5 * d {
@@ -107,6 +110,7 @@ impl JerkTriangle {
     }
 }
 
+#[cfg(test)]
 impl Profile for JerkTriangle {
     fn u_range(&self) -> (f64, f64) {
         (self.u0, self.u1)

@@ -7,10 +7,10 @@
 
 pub mod closed_form;
 
-pub mod table;
+pub(crate) mod table;
 #[cfg(test)]
 mod tests;
-pub mod timeline;
+pub(crate) mod timeline;
 
 pub use timeline::{LAST_SAMPLE_SNAP_REL, Samples, Trajectory, TrajectoryError};
 

@@ -24,9 +24,9 @@ use crate::quadrature::{gauss8, lobatto8};
 
 /// A piece is accepted when the 8-point Gauss rule, two half-rules and the 8-point Lobatto rule
 /// agree to this relative error.
-pub const PIECE_REL_TOL: f64 = 1e-13;
+pub(crate) const PIECE_REL_TOL: f64 = 1e-13;
 /// … or to this absolute time (seconds), for pieces whose own time is negligible.
-pub const PIECE_ABS_TOL_S: f64 = 1e-15;
+pub(crate) const PIECE_ABS_TOL_S: f64 = 1e-15;
 /// Halvings of an initial piece stop here (2⁻⁴⁰ of the piece): kinks in u̇ (the time-optimal
 /// reference's switching points) converge only algebraically.
 const MAX_DEPTH: u32 = 40;
@@ -45,20 +45,20 @@ const MAX_SOLVE_ITERATIONS: usize = 100;
 
 /// How a piece maps τ ∈ [0, 1] onto [u_a, u_b].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PieceMap {
+pub(crate) enum PieceMap {
     Linear,
     RestAtStart { q: f64 },
     RestAtEnd { q: f64 },
 }
 
 #[derive(Debug, Clone, Copy)]
-pub struct Piece {
-    pub u_a: f64,
-    pub u_b: f64,
+pub(crate) struct Piece {
+    pub(crate) u_a: f64,
+    pub(crate) u_b: f64,
     /// Move-local times at u_a and u_b.
-    pub t_a: f64,
-    pub t_b: f64,
-    pub map: PieceMap,
+    pub(crate) t_a: f64,
+    pub(crate) t_b: f64,
+    pub(crate) map: PieceMap,
 }
 
 impl Piece {
@@ -66,7 +66,7 @@ impl Piece {
         self.u_b - self.u_a
     }
 
-    pub fn u_of(&self, tau: f64) -> f64 {
+    pub(crate) fn u_of(&self, tau: f64) -> f64 {
         match self.map {
             PieceMap::Linear => self.u_a + self.h() * tau,
             PieceMap::RestAtStart { q } => self.u_a + self.h() * tau.powf(q),
@@ -127,24 +127,24 @@ impl Piece {
 
 /// Where the last inversion ended, to start the next one close by.
 #[derive(Debug, Clone, Copy)]
-pub struct SolveHint {
-    pub piece: usize,
-    pub tau: f64,
-    pub s: f64,
-    pub rate: f64,
+pub(crate) struct SolveHint {
+    pub(crate) piece: usize,
+    pub(crate) tau: f64,
+    pub(crate) s: f64,
+    pub(crate) rate: f64,
 }
 
 /// The tabulated move.
-pub struct MoveTable {
-    pub profile: Box<dyn Profile>,
-    pub pieces: Vec<Piece>,
-    pub duration_s: f64,
+pub(crate) struct MoveTable {
+    pub(crate) profile: Box<dyn Profile>,
+    pub(crate) pieces: Vec<Piece>,
+    pub(crate) duration_s: f64,
 }
 
 impl MoveTable {
     /// Tabulates the time of a profile at rest at both ends (precondition: u̇ > 0 inside,
     /// rest_exponent m > 1). A non-finite duration is reported by the caller.
-    pub fn build(profile: Box<dyn Profile>) -> MoveTable {
+    pub(crate) fn build(profile: Box<dyn Profile>) -> MoveTable {
         let (u0, u1) = profile.u_range();
         let q = rest_substitution_power(profile.rest_exponent());
         let mut raw = Vec::new();
@@ -174,14 +174,14 @@ impl MoveTable {
     }
 
     /// Index of the piece holding move-local time t (the last for t ≥ duration).
-    pub fn locate(&self, t: f64) -> usize {
+    pub(crate) fn locate(&self, t: f64) -> usize {
         let i = self.pieces.partition_point(|p| p.t_b <= t);
         i.min(self.pieces.len() - 1)
     }
 
     /// u at move-local time t ∈ [0, duration], inside piece `index`; `hint` from the previous
     /// sample (same piece) speeds Newton up but never changes the answer beyond rounding.
-    pub fn solve(&self, index: usize, t: f64, hint: Option<SolveHint>) -> (f64, SolveHint) {
+    pub(crate) fn solve(&self, index: usize, t: f64, hint: Option<SolveHint>) -> (f64, SolveHint) {
         let piece = &self.pieces[index];
         let profile = &*self.profile;
         let target = piece.s_target(t);
@@ -289,7 +289,7 @@ fn initial_pieces(u0: f64, u1: f64, q: f64) -> Vec<(f64, f64, PieceMap)> {
 /// q = m/(m − 1) makes the rest-end integrand smooth (see the module docs). m ≤ 1 would mean
 /// the profile never reaches rest in finite time; it is clamped so the table stays finite and
 /// the caller's duration check reports the problem.
-pub fn rest_substitution_power(m: f64) -> f64 {
+pub(crate) fn rest_substitution_power(m: f64) -> f64 {
     const MAX_Q: f64 = 16.0;
     if m.is_finite() && m > 1.0 {
         (m / (m - 1.0)).min(MAX_Q)
