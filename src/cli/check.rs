@@ -8,7 +8,7 @@ use std::io::BufRead;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Setpoint file (CSV or binary, detected), `-` reads stdin.
     pub setpoints: String,
     /// Stage description (TOML); the built-in stage when absent.
@@ -24,7 +24,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: Args) -> Result<Outcome> {
+pub(crate) fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let toolpath = match &args.program {
         Some(p) => {

@@ -13,13 +13,13 @@ use clap::{Parser, Subcommand};
 /// jounce and crackle limits and its piezo force envelope allow.
 #[derive(Debug, Parser)]
 #[command(name = "nanofeed", version, about, long_about = None)]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     pub command: Command,
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// Parse a program and print its blocks, segments, length, bounds, rest points, warnings.
     Parse(parse::Args),
     /// Plan a program on a stage and write the setpoint file.
@@ -31,13 +31,13 @@ pub enum Command {
 /// How a successful run ended; the value is the process exit code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
-pub enum Outcome {
+pub(crate) enum Outcome {
     Ok = 0,
     LimitsViolated = 1,
     Error = 2,
 }
 
-pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
+pub(crate) fn run(cli: Cli) -> anyhow::Result<Outcome> {
     match cli.command {
         Command::Parse(args) => parse::run(args),
         Command::Plan(args) => plan::run(args),
@@ -46,7 +46,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
 }
 
 /// True when the error is a write to a closed pipe (`nanofeed … | head`).
-pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+pub(crate) fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain().any(|cause| {
         cause
             .downcast_ref::<std::io::Error>()
@@ -55,7 +55,7 @@ pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
 }
 
 /// Located diagnostics print as they are; anything else as `nanofeed: error: …`.
-pub fn render_error(err: &anyhow::Error) -> String {
+pub(crate) fn render_error(err: &anyhow::Error) -> String {
     if let Some(d) = err.downcast_ref::<nanofeed::diag::Diagnostic>() {
         return d.render(nanofeed::diag::Severity::Error);
     }

@@ -23,7 +23,7 @@ use std::io::{Read, Write};
 const TEXT_REST_POINTS: usize = 20;
 
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// The program: G-code (.ngc, .nc, .gcode, .tap, …) or a spline-path point list (.txt,
     /// .csv, .dat, …; other names are told apart by content). `-` reads standard input,
     /// named `<stdin>` in messages.
@@ -65,7 +65,7 @@ impl From<StageUnit> for LengthUnit {
 }
 
 /// Reads the program text; non-UTF-8 input is a located error at the first bad byte.
-pub fn read_program(path: &str) -> anyhow::Result<(String, String)> {
+pub(crate) fn read_program(path: &str) -> anyhow::Result<(String, String)> {
     let (name, bytes) = if path == "-" {
         let mut buf = Vec::new();
         std::io::stdin()
@@ -241,7 +241,7 @@ fn write_text(out: &mut impl Write, s: &Summary) -> std::io::Result<()> {
     writeln!(out, "warnings: {}", s.warnings.len())
 }
 
-pub fn run(args: Args) -> anyhow::Result<Outcome> {
+pub(crate) fn run(args: Args) -> anyhow::Result<Outcome> {
     let options = ParseOptions {
         stage_unit: args.stage_unit.into(),
         program_in_stage_units: args.program_in_stage_units,

@@ -31,14 +31,14 @@ impl From<FormatArg> for Format {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlannerChoice {
+pub(crate) enum PlannerChoice {
     Heuristic,
     Optimal,
 }
 
 /// How the program is read (shared with `check --program`).
 #[derive(Debug, Clone, clap::Args)]
-pub struct ProgramArgs {
+pub(crate) struct ProgramArgs {
     /// Read program coordinates as stage units (ignore G20/G21 and unit directives).
     #[arg(long)]
     pub program_in_stage_units: bool,
@@ -51,7 +51,7 @@ pub struct ProgramArgs {
 }
 
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// G-code or spline-path program; `-` reads stdin.
     pub program: String,
     /// Stage description (TOML); the built-in 100 µm XY stage when absent.
@@ -100,7 +100,7 @@ pub struct Args {
     pub rerun_points: usize,
 }
 
-pub fn run(args: Args) -> Result<Outcome> {
+pub(crate) fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;

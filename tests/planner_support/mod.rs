@@ -10,7 +10,7 @@ use nanofeed::stage::{Axis, Stage};
 use nanofeed::trajectory::Section;
 use nanofeed::units::LengthUnit;
 
-pub fn meta() -> SegmentMeta {
+pub(crate) fn meta() -> SegmentMeta {
     SegmentMeta {
         line: 1,
         kind: MotionKind::Linear,
@@ -19,11 +19,11 @@ pub fn meta() -> SegmentMeta {
     }
 }
 
-pub fn v3(x: f64, y: f64) -> Vector3<f64> {
+pub(crate) fn v3(x: f64, y: f64) -> Vector3<f64> {
     Vector3::new(x, y, 0.0)
 }
 
-pub fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Toolpath {
+pub(crate) fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Toolpath {
     let mut b = ToolpathBuilder::new(LengthUnit::Um, p0);
     b.push_line(p0, p1, meta());
     b.finish(1)
@@ -31,7 +31,7 @@ pub fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Toolpath {
 
 /// Full circle of radius r about c from angle 0, as `pieces` cubic Bézier arcs
 /// (control distance 4/3·tan(θ/4)·r: tangent-continuous, radius error ~1e-6 r for 8 pieces).
-pub fn circle(c: Vector3<f64>, r: f64, pieces: usize) -> Toolpath {
+pub(crate) fn circle(c: Vector3<f64>, r: f64, pieces: usize) -> Toolpath {
     let th = std::f64::consts::TAU / pieces as f64;
     let k = 4.0 / 3.0 * (th / 4.0).tan() * r;
     let pt = |a: f64| c + Vector3::new(r * a.cos(), r * a.sin(), 0.0);
@@ -49,7 +49,7 @@ pub fn circle(c: Vector3<f64>, r: f64, pieces: usize) -> Toolpath {
 
 /// Interpolating closed C2 cubic spline through points (periodic, chord-length parameter u,
 /// so the toolpath is C2 in u: P''' alone jumps at the joints).
-pub fn closed_spline(points: &[Vector3<f64>]) -> Toolpath {
+pub(crate) fn closed_spline(points: &[Vector3<f64>]) -> Toolpath {
     let n = points.len();
     let chord: Vec<f64> = (0..n)
         .map(|i| (points[(i + 1) % n] - points[i]).norm())
@@ -91,7 +91,7 @@ pub fn closed_spline(points: &[Vector3<f64>]) -> Toolpath {
 
 /// A NACA-like symmetric-ish airfoil outline (chord `chord`, thickness 12 %), closed, with
 /// points clustered at the leading edge (cosine spacing).
-pub fn airfoil(chord: f64, per_side: usize) -> Toolpath {
+pub(crate) fn airfoil(chord: f64, per_side: usize) -> Toolpath {
     let t = 0.12;
     let y = |x: f64| {
         5.0 * t
@@ -122,7 +122,7 @@ pub fn airfoil(chord: f64, per_side: usize) -> Toolpath {
 
 /// A stage with the same limits on x and y (z absent), no piezo, huge travel, servo rate
 /// `rate_hz`; `limits` = [v, a, jerk, jounce, crackle] (v and a required).
-pub fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
+pub(crate) fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
     let axis = Axis {
         travel: [-1.0e6, 1.0e6],
         velocity: limits[0].expect("velocity"),
@@ -144,7 +144,7 @@ pub fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
 /// time grid t = k·T is built here independently (t(u) by adaptive Simpson-free midpoint
 /// integration of 1/u̇ on a fine u grid, then inverted by interpolation), and each limit is
 /// evaluated with the project's constraints on the motion at those u.
-pub fn servo_max_utilisation(toolpath: &Toolpath, plan: &Plan, stage: &Stage) -> f64 {
+pub(crate) fn servo_max_utilisation(toolpath: &Toolpath, plan: &Plan, stage: &Stage) -> f64 {
     let constraints = for_stage(stage);
     let period = stage.period_s();
     let mut worst: f64 = 0.0;
@@ -190,12 +190,12 @@ pub fn servo_max_utilisation(toolpath: &Toolpath, plan: &Plan, stage: &Stage) ->
 /// Test-side time-optimal reference for velocity/acceleration-type limits (bi-directional
 /// scan on a uniform grid, constant ü per cell, so the time 2h/(u̇ᵢ + u̇ᵢ₊₁) is exact for it).
 /// Returns the traverse time of [a, b]. Independent of the planner and of `src/reference`.
-pub fn reference_time(toolpath: &Toolpath, stage: &Stage, sec: (f64, f64), cells: usize) -> f64 {
+pub(crate) fn reference_time(toolpath: &Toolpath, stage: &Stage, sec: (f64, f64), cells: usize) -> f64 {
     reference_curve(toolpath, stage, sec, cells).0
 }
 
 /// The reference's time and its (u, u̇) curve.
-pub fn reference_curve(
+pub(crate) fn reference_curve(
     toolpath: &Toolpath,
     stage: &Stage,
     (a, b): (f64, f64),
@@ -274,7 +274,7 @@ impl nanofeed::trajectory::Profile for CurveProfile {
 }
 
 /// The planner context of a stage with the test reference plugged in (for warm starts).
-pub fn context_with_reference(stage: &Stage) -> nanofeed::planner::PlanContext {
+pub(crate) fn context_with_reference(stage: &Stage) -> nanofeed::planner::PlanContext {
     let mut ctx = nanofeed::planner::PlanContext::from_stage(stage);
     let st = stage.clone();
     ctx.reference = Some(Box::new(
@@ -296,7 +296,7 @@ pub fn context_with_reference(stage: &Stage) -> nanofeed::planner::PlanContext {
 
 /// A closed Lissajous figure x = 50 + 40 sin(3θ), y = 50 + 40 sin(2θ + π/4), as an
 /// interpolating closed spline through `points` points.
-pub fn lissajous(points: usize) -> Toolpath {
+pub(crate) fn lissajous(points: usize) -> Toolpath {
     let pts: Vec<_> = (0..points)
         .map(|k| {
             let th = std::f64::consts::TAU * k as f64 / points as f64;
@@ -310,7 +310,7 @@ pub fn lissajous(points: usize) -> Toolpath {
 }
 
 /// A C2 circle: the closed interpolating spline through `points` equally spaced points.
-pub fn c2_circle(c: Vector3<f64>, r: f64, points: usize) -> Toolpath {
+pub(crate) fn c2_circle(c: Vector3<f64>, r: f64, points: usize) -> Toolpath {
     let pts: Vec<_> = (0..points)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / points as f64;
