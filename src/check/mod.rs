@@ -44,12 +44,16 @@ const PADDING: usize = 5;
 /// Why a file could not be checked (exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum CheckError {
+    /// The file could not be read (its name, the I/O error).
     #[error("{0}: {1}")]
     Io(String, #[source] std::io::Error),
+    /// The binary file is malformed (its name, the decoder's error).
     #[error("{0}: {1}")]
     Binary(String, #[source] BinError),
+    /// A CSV header or row could not be read (located at the offending line).
     #[error("{0}")]
     Malformed(Box<crate::diag::Diagnostic>),
+    /// The file holds no samples (its name).
     #[error("{0}: no samples")]
     Empty(String),
 }

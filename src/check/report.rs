@@ -16,33 +16,46 @@ use std::fmt::Write;
 /// What a report row checks; serialised as the stable names listed above.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Quantity {
+    /// Sample times against t = k·T (peak: largest |t_k − t₀ − kT|/T).
     #[serde(rename = "period")]
     Period,
+    /// The period announced in the file (binary header) against the samples' period.
     #[serde(rename = "header period")]
     HeaderPeriod,
+    /// Lowest position of an axis against its travel minimum.
     #[serde(rename = "travel min")]
     TravelMin,
+    /// Highest position of an axis against its travel maximum.
     #[serde(rename = "travel max")]
     TravelMax,
+    /// An axis the stage lacks: largest |x − x₀| (it must not move).
     #[serde(rename = "still")]
     Still,
+    /// Speed of the first sample (the motion starts at rest).
     #[serde(rename = "start at rest")]
     StartAtRest,
+    /// Speed of the last sample (the motion ends at rest).
     #[serde(rename = "end at rest")]
     EndAtRest,
     /// The n-th time derivative of an axis position, n = 1 (velocity) … 5 (crackle).
     #[serde(rename = "velocity")]
     Velocity,
+    /// Second time derivative of an axis position.
     #[serde(rename = "acceleration")]
     Acceleration,
+    /// Third time derivative of an axis position.
     #[serde(rename = "jerk")]
     Jerk,
+    /// Fourth time derivative of an axis position (snap).
     #[serde(rename = "jounce")]
     Jounce,
+    /// Fifth time derivative of an axis position.
     #[serde(rename = "crackle")]
     Crackle,
+    /// Piezo actuator force against its envelope (peak and limit are utilisations).
     #[serde(rename = "piezo force")]
     PiezoForce,
+    /// Tangential speed against the stage's feed cap.
     #[serde(rename = "feed")]
     Feed,
 }
@@ -97,27 +110,43 @@ impl std::fmt::Display for Quantity {
     }
 }
 
+/// One check: the peak of a quantity on an axis, against its limit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LimitRow {
+    /// `x`, `y`, `z`, `path` (feed, deviation) or `time` (period).
     pub axis: String,
+    /// What is checked.
     pub quantity: Quantity,
+    /// Largest value found, in stage units and seconds (the quantity's own unit).
     pub peak: f64,
+    /// The stage's limit in the same unit; `None` when the stage sets none.
     pub limit: Option<f64>,
+    /// peak / limit (≤ 1 passes, up to the check's rounding slack).
     pub utilisation: Option<f64>,
     /// Time of the peak (s).
     pub at_s: f64,
+    /// The row passes.
     pub ok: bool,
 }
 
+/// The outcome of checking a setpoint file against a stage: one row per check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckReport {
+    /// Every row passes.
     pub ok: bool,
+    /// `csv` or `bin`.
     pub format: String,
+    /// Number of samples read.
     pub samples: u64,
+    /// Sample period T (s).
     pub period_s: f64,
+    /// Time of the last sample (s).
     pub duration_s: f64,
+    /// Largest distance of a sample from the program's toolpath (stage units), when a program was given.
     pub max_path_deviation: Option<f64>,
+    /// Time of that largest deviation (s).
     pub max_path_deviation_at_s: Option<f64>,
+    /// The checks, in table order.
     pub rows: Vec<LimitRow>,
 }
 
