@@ -73,27 +73,38 @@ impl Constraint for Travel {
 /// Why a toolpath cannot run on a stage at all.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TravelError {
+    /// A point of the path lies outside an axis's travel.
     #[error(
         "line {line}: the path reaches {axis} = {value} {unit}, outside the stage travel \
          [{}, {}] {unit}", travel[0], travel[1]
     )]
     OutOfTravel {
+        /// Axis name (`x`, `y`, `z`).
         axis: &'static str,
+        /// The offending coordinate (stage units).
         value: f64,
+        /// The axis's travel `[min, max]` (stage units).
         travel: [f64; 2],
+        /// The stage's length unit.
         unit: &'static str,
         /// 1-based source line of the first offending block.
         line: usize,
     },
+    /// The path moves along an axis the stage does not have.
     #[error(
         "line {line}: the path moves along {axis} (from {from} to {to} {unit}) but the stage \
          has no {axis} axis"
     )]
     AbsentAxisMoves {
+        /// Axis name (`x`, `y`, `z`).
         axis: &'static str,
+        /// Coordinate at the start of the path (stage units).
         from: f64,
+        /// First coordinate that differs from it (stage units).
         to: f64,
+        /// The stage's length unit.
         unit: &'static str,
+        /// 1-based source line of the first offending block.
         line: usize,
     },
 }
