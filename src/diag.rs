@@ -8,14 +8,18 @@ use std::fmt;
 /// A 1-based position in a source text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Location {
+    /// Line, from 1.
     pub line: usize,
+    /// Column in characters, from 1.
     pub col: usize,
 }
 
 /// An error or warning tied to a place in a named source.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
+    /// Name of the source (`<stdin>` for standard input).
     pub file: String,
+    /// Where the highlighted span starts.
     pub location: Location,
     /// What went wrong, e.g. "two words from modal group 1 on one line".
     pub message: String,
@@ -108,9 +112,12 @@ impl fmt::Display for Diagnostic {
 
 impl std::error::Error for Diagnostic {}
 
+/// How a diagnostic is rendered: `error:` or `warning:`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Severity {
+    /// The job cannot go on.
     Error,
+    /// The job goes on; something was ignored or changed.
     Warning,
 }
 
