@@ -7,6 +7,7 @@ use std::fs::File;
 use std::io;
 use std::path::{Path, PathBuf};
 
+/// An output file being written beside its target, renamed onto it by [`AtomicFile::commit`].
 pub struct AtomicFile {
     target: PathBuf,
     temp: tempfile::NamedTempFile,

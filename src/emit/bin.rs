@@ -19,7 +19,9 @@ use super::RowSink;
 use super::columns::Column;
 use std::io::{self, Read, Write};
 
+/// First 8 bytes of every binary setpoint file.
 pub const MAGIC: [u8; 8] = *b"NFSETPT\0";
+/// The format version this build writes and reads.
 pub const VERSION: u32 = 1;
 /// Bytes collected before one write to the underlying writer.
 const FLUSH_BYTES: usize = 1 << 16;
@@ -92,20 +94,34 @@ impl<W: Write> RowSink for BinWriter<W> {
 /// What is wrong with a binary setpoint stream.
 #[derive(Debug, thiserror::Error)]
 pub enum BinError {
+    /// The first 8 bytes are not [`MAGIC`].
     #[error("not a nanofeed binary setpoint file (bad magic)")]
     BadMagic,
+    /// A version other than [`VERSION`].
     #[error("unsupported binary setpoint version {0} (this build reads version {VERSION})")]
     Version(u32),
+    /// The header is inconsistent (column count, names, period).
     #[error("header: {0}")]
     Header(String),
+    /// The stream ends inside a frame.
     #[error("truncated frame {frame}: {bytes} of {frame_bytes} bytes")]
     Truncated {
+        /// Index of the truncated frame (from 0).
         frame: u64,
+        /// Bytes of it present.
         bytes: usize,
+        /// Bytes of a whole frame (8 × columns).
         frame_bytes: usize,
     },
+    /// The header announces N > 0 samples and the file holds another number.
     #[error("header announces {announced} samples, the file holds {found}")]
-    CountMismatch { announced: u64, found: u64 },
+    CountMismatch {
+        /// Sample count N in the header.
+        announced: u64,
+        /// Frames actually read.
+        found: u64,
+    },
+    /// The underlying reader failed.
     #[error("reading binary setpoints: {0}")]
     Io(#[from] io::Error),
 }
@@ -113,8 +129,11 @@ pub enum BinError {
 /// The decoded header.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BinHeader {
+    /// Format version (1).
     pub version: u32,
+    /// Column names in frame order (`t,x,y,z,…`).
     pub columns: Vec<String>,
+    /// Sample period T (s).
     pub period_s: f64,
     /// 0 when unknown.
     pub count: u64,
@@ -123,6 +142,7 @@ pub struct BinHeader {
 /// A frame-by-frame reader.
 pub struct BinReader<R: Read> {
     input: R,
+    /// The header, decoded when the reader was opened.
     pub header: BinHeader,
     frames_read: u64,
     bytes: Vec<u8>,

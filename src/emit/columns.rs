@@ -9,23 +9,40 @@ use crate::kinematics::{UMotion, axis_derivatives};
 use crate::path::Toolpath;
 use nalgebra::Vector3;
 
+/// A setpoint column: the base `t,x,y,z` and the optional extras of `--columns`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum Column {
+    /// `t`: sample time k·T (s).
     T,
+    /// `x`: position (stage units).
     X,
+    /// `y`: position (stage units).
     Y,
+    /// `z`: position (stage units).
     Z,
+    /// `vx`: planned velocity (stage units/s).
     Vx,
+    /// `vy`: planned velocity (stage units/s).
     Vy,
+    /// `vz`: planned velocity (stage units/s).
     Vz,
+    /// `ax`: planned acceleration (stage units/s²).
     Ax,
+    /// `ay`: planned acceleration (stage units/s²).
     Ay,
+    /// `az`: planned acceleration (stage units/s²).
     Az,
+    /// `jx`: planned jerk (stage units/s³).
     Jx,
+    /// `jy`: planned jerk (stage units/s³).
     Jy,
+    /// `jz`: planned jerk (stage units/s³).
     Jz,
+    /// `feed`: planned tangential speed |v| (stage units/s).
     Feed,
+    /// `u`: path parameter (stage units, ≈ arc length).
     U,
+    /// `line`: 1-based source line of the block being executed.
     Line,
 }
 
@@ -70,6 +87,7 @@ impl Column {
         }
     }
 
+    /// The column named `name` (`t`, `vx`, `feed`, …), `None` for an unknown name.
     pub fn from_name(name: &str) -> Option<Column> {
         BASE_COLUMNS
             .into_iter()

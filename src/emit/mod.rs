@@ -36,6 +36,7 @@ pub enum Format {
 pub trait RowSink {
     /// `count` is the number of rows that will follow (0 when unknown).
     fn header(&mut self, columns: &[Column], period_s: f64, count: u64) -> std::io::Result<()>;
+    /// One row: the values in header column order.
     fn row(&mut self, values: &[f64]) -> std::io::Result<()>;
     /// Flushes everything written so far.
     fn finish(&mut self) -> std::io::Result<()>;

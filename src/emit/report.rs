@@ -24,50 +24,85 @@ use crate::pipeline::VerifiedPlan;
 use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 
+/// Value of the report's `version` field.
 pub const REPORT_VERSION: u32 = 1;
 
+/// The planned duration after one scan of the planner's search.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ScanRow {
+    /// Scan number, from 1.
     pub scan: usize,
+    /// Planned duration after that scan (s).
     pub duration_s: f64,
 }
 
+/// Peaks and utilisations of one axis, measured on the emitted samples.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisReport {
+    /// `x`, `y` or `z`.
     pub axis: &'static str,
+    /// Largest |velocity| (stage units/s).
     pub peak_v: f64,
+    /// Largest |acceleration| (stage units/s²).
     pub peak_a: f64,
+    /// Largest |jerk| (stage units/s³).
     pub peak_j: f64,
+    /// Largest |jounce| (stage units/s⁴).
     pub peak_s: f64,
+    /// Largest |crackle| (stage units/s⁵).
     pub peak_c: f64,
+    /// `peak_v` / velocity limit.
     pub util_v: Option<f64>,
+    /// `peak_a` / acceleration limit.
     pub util_a: Option<f64>,
+    /// `peak_j` / jerk limit (`None` when the stage sets none).
     pub util_j: Option<f64>,
+    /// `peak_s` / jounce limit (`None` when the stage sets none).
     pub util_s: Option<f64>,
+    /// `peak_c` / crackle limit (`None` when the stage sets none).
     pub util_c: Option<f64>,
     /// Largest force demand as a share of the piezo envelope (null without a piezo block).
     pub util_piezo: Option<f64>,
 }
 
+/// The JSON report of a plan (the module docs list its stable fields).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport {
+    /// [`REPORT_VERSION`].
     pub version: u32,
+    /// Program name as given (file name or `<stdin>`).
     pub program: String,
+    /// The stage's length unit (`nm`, `um`, `mm`).
     pub units: &'static str,
+    /// Planned duration D (s).
     pub duration_s: f64,
+    /// Time-optimal reference duration D* (s), when computed.
     pub optimal_s: Option<f64>,
+    /// D / D*.
     pub ratio: Option<f64>,
+    /// Number of feedrate knots over all sections.
     pub knots: usize,
+    /// Duration after each scan of the search.
     pub scans: Vec<ScanRow>,
+    /// Number of emitted samples.
     pub samples: u64,
+    /// Sample period T (s).
     pub period_s: f64,
+    /// Largest tangential speed |Δx|/T (stage units/s).
     pub peak_feed: f64,
+    /// `peak_feed` / the stage's feed cap (`None` without one).
     pub util_feed: Option<f64>,
+    /// Per-axis peaks, for the stage's present axes.
     pub axes: Vec<AxisReport>,
+    /// Largest utilisation of any limit (every order, piezo, feed).
     pub max_utilisation: f64,
+    /// Time and peak feed per source block, in order of execution.
     pub blocks: Vec<BlockStat>,
+    /// Wall time of the planner (s).
     pub planning_s: f64,
+    /// Parser and pipeline warnings, rendered.
     pub warnings: Vec<String>,
+    /// Slow-downs applied to pass the servo-rate check, described.
     pub repairs: Vec<String>,
 }
 

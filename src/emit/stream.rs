@@ -10,11 +10,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Rows between two progress callbacks.
 const PROGRESS_EVERY: u64 = 1 << 16;
 
+/// Why emission stopped; no partial file is left behind by the CLI's atomic output.
 #[derive(Debug, thiserror::Error)]
 pub enum EmitError {
     /// Writing failed; the io error is the source (a closed pipe is `BrokenPipe`).
     #[error("writing setpoints failed")]
     Io(#[from] std::io::Error),
+    /// SIGINT or SIGTERM arrived (the cancel flag was set).
     #[error("interrupted by a signal; no output was written")]
     Interrupted,
 }
@@ -22,6 +24,7 @@ pub enum EmitError {
 /// Per-block statistics (block = source line).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct BlockStat {
+    /// 1-based source line of the block.
     pub line: usize,
     /// Samples spent in the block × period.
     pub time_s: f64,
@@ -32,9 +35,13 @@ pub struct BlockStat {
 /// What was emitted, with the planned (analytic) peaks.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EmitSummary {
+    /// Rows written.
     pub samples: u64,
+    /// Sample period T (s).
     pub period_s: f64,
+    /// Time of the last row (s).
     pub duration_s: f64,
+    /// Largest planned tangential speed |v| (stage units/s).
     pub peak_feed: f64,
     /// `peak[order − 1][axis]`: largest |v|, |a|, |j|, |s|, |c| per axis (order 1 … 5).
     pub peak: [[f64; 3]; 5],
