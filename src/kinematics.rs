@@ -14,7 +14,9 @@ use nalgebra::Vector3;
 /// Path geometry at one parameter value: `d[k]` is the k-th derivative dᵏP/duᵏ (d[0] = P).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathSample {
+    /// Path parameter (stage units, ≈ arc length).
     pub u: f64,
+    /// `d[k]` = dᵏP/duᵏ for k = 0 … 5 (stage units per unit of u to the k).
     pub d: [Vector3<f64>; 6],
     /// Tangential speed cap of the block at this sample (stage units/s); infinite if none.
     pub feed_cap: f64,
@@ -25,9 +27,11 @@ pub struct PathSample {
 pub struct UMotion(pub [f64; 5]);
 
 impl UMotion {
+    /// All derivatives zero: standing still.
     pub fn at_rest() -> Self {
         UMotion([0.0; 5])
     }
+    /// u̇, the parameter speed (stage units/s).
     pub fn ud(&self) -> f64 {
         self.0[0]
     }
