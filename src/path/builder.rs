@@ -12,6 +12,7 @@ pub const CORNER_ANGLE_RAD: f64 = 1e-6;
 /// Rest points closer than this in u are the same place.
 pub(crate) const SAME_POINT_U: f64 = 1e-12;
 
+/// Builds a [`Toolpath`](crate::path::Toolpath) piece by piece: smooth joints speed-matched, corners and rests recorded.
 pub struct ToolpathBuilder {
     unit: LengthUnit,
     origin: Vector3<f64>,
@@ -25,6 +26,7 @@ pub struct ToolpathBuilder {
 }
 
 impl ToolpathBuilder {
+    /// An empty path in `unit` starting at `origin`.
     pub fn new(unit: LengthUnit, origin: Vector3<f64>) -> Self {
         ToolpathBuilder {
             unit,
@@ -79,10 +81,12 @@ impl ToolpathBuilder {
         });
     }
 
+    /// Appends the straight line p0 → p1 (a zero-length line adds nothing).
     pub fn push_line(&mut self, p0: Vector3<f64>, p1: Vector3<f64>, meta: SegmentMeta) {
         self.push(Cubic::line(p0, p1), meta);
     }
 
+    /// Appends the cubic Bézier with these control points, arc-length parametrised (a degenerate one adds nothing).
     pub fn push_bezier(&mut self, control: [Vector3<f64>; 4], meta: SegmentMeta) {
         self.push(Cubic::from_bezier(control), meta);
     }

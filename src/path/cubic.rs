@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 /// for the smooth speed |P'| of any non-degenerate cubic.
 const ARC_LENGTH_PIECES: usize = 8;
 
+/// One cubic piece P(s) = c₀ + c₁s + c₂s² + c₃s³, s ∈ [0, len].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cubic {
     /// Power-basis coefficients in the local parameter s.
@@ -63,6 +64,7 @@ impl Cubic {
         }
     }
 
+    /// P(s).
     pub fn position(&self, s: f64) -> Vector3<f64> {
         let [c0, c1, c2, c3] = self.c;
         c0 + (c1 + (c2 + c3 * s) * s) * s
@@ -87,10 +89,12 @@ impl Cubic {
         self.derivatives(s)[1].norm()
     }
 
+    /// P(0).
     pub fn start(&self) -> Vector3<f64> {
         self.c[0]
     }
 
+    /// P(len).
     pub fn end(&self) -> Vector3<f64> {
         self.position(self.len)
     }

@@ -58,7 +58,12 @@ pub enum EndCondition {
     Periodic,
     /// Given first derivatives S'(t₀) = start, S'(tₙ) = end (with respect to the knot
     /// parameter t; see [`unit_speed_tangent`]).
-    Clamped { start: V3, end: V3 },
+    Clamped {
+        /// S'(t₀).
+        start: V3,
+        /// S'(tₙ).
+        end: V3,
+    },
 }
 
 /// The derivative S' with direction `direction` and the magnitude the end chord has in the
@@ -68,22 +73,42 @@ pub fn unit_speed_tangent(direction: V3, chord: f64, parametrisation: Parametris
     direction.try_normalize(0.0).unwrap_or_default() * (chord / h)
 }
 
+/// Why points cannot be interpolated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SplineError {
+    /// Fewer points than the end condition needs.
     #[error("a spline needs at least {need} points, got {got}")]
-    TooFewPoints { need: usize, got: usize },
+    TooFewPoints {
+        /// The minimum for the end condition.
+        need: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// Two consecutive points coincide (a zero knot interval).
     #[error("points {index} and {next} coincide (zero knot interval)")]
-    CoincidentPoints { index: usize, next: usize },
+    CoincidentPoints {
+        /// Index of the first of the two points (from 0).
+        index: usize,
+        /// Index of the point equal to it.
+        next: usize,
+    },
+    /// A coordinate is NaN or infinite.
     #[error("point {index} is not finite")]
-    NotFinite { index: usize },
+    NotFinite {
+        /// Index of the point (from 0).
+        index: usize,
+    },
 }
 
 /// A solved spline: knots, interpolated points and moments (S'' at the knots), n + 1 of each
 /// for n pieces (for a periodic spline the last point and moment repeat the first).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CubicSpline {
+    /// Knot values t₀ … tₙ.
     pub knots: Vec<f64>,
+    /// Interpolated points S(tᵢ) (stage units).
     pub points: Vec<V3>,
+    /// Moments S''(tᵢ).
     pub moments: Vec<V3>,
 }
 
@@ -145,6 +170,7 @@ impl CubicSpline {
         })
     }
 
+    /// Number of cubic pieces n.
     pub fn pieces(&self) -> usize {
         self.points.len() - 1
     }

@@ -33,7 +33,9 @@ pub enum BlendMode {
     ExactStop,
     /// G64 with optional path tolerance P and naive-CAM tolerance Q (stage units).
     Blend {
+        /// P: largest allowed deviation from the path (stage units), if given.
         p_tolerance: Option<f64>,
+        /// Q: naive-CAM collinearity tolerance (stage units), if given.
         q_tolerance: Option<f64>,
     },
 }
@@ -43,37 +45,48 @@ pub enum BlendMode {
 pub struct SegmentMeta {
     /// 1-based source line of the block.
     pub line: usize,
+    /// G-code motion (or spline) that made the piece.
     pub kind: MotionKind,
     /// Programmed tangential speed cap in stage units per second (∞ for rapids).
     pub feed_cap: f64,
+    /// Path-control mode in force.
     pub blend: BlendMode,
 }
 
+/// One cubic piece placed on the global parameter u.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     /// Global parameter at the segment's start; it spans [u_start, u_start + cubic.len].
     pub u_start: f64,
+    /// The geometry, in its local parameter s = u − u_start.
     pub cubic: Cubic,
+    /// Source and caps.
     pub meta: SegmentMeta,
 }
 
 impl Segment {
+    /// Global parameter at the segment's end.
     pub fn u_end(&self) -> f64 {
         self.u_start + self.cubic.len
     }
 }
 
+/// Why the motion stops at a rest point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum RestKind {
+    /// The start of the program.
     Start,
+    /// The end of the program.
     End,
     /// A tangent discontinuity between consecutive pieces.
     Corner {
+        /// Turn of the tangent (degrees).
         angle_deg: f64,
     },
     /// G4: hold for a time.
     Dwell {
+        /// Dwell time (s).
         seconds: f64,
     },
     /// M0 / M1: a stop point (planned as a rest; playback may pause here).
@@ -99,7 +112,9 @@ impl RestKind {
 /// A point where the planned motion comes to rest (u̇ = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RestPoint {
+    /// Global parameter of the rest.
     pub u: f64,
+    /// Why it stops.
     pub kind: RestKind,
     /// 1-based source line that caused it.
     pub line: usize,
@@ -110,6 +125,7 @@ pub struct RestPoint {
 pub struct Toolpath {
     /// Length unit of every coordinate (the stage's unit).
     pub unit: LengthUnit,
+    /// Pieces in order of u (contiguous: each starts where the last ends).
     pub segments: Vec<Segment>,
     /// Sorted by u; always starts with `Start` at u = 0 and ends with `End` at the length.
     pub rest_points: Vec<RestPoint>,
@@ -152,6 +168,7 @@ impl Toolpath {
         }
     }
 
+    /// P(u), clamped to the ends (the origin for an empty path).
     pub fn position(&self, u: f64) -> Vector3<f64> {
         if self.segments.is_empty() {
             return self.origin;
