@@ -25,20 +25,28 @@ const SLOWDOWN_MARGIN: f64 = 1e-3;
 /// Rounds of slow-down before giving up.
 const MAX_ROUNDS: usize = 8;
 
+/// Why a plan's servo-rate samples could not be made to pass the independent check.
 #[derive(Debug, thiserror::Error)]
 pub enum ServoCheckError {
+    /// The planned sections do not form a trajectory.
     #[error("the planned trajectory is invalid: {0}")]
     Trajectory(#[from] TrajectoryError),
+    /// The checker could not run on the samples.
     #[error("verifying the planned samples: {0}")]
     Check(#[from] CheckError),
+    /// A limit is exceeded that a uniform slow-down does not reduce (travel, period, …).
     #[error(
         "the planned samples violate {quantity} of axis {axis} ({util:.1} % of the limit), which slowing down cannot fix"
     )]
     NotBySlowing {
+        /// Axis of the failing row (`x`, `y`, `z`, `path`, `time`).
         axis: String,
+        /// What fails.
         quantity: Quantity,
+        /// Its utilisation, in per cent of the limit.
         util: f64,
     },
+    /// Still over a limit after the last slow-down round.
     #[error("the planned samples still exceed the limits after {MAX_ROUNDS} slow-downs")]
     StillViolated,
 }
