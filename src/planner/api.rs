@@ -36,6 +36,7 @@ pub struct PlannerOptions {
     pub tolerance: f64,
     /// Scans per level at most.
     pub max_scans: usize,
+    /// Which profile is emitted.
     pub kind: PlannerKind,
     /// Converge on few knots first and double (off: the paper's single level).
     pub coarse_to_fine: bool,
@@ -72,8 +73,11 @@ impl Default for PlannerOptions {
 /// sections' knot speeds concatenated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScanRecord {
+    /// Scan number, from 1.
     pub scan: usize,
+    /// Planned duration after the scan (s).
     pub duration_s: f64,
+    /// Knot speeds u̇ (stage units/s).
     pub knot_ud: Vec<f64>,
     /// Spans of the level this scan ran on (of the first section still scanning).
     pub spans: usize,
@@ -82,12 +86,17 @@ pub struct ScanRecord {
 /// Per-section statistics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SectionStats {
+    /// The section's parameter interval [u₀, u₁].
     pub u_range: (f64, f64),
+    /// Planned time of the section (s).
     pub duration_s: f64,
     /// Reference (time-optimal, velocity/acceleration-type) time; NaN when not computed.
     pub optimal_s: f64,
+    /// Knot spans of the finest level.
     pub spans: usize,
+    /// Scans run over all levels.
     pub scans: usize,
+    /// Feasibility trials of the knot search.
     pub trials: usize,
     /// Highest excess max(U_v, √U_a, ∛U_j, …) of any limit on the search samples (≤ 1).
     pub peak_excess: f64,
@@ -104,34 +113,53 @@ pub struct Plan {
     pub optimal_s: f64,
     /// (u, u̇) of every knot (Greville abscissa, control value^(1/m)).
     pub knots: Vec<(f64, f64)>,
+    /// The planned duration after each scan.
     pub scans: Vec<ScanRecord>,
     /// (u, u̇) of the optimum.
     pub reference: Vec<(f64, f64)>,
+    /// Repairs applied after the search, described.
     pub repairs: Vec<String>,
+    /// Wall time of the planner (s).
     pub planning_s: f64,
+    /// Per-section statistics, in timeline order of the moves.
     pub section_stats: Vec<SectionStats>,
     /// Rest exponent m of the profiles.
     pub rest_exponent: f64,
 }
 
+/// Why planning failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
+    /// An option is out of its range.
     #[error("invalid planner option `{name}`: {reason}")]
-    InvalidOption { name: &'static str, reason: String },
+    InvalidOption {
+        /// The option's field name.
+        name: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
+    /// A limit fails even standing still (u̇ = 0).
     #[error(
         "the {constraint} limit fails even at rest at u = {u:.6} ({utilisation:.4}× the limit)"
     )]
     InfeasibleAtRest {
+        /// Where (path parameter).
         u: f64,
+        /// Name of the failing constraint.
         constraint: &'static str,
+        /// Its utilisation (> 1).
         utilisation: f64,
     },
+    /// No feasible profile could be found near a point, even after every repair.
     #[error(
         "no feasible profile near u = {u:.6}: {constraint} at {utilisation:.4}× the limit after every repair"
     )]
     Infeasible {
+        /// Where (path parameter).
         u: f64,
+        /// Name of the failing constraint.
         constraint: &'static str,
+        /// Its utilisation (> 1).
         utilisation: f64,
     },
 }

@@ -9,6 +9,7 @@ use super::motion::ChainRule;
 use crate::kinematics::UMotion;
 use crate::trajectory::Profile;
 
+/// A section's feedrate: a clamped quintic B-spline in g = u̇^m over u, at rest at both ends.
 #[derive(Debug, Clone)]
 pub struct SplineProfile {
     kv: KnotVector,

@@ -28,6 +28,7 @@ pub struct PlanContext {
     /// Highest limited derivative order k (2 … 5); m = k/(k−1).
     pub(crate) order_k: usize,
     pub(crate) period_s: f64,
+    /// Computes the time-optimal reference of a section (`None`: no reference, no warm start).
     pub reference: Option<Box<ReferenceFn>>,
 }
 
