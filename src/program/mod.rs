@@ -33,17 +33,23 @@ impl Default for ParseOptions {
 /// A parsed program: its toolpath, what was ignored or noticed, and how many blocks it had.
 #[derive(Debug, Clone)]
 pub struct ParsedProgram {
+    /// The program's geometry in stage units.
     pub toolpath: Toolpath,
+    /// Ignored features and notices, located.
     pub warnings: Vec<Diagnostic>,
     /// Executed blocks (lines with at least one word) for G-code, points for spline paths.
     pub blocks: usize,
+    /// Which parser read it.
     pub kind: ProgramKind,
 }
 
+/// The two program formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ProgramKind {
+    /// RS274/NGC G-code.
     GCode,
+    /// A list of points for a C2 interpolating spline.
     SplinePath,
 }
 
