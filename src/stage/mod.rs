@@ -25,6 +25,7 @@ pub(crate) const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 /// three axes (x, y, z).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stage {
+    /// Length unit of every limit, travel and setpoint.
     pub units: LengthUnit,
     /// Servo (setpoint) rate in Hz.
     pub sample_rate_hz: f64,

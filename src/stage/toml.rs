@@ -37,6 +37,7 @@ use toml::Spanned;
 pub struct StageError {
     /// Dotted key, e.g. `axes.x.velocity`; `None` for TOML syntax errors.
     pub key: Option<String>,
+    /// Where and what, with the source line and a caret.
     pub diagnostic: Box<Diagnostic>,
 }
 
