@@ -13,9 +13,13 @@ use crate::kinematics::UMotion;
 /// Constant-acceleration rest-to-rest motion over [u0, u1] with speed cap `v`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trapezoid {
+    /// Start of the range (u units).
     pub u0: f64,
+    /// End of the range (u units).
     pub u1: f64,
+    /// Acceleration ü while speeding up and slowing down (u units/s²).
     pub a: f64,
+    /// Speed cap u̇ (u units/s).
     pub v: f64,
 }
 
@@ -34,6 +38,7 @@ impl Trapezoid {
         self.peak() * self.peak() / (2.0 * self.a)
     }
 
+    /// Duration of the motion (s).
     pub fn duration_s(&self) -> f64 {
         let cruise_u = self.length() - 2.0 * self.ramp_u();
         2.0 * self.ramp_s() + cruise_u.max(0.0) / self.peak()

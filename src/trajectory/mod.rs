@@ -32,10 +32,13 @@ pub trait Profile: Send + Sync {
 
 /// One piece of the timeline: a move along a section, or a hold at a point.
 pub enum Section {
+    /// Motion along a section's profile, from rest to rest.
     Move(Box<dyn Profile>),
     /// Held still at u for a time (dwells; pauses have zero duration).
     Hold {
+        /// Where (path parameter).
         u: f64,
+        /// How long (s).
         duration_s: f64,
     },
 }

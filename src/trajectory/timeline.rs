@@ -20,12 +20,31 @@ pub const LAST_SAMPLE_SNAP_REL: f64 = 1e-9;
 /// Why a list of sections is not a trajectory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
+    /// A move's ∫du/u̇ is not finite.
     #[error("section {index}: its time ∫du/u̇ is not finite (u̇ vanishes inside or is not a number)")]
-    InfiniteTime { index: usize },
+    InfiniteTime {
+        /// Index of the section (from 0).
+        index: usize,
+    },
+    /// A hold's duration is negative or not a number.
     #[error("section {index}: hold duration {duration_s} s is negative or not a number")]
-    BadHold { index: usize, duration_s: f64 },
+    BadHold {
+        /// Index of the section (from 0).
+        index: usize,
+        /// The hold's duration (s).
+        duration_s: f64,
+    },
+    /// A move's parameter range is empty, reversed or not finite.
     #[error("section {index}: parameter range [{u0}, {u1}] is empty, reversed or not finite")]
-    BadRange { index: usize, u0: f64, u1: f64 },
+    BadRange {
+        /// Index of the section (from 0).
+        index: usize,
+        /// Start of the profile's range.
+        u0: f64,
+        /// End of the profile's range.
+        u1: f64,
+    },
+    /// A sample period that is not positive and finite (s).
     #[error("sample period {0} s is not positive and finite")]
     BadPeriod(f64),
 }
