@@ -6,10 +6,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum LengthUnit {
+    /// Nanometre.
     Nm,
+    /// Micrometre (the default).
     #[default]
     Um,
+    /// Millimetre.
     Mm,
+    /// Inch (25.4 mm; programs only).
     #[serde(rename = "in")]
     Inch,
 }
@@ -30,6 +34,7 @@ impl LengthUnit {
         self.in_um() / target.in_um()
     }
 
+    /// The name used in stage files and reports: `nm`, `um`, `mm`, `in`.
     pub fn symbol(self) -> &'static str {
         match self {
             LengthUnit::Nm => "nm",
