@@ -11,7 +11,7 @@
 
 use nalgebra::Vector3;
 
-/// Path geometry at one parameter value: `d[k]` is the k-th derivative dᵏP/duᵏ (d[0] = P).
+/// Path geometry at one parameter value: `d[k]` is the k-th derivative dᵏP/duᵏ (`d[0]` = P).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathSample {
     /// Path parameter (stage units, ≈ arc length).

@@ -2,7 +2,7 @@
 //!
 //! Pipeline (one module each, narrow interfaces between them): [`program`] (the G-code and
 //! spline-path parsers) → [`path`] (parametric cubic toolpath) → [`planner`] (heuristic smooth
-//! feedrate, checked by [`constraints`] built from a [`stage`]; [`reference`] is the
+//! feedrate, checked by [`constraints`] built from a [`stage`]; [`reference`](mod@reference) is the
 //! time-optimal bound) → [`trajectory`] (time integration) → servo-rate check → [`emit`]
 //! (setpoint files) and [`check`] (independent verifier of emitted files).
 //!
@@ -33,13 +33,12 @@
 //!   [`units`].
 //!
 //! ```
-//! use nanofeed::pipeline::Scaling;
 //! use nanofeed::{JobOptions, Stage, plan_program};
 //!
-//! // A millimetre program, scaled to fit the built-in 100 µm × 100 µm stage.
+//! // A circle of radius 30 µm (written in mm) on the built-in 100 µm × 100 µm stage.
 //! let source = std::fs::read_to_string("programs/circle_g2.ngc").unwrap();
-//! let options = JobOptions { scaling: Scaling::Fit(None), ..Default::default() };
-//! let plan = plan_program("circle_g2.ngc", &source, &Stage::builtin_default(), &options).unwrap();
+//! let stage = Stage::builtin_default();
+//! let plan = plan_program("circle_g2.ngc", &source, &stage, &JobOptions::default()).unwrap();
 //! assert!(plan.check_report().ok && plan.duration_s() > 0.0);
 //! ```
 

@@ -2,22 +2,22 @@
 //! stage, as the servo would see them.
 //!
 //! Checks, each a row of the report:
-//! - `period`: t_k = t₀ + k·T with T the stage's servo period (|error| ≤ [`PERIOD_REL_TOL`]·T
+//! - `period`: t_k = t₀ + k·T with T the stage's servo period (|error| ≤ `PERIOD_REL_TOL`·T
 //!   plus float rounding of t), and a binary header's period equal to T;
 //! - `travel`: every present axis stays inside its travel; an absent axis does not move;
 //! - `start at rest` / `end at rest`: |x₁ − x₀|/T and |x_N − x_{N−1}|/T at most a_max·T, the
 //!   speed a stage at rest can reach in one period;
-//! - per axis `velocity` … `crackle`: backward differences Δⁿx/Tⁿ (see [`differences`]) with
+//! - per axis `velocity` … `crackle`: backward differences Δⁿx/Tⁿ (see `differences`) with
 //!   the stage held at the first sample before the start and at the last after the end (as it
 //!   is), against the axis limits;
 //! - `piezo force`: F = m·a + c·v + k·δ + F_p with v = (x_{k+1} − x_{k−1})/2T and
 //!   a = (x_{k+1} − 2x_k + x_{k−1})/T² at x_k, inside [0, F_b(1 − δ/δ_f)] (see
-//!   [`crate::stage::piezo`]); utilisation F/F_max, or 1 + |F|/F_max when F < 0;
+//!   `crate::stage::piezo`); utilisation F/F_max, or 1 + |F|/F_max when F < 0;
 //! - `feed`: the tangential speed |Δx|/T against `stage.feed`;
 //! - with a program, the largest distance of a sample from the programmed path (reported, not
 //!   a limit).
 //!
-//! A limit holds when peak ≤ limit·(1 + [`LIMIT_REL_TOL`]) + the rounding slack of the
+//! A limit holds when peak ≤ limit·(1 + `LIMIT_REL_TOL`) + the rounding slack of the
 //! difference (2ⁿ·ε·|x|max/Tⁿ).
 
 pub(crate) mod deviation;

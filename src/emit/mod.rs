@@ -1,11 +1,11 @@
 //! Setpoint files: one row per servo sample, t = k·T, in seconds and the stage's length unit.
 //!
-//! - [`columns`]: which quantities a row holds (`t,x,y,z` always first, then optional
+//! - `columns`: which quantities a row holds (`t,x,y,z` always first, then optional
 //!   `vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line`) and how a row is computed from the trajectory
 //!   (x = P(u), v = P'u̇, a = P''u̇² + P'ü, j = P'''u̇³ + 3P''u̇ü + P'u⃛).
-//! - [`csv`]: text, header line then shortest round-trip numbers (`ryu`).
+//! - `csv`: text, header line then shortest round-trip numbers (`ryu`).
 //! - [`bin`]: little-endian f64 frames behind a small header, and its reader.
-//! - [`stream`]: the streaming emission loop (bounded memory, interruptible) and its summary.
+//! - `stream`: the streaming emission loop (bounded memory, interruptible) and its summary.
 //! - [`atomic`]: output to a temporary file beside the target, renamed on success.
 //! - [`interrupt`]: SIGINT/SIGTERM → a flag the emission loop checks.
 //! - [`report`]: the stable JSON report of `nanofeed plan --report`.

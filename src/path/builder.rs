@@ -12,7 +12,7 @@ pub const CORNER_ANGLE_RAD: f64 = 1e-6;
 /// Rest points closer than this in u are the same place.
 pub(crate) const SAME_POINT_U: f64 = 1e-12;
 
-/// Builds a [`Toolpath`](crate::path::Toolpath) piece by piece: smooth joints speed-matched, corners and rests recorded.
+/// Builds a [`Toolpath`] piece by piece: smooth joints speed-matched, corners and rests recorded.
 pub struct ToolpathBuilder {
     unit: LengthUnit,
     origin: Vector3<f64>,

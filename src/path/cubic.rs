@@ -16,7 +16,7 @@ const ARC_LENGTH_PIECES: usize = 8;
 pub struct Cubic {
     /// Power-basis coefficients in the local parameter s.
     pub c: [Vector3<f64>; 4],
-    /// Local parameter length (the arc length when built by [`Cubic::from_bezier`]).
+    /// Local parameter length (the arc length when built by `Cubic::from_bezier`).
     pub len: f64,
 }
 

@@ -312,8 +312,8 @@ fn periodic_moments(p: &[V3], t: &[f64]) -> Vec<V3> {
     m
 }
 
-/// Solves the tridiagonal system sub[i]·x[i−1] + diag[i]·x[i] + sup[i]·x[i+1] = r[i]
-/// (sub[0] and sup[last] unused) by the Thomas algorithm. Precondition: diagonally dominant.
+/// Solves the tridiagonal system `sub[i]·x[i−1] + diag[i]·x[i] + sup[i]·x[i+1] = r[i]`
+/// (`sub[0]` and `sup[last]` unused) by the Thomas algorithm. Precondition: diagonally dominant.
 pub fn solve_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], r: &[V3]) -> Vec<V3> {
     let n = diag.len();
     let mut c = vec![0.0; n];
@@ -334,8 +334,8 @@ pub fn solve_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], r: &[V3]) -> Ve
     d
 }
 
-/// Solves the cyclic tridiagonal system where row 0 also has sub[0] at column n−1 and row n−1
-/// has sup[n−1] at column 0 (Sherman–Morrison on a tridiagonal correction). Needs n ≥ 3.
+/// Solves the cyclic tridiagonal system where row 0 also has `sub[0]` at column n−1 and row n−1
+/// has `sup[n−1]` at column 0 (Sherman–Morrison on a tridiagonal correction). Needs n ≥ 3.
 pub fn solve_cyclic_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], r: &[V3]) -> Vec<V3> {
     let n = diag.len();
     let (alpha, beta) = (sup[n - 1], sub[0]); // A[n−1][0], A[0][n−1]

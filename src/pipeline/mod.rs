@@ -2,7 +2,7 @@
 //! `compute_trajectory`: a program (or a toolpath) and a stage in, a [`VerifiedPlan`] out.
 //!
 //! parse → scale or fit into the stage → travel check (located at the offending block) →
-//! plan ([`crate::planner`]) → servo-rate check ([`servo_check`]: the trajectory sampled at
+//! plan ([`crate::planner`]) → servo-rate check (`servo_check`: the trajectory sampled at
 //! t = k·T exactly as the emitter will, run through the independent checker, repaired or
 //! refused) → duration cross-check (the trajectory's own ∫du/u̇ against the planner's).
 //!

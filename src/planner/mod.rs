@@ -9,11 +9,11 @@
 //! direction, window moves, knots placed by curvature; the time is the exact ∫du/u̇; the result
 //! is verified at the servo rate and repaired locally, never emitted infeasible.
 //!
-//! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …),
-//! [`quadrature`] (time), [`samples`] (where to check), [`joint`] (the sampled-joint term),
-//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`knots`] (placement),
-//! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
-//! [`run`] (the whole program: sections in parallel, holds, reference).
+//! One file per step: `bspline` (basis), `motion` (chain rule g → u̇, ü, …),
+//! `quadrature` (time), `samples` (where to check), `joint` (the sampled-joint term),
+//! `feasibility`, `state`, `search` (scan and window moves), `knots` (placement),
+//! `repair`, `verify`, `section` (levels), `profile` (the output), `api` (types) and
+//! `run` (the whole program: sections in parallel, holds, reference).
 
 pub(crate) mod api;
 pub(crate) mod bspline;

@@ -44,14 +44,14 @@ pub(crate) const DEFAULT_GRID_INTERVALS: f64 = 4000.0;
 /// requested step is coarsened to this.
 pub(crate) const MAX_GRID_INTERVALS: f64 = 1.0e7;
 
-/// The default grid step for a section: its length / [`DEFAULT_GRID_INTERVALS`].
+/// The default grid step for a section: its length / `DEFAULT_GRID_INTERVALS`.
 pub fn default_grid_step(_toolpath: &Toolpath, section: (f64, f64)) -> f64 {
     (section.1 - section.0).abs() / DEFAULT_GRID_INTERVALS
 }
 
 /// The time-optimal rest-to-rest profile over `section` under the order ≤ 2 constraints of
 /// `constraints` (others are ignored), on a grid of step at most `grid_step_u` (a non-positive
-/// or non-finite step means the default; at most [`MAX_GRID_INTERVALS`] intervals). An empty
+/// or non-finite step means the default; at most `MAX_GRID_INTERVALS` intervals). An empty
 /// section gives a zero-duration profile; a section that cannot be traversed within the limits
 /// (u̇ forced to 0 somewhere inside) gives an infinite `duration_s()`.
 pub fn optimal(

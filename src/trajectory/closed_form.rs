@@ -4,7 +4,7 @@
 //! - [`Trapezoid`] (m = 2): accelerate at a from rest, cruise at v, decelerate at a to rest:
 //!   u̇ = min(√(2a(u − u₀)), v, √(2a(u₁ − u))), duration L/v + v/a when the cruise is reached,
 //!   2√(L/a) otherwise; u(t) = u₀ + ½at² while accelerating.
-//! - [`JerkTriangle`] (m = 3/2): u = u₀ + j·t³/6 up to the middle, mirrored after:
+//! - `JerkTriangle` (m = 3/2; only in the crate's own tests): u = u₀ + j·t³/6 up to the middle, mirrored after:
 //!   u̇ = (j/2)(6(u − u₀)/j)^(2/3), duration 2·(3L/j)^(1/3).
 
 use super::Profile;

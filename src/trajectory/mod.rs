@@ -1,8 +1,8 @@
 //! The planned trajectory: feedrate profiles u̇(u) per section, integrated in time
 //! (t(u) = ∫du/u̇), evaluated with `at_time`. This module only evaluates; the planner plans.
 //!
-//! - [`table`]: per-move time table, Gauss–Legendre with the rest-end substitution, inversion.
-//! - [`timeline`]: [`Trajectory`] (sections in order, `at_time`, streaming `samples`).
+//! - `table`: per-move time table, Gauss–Legendre with the rest-end substitution, inversion.
+//! - `timeline`: [`Trajectory`] (sections in order, `at_time`, streaming `samples`).
 //! - [`closed_form`]: profiles with exact time laws, for tests and benchmarks.
 
 pub mod closed_form;

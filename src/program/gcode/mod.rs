@@ -1,9 +1,9 @@
 //! RS274/NGC G-code (LinuxCNC semantics) → toolpath.
 //!
-//! Stages, one file each: [`number`] and [`grammar`] (nom rules of `grammars/gcode.ebnf` →
-//! [`syntax`] lines), [`modal`] (a line's words checked as a block against the modal groups in
-//! [`codes`]; [`unsupported`] names features that are not implemented), [`interp`] (modal state
-//! machine → [`crate::path::ToolpathBuilder`]), with the geometry in [`arc`] and [`bezier`].
+//! Stages, one file each: `number` and `grammar` (nom rules of `grammars/gcode.ebnf` →
+//! `syntax` lines), `modal` (a line's words checked as a block against the modal groups in
+//! `codes`; `unsupported` names features that are not implemented), `interp` (modal state
+//! machine → [`crate::path::ToolpathBuilder`]), with the geometry in `arc` and `bezier`.
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in

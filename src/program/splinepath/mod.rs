@@ -2,15 +2,15 @@
 //!
 //! The format is `grammars/splinepath.ebnf`: one point per line (`x y` or `x y z`, separated
 //! by commas and/or blanks), `#` comments, blank lines, optional `@` directives before the
-//! first point ([`directives`]), optionally a CSV header row naming the columns ([`table`]).
+//! first point (`directives`), optionally a CSV header row naming the columns (`table`).
 //! A plain CSV (`x,y` header, no directives) works as it is and is read in the stage's unit.
 //!
-//! Steps: [`grammar`] (nom, syntax only) → [`directives`] + [`table`] (meaning, located errors)
+//! Steps: `grammar` (nom, syntax only) → `directives` + `table` (meaning, located errors)
 //! → duplicates merged → coordinates p ↦ (scale·p + offset)·k with k the unit factor to the
 //! stage → [`crate::path::spline::CubicSpline`] → Bézier pieces into the
 //! [`ToolpathBuilder`] (origin: the first point; piece i carries the line of point i).
 //!
-//! Consecutive duplicate points (closer than [`DUPLICATE_RELATIVE`] of the point set's extent)
+//! Consecutive duplicate points (closer than `DUPLICATE_RELATIVE` of the point set's extent)
 //! are merged with a warning: exports often repeat points, a repeated point carries no shape,
 //! and a zero knot interval would make the spline singular.
 //! A closed curve's last point may repeat its first: it is dropped silently (airfoil tables
