@@ -259,7 +259,14 @@ impl<'a> Builder<'a> {
         self.push(name, Quantity::EndAtRest, end, Some(bound), 0.0, t_end);
     }
 
-    pub(crate) fn derivative(&mut self, axis: usize, order: usize, peak: f64, at_s: f64, slack: f64) {
+    pub(crate) fn derivative(
+        &mut self,
+        axis: usize,
+        order: usize,
+        peak: f64,
+        at_s: f64,
+        slack: f64,
+    ) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };

@@ -38,7 +38,11 @@ pub(crate) fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpat
 /// The (k, b) of `--fit`: `scale` if given, else the largest k that fits; b centres the box.
 /// `None` when no present axis has room (zero travel) or the path is a single point and no
 /// scale is given.
-pub(crate) fn fit(toolpath: &Toolpath, stage: &Stage, scale: Option<f64>) -> Option<(f64, Vector3<f64>)> {
+pub(crate) fn fit(
+    toolpath: &Toolpath,
+    stage: &Stage,
+    scale: Option<f64>,
+) -> Option<(f64, Vector3<f64>)> {
     let (lo, hi) = toolpath.bounding_box();
     let extent = hi - lo;
     let mut k = f64::INFINITY;

@@ -27,7 +27,11 @@ pub(crate) struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    pub(crate) fn new(constraints: &'a [Box<dyn Constraint>], joint: &'a JointLimits, m: f64) -> Self {
+    pub(crate) fn new(
+        constraints: &'a [Box<dyn Constraint>],
+        joint: &'a JointLimits,
+        m: f64,
+    ) -> Self {
         let mut orders = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
         if joint.active() {
             // the joint check also needs the next order (its window term)
@@ -80,7 +84,14 @@ impl<'a> Checker<'a> {
 
     /// Largest excess over spans lo..=hi (samples and joints); stops early once it
     /// exceeds `cutoff`.
-    pub(crate) fn max_util(&self, set: &SampleSet, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> f64 {
+    pub(crate) fn max_util(
+        &self,
+        set: &SampleSet,
+        c: &[f64],
+        lo: usize,
+        hi: usize,
+        cutoff: f64,
+    ) -> f64 {
         let mut worst: f64 = 0.0;
         for i in set.range(lo, hi) {
             let m = self.motion(&set.g_ders(i, c));

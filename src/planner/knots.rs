@@ -30,7 +30,13 @@ pub(crate) fn levels(finest: &KnotVector, coarsest_spans: usize) -> Vec<KnotVect
 }
 
 /// A knot vector with `spans` spans on [a, b], uniform or curvature-weighted.
-pub(crate) fn place(toolpath: &Toolpath, a: f64, b: f64, spans: usize, by_curvature: bool) -> KnotVector {
+pub(crate) fn place(
+    toolpath: &Toolpath,
+    a: f64,
+    b: f64,
+    spans: usize,
+    by_curvature: bool,
+) -> KnotVector {
     if !by_curvature || spans < 2 {
         return KnotVector::uniform(a, b, spans);
     }

@@ -25,7 +25,11 @@ pub(crate) fn span_excess(st: &State) -> Vec<f64> {
 
 /// Lowering factors (per control point) for spans `bad` = (span, excess), fading out over
 /// `taper` knots on each side.
-pub(crate) fn local_factors(n: usize, taper: usize, bad: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
+pub(crate) fn local_factors(
+    n: usize,
+    taper: usize,
+    bad: impl Iterator<Item = (usize, f64)>,
+) -> Vec<f64> {
     let mut factor = vec![1.0f64; n];
     for (s, e) in bad {
         let f = if e.is_finite() {

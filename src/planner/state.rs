@@ -36,7 +36,12 @@ pub(crate) struct State<'a> {
 }
 
 impl<'a> State<'a> {
-    pub(crate) fn new(toolpath: &Toolpath, kv: KnotVector, c: Vec<f64>, chk: &'a Checker<'a>) -> Self {
+    pub(crate) fn new(
+        toolpath: &Toolpath,
+        kv: KnotVector,
+        c: Vec<f64>,
+        chk: &'a Checker<'a>,
+    ) -> Self {
         let set = SampleSet::new(toolpath, &kv, chk.orders);
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();

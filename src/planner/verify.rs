@@ -37,7 +37,12 @@ pub(crate) struct Violation {
 }
 
 /// Dense check: every violation, worst first (at most `limit`).
-pub(crate) fn violations(toolpath: &Toolpath, st: &State, period_s: f64, limit: usize) -> Vec<Violation> {
+pub(crate) fn violations(
+    toolpath: &Toolpath,
+    st: &State,
+    period_s: f64,
+    limit: usize,
+) -> Vec<Violation> {
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let mut out = Vec::new();

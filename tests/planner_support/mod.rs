@@ -190,7 +190,12 @@ pub(crate) fn servo_max_utilisation(toolpath: &Toolpath, plan: &Plan, stage: &St
 /// Test-side time-optimal reference for velocity/acceleration-type limits (bi-directional
 /// scan on a uniform grid, constant ü per cell, so the time 2h/(u̇ᵢ + u̇ᵢ₊₁) is exact for it).
 /// Returns the traverse time of [a, b]. Independent of the planner and of `src/reference`.
-pub(crate) fn reference_time(toolpath: &Toolpath, stage: &Stage, sec: (f64, f64), cells: usize) -> f64 {
+pub(crate) fn reference_time(
+    toolpath: &Toolpath,
+    stage: &Stage,
+    sec: (f64, f64),
+    cells: usize,
+) -> f64 {
     reference_curve(toolpath, stage, sec, cells).0
 }
 

@@ -8,7 +8,12 @@
 
 use nalgebra::Vector3;
 
-pub(crate) fn cubic(p0: Vector3<f64>, ij: [f64; 2], pq: [f64; 2], p3: Vector3<f64>) -> [Vector3<f64>; 4] {
+pub(crate) fn cubic(
+    p0: Vector3<f64>,
+    ij: [f64; 2],
+    pq: [f64; 2],
+    p3: Vector3<f64>,
+) -> [Vector3<f64>; 4] {
     [
         p0,
         p0 + Vector3::new(ij[0], ij[1], 0.0),

@@ -289,7 +289,12 @@ pub(crate) fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> 
 }
 
 /// Reads one line of `source` (`text` must be a subslice of it) into the syntax tree.
-pub(crate) fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<Line, Diagnostic> {
+pub(crate) fn read_line(
+    name: &str,
+    source: &str,
+    number: usize,
+    text: &str,
+) -> Result<Line, Diagnostic> {
     let located = |w: &RawWord| Word {
         letter: w.letter,
         value: w.value,

@@ -24,7 +24,8 @@ use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
 /// Every directive keyword, for "unknown directive" messages.
-pub(crate) const KEYWORDS: [&str; 7] = ["units", "curve", "param", "ends", "feed", "scale", "offset"];
+pub(crate) const KEYWORDS: [&str; 7] =
+    ["units", "curve", "param", "ends", "feed", "scale", "offset"];
 
 /// What the directives said.
 #[derive(Debug, Clone, PartialEq)]
