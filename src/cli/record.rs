@@ -17,14 +17,14 @@ const POINTS_PER_PIECE: usize = 12;
 /// Largest number of (u, u̇) points of the final curve in the phase plane.
 const PHASE_PLANE_POINTS: usize = 4000;
 
-pub struct Recording<'a> {
-    pub title: String,
-    pub verified: &'a VerifiedPlan,
-    pub stage: &'a Stage,
-    pub max_points: usize,
+pub(crate) struct Recording<'a> {
+    pub(crate) title: String,
+    pub(crate) verified: &'a VerifiedPlan,
+    pub(crate) stage: &'a Stage,
+    pub(crate) max_points: usize,
 }
 
-pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
+pub(crate) fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
     let options = viz::RecordingOptions {
         max_points: rec.max_points,
         ..viz::RecordingOptions::default()

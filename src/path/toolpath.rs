@@ -146,7 +146,7 @@ impl Toolpath {
     }
 
     /// Index of the segment holding u: u_start ≤ u < u_end, the last one for u ≥ length.
-    pub(crate) fn locate(&self, u: f64) -> usize {
+    pub fn locate(&self, u: f64) -> usize {
         let i = self.segments.partition_point(|s| s.u_start <= u);
         i.saturating_sub(1)
             .min(self.segments.len().saturating_sub(1))

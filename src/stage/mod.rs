@@ -105,7 +105,7 @@ impl Stage {
     }
 
     /// Metres per stage length unit (for the piezo model's SI parameters).
-    pub(crate) fn metres_per_unit(&self) -> f64 {
+    pub fn metres_per_unit(&self) -> f64 {
         self.units.in_um() * 1e-6
     }
 }

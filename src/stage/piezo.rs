@@ -60,7 +60,7 @@ impl Piezo {
 
     /// The force the motion needs, F = m·a + c·v + k·δ + F_p (N), with position, velocity and
     /// acceleration in stage units.
-    pub(crate) fn required_force_n(&self, x: f64, v: f64, a: f64, metres_per_unit: f64) -> f64 {
+    pub fn required_force_n(&self, x: f64, v: f64, a: f64, metres_per_unit: f64) -> f64 {
         self.static_force_n(x, metres_per_unit)
             + (self.moving_mass_kg * a + self.damping_n_s_per_m * v) * metres_per_unit
     }
@@ -71,7 +71,7 @@ impl Piezo {
     }
 
     /// The admissible force interval [0, F_max(δ)] at position x (empty when F_max < 0).
-    pub(crate) fn envelope_n(&self, x: f64, metres_per_unit: f64) -> (f64, f64) {
+    pub fn envelope_n(&self, x: f64, metres_per_unit: f64) -> (f64, f64) {
         (0.0, self.max_push_n(self.extension_m(x, metres_per_unit)))
     }
 }
