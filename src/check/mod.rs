@@ -2,28 +2,28 @@
 //! stage, as the servo would see them.
 //!
 //! Checks, each a row of the report:
-//! - `period`: t_k = t₀ + k·T with T the stage's servo period (|error| ≤ [`PERIOD_REL_TOL`]·T
+//! - `period`: t_k = t₀ + k·T with T the stage's servo period (|error| ≤ `PERIOD_REL_TOL`·T
 //!   plus float rounding of t), and a binary header's period equal to T;
 //! - `travel`: every present axis stays inside its travel; an absent axis does not move;
 //! - `start at rest` / `end at rest`: |x₁ − x₀|/T and |x_N − x_{N−1}|/T at most a_max·T, the
 //!   speed a stage at rest can reach in one period;
-//! - per axis `velocity` … `crackle`: backward differences Δⁿx/Tⁿ (see [`differences`]) with
+//! - per axis `velocity` … `crackle`: backward differences Δⁿx/Tⁿ (see `differences`) with
 //!   the stage held at the first sample before the start and at the last after the end (as it
 //!   is), against the axis limits;
 //! - `piezo force`: F = m·a + c·v + k·δ + F_p with v = (x_{k+1} − x_{k−1})/2T and
 //!   a = (x_{k+1} − 2x_k + x_{k−1})/T² at x_k, inside [0, F_b(1 − δ/δ_f)] (see
-//!   [`crate::stage::piezo`]); utilisation F/F_max, or 1 + |F|/F_max when F < 0;
+//!   `crate::stage::piezo`); utilisation F/F_max, or 1 + |F|/F_max when F < 0;
 //! - `feed`: the tangential speed |Δx|/T against `stage.feed`;
 //! - with a program, the largest distance of a sample from the programmed path (reported, not
 //!   a limit).
 //!
-//! A limit holds when peak ≤ limit·(1 + [`LIMIT_REL_TOL`]) + the rounding slack of the
+//! A limit holds when peak ≤ limit·(1 + `LIMIT_REL_TOL`) + the rounding slack of the
 //! difference (2ⁿ·ε·|x|max/Tⁿ).
 
-pub mod deviation;
-pub mod differences;
-pub mod input;
-pub mod report;
+pub(crate) mod deviation;
+pub(crate) mod differences;
+pub(crate) mod input;
+pub(crate) mod report;
 
 use crate::emit::bin::BinError;
 use crate::path::Toolpath;
@@ -34,9 +34,9 @@ use nalgebra::Vector3;
 pub use report::{CheckReport, LimitRow, Quantity};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
-pub const LIMIT_REL_TOL: f64 = 1e-6;
+pub(crate) const LIMIT_REL_TOL: f64 = 1e-6;
 /// Largest allowed deviation of a sample time from t₀ + k·T, relative to T.
-pub const PERIOD_REL_TOL: f64 = 1e-9;
+pub(crate) const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference
 /// order to see the boundary.
 const PADDING: usize = 5;
@@ -44,12 +44,16 @@ const PADDING: usize = 5;
 /// Why a file could not be checked (exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum CheckError {
+    /// The file could not be read (its name, the I/O error).
     #[error("{0}: {1}")]
     Io(String, #[source] std::io::Error),
+    /// The binary file is malformed (its name, the decoder's error).
     #[error("{0}: {1}")]
     Binary(String, #[source] BinError),
+    /// A CSV header or row could not be read (located at the offending line).
     #[error("{0}")]
     Malformed(Box<crate::diag::Diagnostic>),
+    /// The file holds no samples (its name).
     #[error("{0}: no samples")]
     Empty(String),
 }
@@ -232,7 +236,7 @@ impl<'a> Verifier<'a> {
 
 /// Checks every row of `source` against `stage` (and measures the distance from `program`'s
 /// path when given).
-pub fn check(
+pub(crate) fn check(
     name: &str,
     source: &mut dyn RowSource,
     stage: &Stage,

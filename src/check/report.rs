@@ -16,40 +16,53 @@ use std::fmt::Write;
 /// What a report row checks; serialised as the stable names listed above.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Quantity {
+    /// Sample times against t = k·T (peak: largest |t_k − t₀ − kT|/T).
     #[serde(rename = "period")]
     Period,
+    /// The period announced in the file (binary header) against the samples' period.
     #[serde(rename = "header period")]
     HeaderPeriod,
+    /// Lowest position of an axis against its travel minimum.
     #[serde(rename = "travel min")]
     TravelMin,
+    /// Highest position of an axis against its travel maximum.
     #[serde(rename = "travel max")]
     TravelMax,
+    /// An axis the stage lacks: largest |x − x₀| (it must not move).
     #[serde(rename = "still")]
     Still,
+    /// Speed of the first sample (the motion starts at rest).
     #[serde(rename = "start at rest")]
     StartAtRest,
+    /// Speed of the last sample (the motion ends at rest).
     #[serde(rename = "end at rest")]
     EndAtRest,
     /// The n-th time derivative of an axis position, n = 1 (velocity) … 5 (crackle).
     #[serde(rename = "velocity")]
     Velocity,
+    /// Second time derivative of an axis position.
     #[serde(rename = "acceleration")]
     Acceleration,
+    /// Third time derivative of an axis position.
     #[serde(rename = "jerk")]
     Jerk,
+    /// Fourth time derivative of an axis position (snap).
     #[serde(rename = "jounce")]
     Jounce,
+    /// Fifth time derivative of an axis position.
     #[serde(rename = "crackle")]
     Crackle,
+    /// Piezo actuator force against its envelope (peak and limit are utilisations).
     #[serde(rename = "piezo force")]
     PiezoForce,
+    /// Tangential speed against the stage's feed cap.
     #[serde(rename = "feed")]
     Feed,
 }
 
 impl Quantity {
     /// The time-derivative orders 1…5 in order.
-    pub const DERIVATIVES: [Quantity; 5] = [
+    pub(crate) const DERIVATIVES: [Quantity; 5] = [
         Quantity::Velocity,
         Quantity::Acceleration,
         Quantity::Jerk,
@@ -79,7 +92,7 @@ impl Quantity {
 
     /// The time-derivative order that a uniform slow-down scales this quantity by (u̇ → u̇/λ
     /// scales it by λ⁻ⁿ); `None` for what slowing down cannot change (travel, period, …).
-    pub fn time_order(self) -> Option<usize> {
+    pub(crate) fn time_order(self) -> Option<usize> {
         match self {
             Quantity::Velocity | Quantity::Feed => Some(1),
             Quantity::Acceleration | Quantity::PiezoForce => Some(2),
@@ -97,27 +110,43 @@ impl std::fmt::Display for Quantity {
     }
 }
 
+/// One check: the peak of a quantity on an axis, against its limit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LimitRow {
+    /// `x`, `y`, `z`, `path` (feed, deviation) or `time` (period).
     pub axis: String,
+    /// What is checked.
     pub quantity: Quantity,
+    /// Largest value found, in stage units and seconds (the quantity's own unit).
     pub peak: f64,
+    /// The stage's limit in the same unit; `None` when the stage sets none.
     pub limit: Option<f64>,
+    /// peak / limit (≤ 1 passes, up to the check's rounding slack).
     pub utilisation: Option<f64>,
     /// Time of the peak (s).
     pub at_s: f64,
+    /// The row passes.
     pub ok: bool,
 }
 
+/// The outcome of checking a setpoint file against a stage: one row per check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckReport {
+    /// Every row passes.
     pub ok: bool,
+    /// `csv` or `bin`.
     pub format: String,
+    /// Number of samples read.
     pub samples: u64,
+    /// Sample period T (s).
     pub period_s: f64,
+    /// Time of the last sample (s).
     pub duration_s: f64,
+    /// Largest distance of a sample from the program's toolpath (stage units), when a program was given.
     pub max_path_deviation: Option<f64>,
+    /// Time of that largest deviation (s).
     pub max_path_deviation_at_s: Option<f64>,
+    /// The checks, in table order.
     pub rows: Vec<LimitRow>,
 }
 
@@ -128,7 +157,7 @@ pub(super) struct Builder<'a> {
 }
 
 impl<'a> Builder<'a> {
-    pub fn new(stage: &'a Stage, period_s: f64) -> Self {
+    pub(crate) fn new(stage: &'a Stage, period_s: f64) -> Self {
         Builder {
             stage,
             period_s,
@@ -169,7 +198,7 @@ impl<'a> Builder<'a> {
         });
     }
 
-    pub fn period(&mut self, worst: f64, at_s: f64, announced: Option<f64>) {
+    pub(crate) fn period(&mut self, worst: f64, at_s: f64, announced: Option<f64>) {
         self.push(
             "time",
             Quantity::Period,
@@ -191,7 +220,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn travel(&mut self, axis: usize, min: f64, max: f64, t0: f64, x_max: f64) {
+    pub(crate) fn travel(&mut self, axis: usize, min: f64, max: f64, t0: f64, x_max: f64) {
         let name = AXIS_NAMES[axis];
         let slack = 4.0 * f64::EPSILON * x_max;
         match &self.stage.axes[axis] {
@@ -220,7 +249,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn rest(&mut self, axis: usize, start: f64, end: f64, t_end: f64) {
+    pub(crate) fn rest(&mut self, axis: usize, start: f64, end: f64, t_end: f64) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -230,7 +259,14 @@ impl<'a> Builder<'a> {
         self.push(name, Quantity::EndAtRest, end, Some(bound), 0.0, t_end);
     }
 
-    pub fn derivative(&mut self, axis: usize, order: usize, peak: f64, at_s: f64, slack: f64) {
+    pub(crate) fn derivative(
+        &mut self,
+        axis: usize,
+        order: usize,
+        peak: f64,
+        at_s: f64,
+        slack: f64,
+    ) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -245,7 +281,7 @@ impl<'a> Builder<'a> {
         );
     }
 
-    pub fn piezo(&mut self, axis: usize, util: f64, at_s: f64, accel_slack: f64) {
+    pub(crate) fn piezo(&mut self, axis: usize, util: f64, at_s: f64, accel_slack: f64) {
         let Some(a) = &self.stage.axes[axis] else {
             return;
         };
@@ -263,7 +299,7 @@ impl<'a> Builder<'a> {
         );
     }
 
-    pub fn feed(&mut self, peak: f64, at_s: f64, slack: f64) {
+    pub(crate) fn feed(&mut self, peak: f64, at_s: f64, slack: f64) {
         if let Some(f) = self.stage.feed {
             self.push("path", Quantity::Feed, peak, Some(f), slack, at_s);
         } else {
@@ -271,7 +307,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         format: &str,
         samples: u64,

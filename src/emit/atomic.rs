@@ -7,6 +7,7 @@ use std::fs::File;
 use std::io;
 use std::path::{Path, PathBuf};
 
+/// An output file being written beside its target, renamed onto it by [`AtomicFile::commit`].
 pub struct AtomicFile {
     target: PathBuf,
     temp: tempfile::NamedTempFile,
@@ -40,11 +41,6 @@ impl AtomicFile {
     /// The temporary file to write to.
     pub fn file(&mut self) -> &mut File {
         self.temp.as_file_mut()
-    }
-
-    /// Path of the temporary file (for diagnostics and tests).
-    pub fn temp_path(&self) -> &Path {
-        self.temp.path()
     }
 
     /// Flushes to disk and renames onto the target.

@@ -11,25 +11,26 @@ use nalgebra::Vector3;
 /// for the smooth speed |P'| of any non-degenerate cubic.
 const ARC_LENGTH_PIECES: usize = 8;
 
+/// One cubic piece P(s) = c₀ + c₁s + c₂s² + c₃s³, s ∈ [0, len].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cubic {
     /// Power-basis coefficients in the local parameter s.
     pub c: [Vector3<f64>; 4],
-    /// Local parameter length (the arc length when built by [`Cubic::from_bezier`]).
+    /// Local parameter length (the arc length when built by `Cubic::from_bezier`).
     pub len: f64,
 }
 
 impl Cubic {
     /// The cubic with Bézier control points `b` reparametrised by its arc length.
     /// Returns `None` for a degenerate (zero-length) piece.
-    pub fn from_bezier(b: [Vector3<f64>; 4]) -> Option<Self> {
+    pub(crate) fn from_bezier(b: [Vector3<f64>; 4]) -> Option<Self> {
         let unit = Self::bezier_unit(b);
         let len = unit.arc_length();
         (len > 0.0 && len.is_finite()).then(|| unit.rescaled(len))
     }
 
     /// A straight line, exact and unit speed.
-    pub fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Option<Self> {
+    pub(crate) fn line(p0: Vector3<f64>, p1: Vector3<f64>) -> Option<Self> {
         let len = (p1 - p0).norm();
         (len > 0.0 && len.is_finite()).then(|| Cubic {
             c: [p0, (p1 - p0) / len, Vector3::zeros(), Vector3::zeros()],
@@ -50,7 +51,7 @@ impl Cubic {
     }
 
     /// The same curve over s ∈ [0, new_len] (linear reparametrisation).
-    pub fn rescaled(&self, new_len: f64) -> Self {
+    pub(crate) fn rescaled(&self, new_len: f64) -> Self {
         let k = self.len / new_len;
         Cubic {
             c: [
@@ -63,6 +64,7 @@ impl Cubic {
         }
     }
 
+    /// P(s).
     pub fn position(&self, s: f64) -> Vector3<f64> {
         let [c0, c1, c2, c3] = self.c;
         c0 + (c1 + (c2 + c3 * s) * s) * s
@@ -83,14 +85,16 @@ impl Cubic {
     }
 
     /// Parametric speed |P'(s)|.
-    pub fn speed(&self, s: f64) -> f64 {
+    pub(crate) fn speed(&self, s: f64) -> f64 {
         self.derivatives(s)[1].norm()
     }
 
+    /// P(0).
     pub fn start(&self) -> Vector3<f64> {
         self.c[0]
     }
 
+    /// P(len).
     pub fn end(&self) -> Vector3<f64> {
         self.position(self.len)
     }
@@ -107,7 +111,7 @@ impl Cubic {
         self.arc_length_between(0.0, self.len)
     }
 
-    pub fn arc_length_between(&self, s0: f64, s1: f64) -> f64 {
+    pub(crate) fn arc_length_between(&self, s0: f64, s1: f64) -> f64 {
         let h = (s1 - s0) / ARC_LENGTH_PIECES as f64;
         let mut total = 0.0;
         for k in 0..ARC_LENGTH_PIECES {
@@ -120,7 +124,7 @@ impl Cubic {
     }
 
     /// Axis-aligned bounds (exact: extrema of each coordinate from P' = 0).
-    pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
         let mut lo = self.start().inf(&self.end());
         let mut hi = self.start().sup(&self.end());
         for axis in 0..3 {

@@ -2,7 +2,7 @@
 //! `compute_trajectory`: a program (or a toolpath) and a stage in, a [`VerifiedPlan`] out.
 //!
 //! parse → scale or fit into the stage → travel check (located at the offending block) →
-//! plan ([`crate::planner`]) → servo-rate check ([`servo_check`]: the trajectory sampled at
+//! plan ([`crate::planner`]) → servo-rate check (`servo_check`: the trajectory sampled at
 //! t = k·T exactly as the emitter will, run through the independent checker, repaired or
 //! refused) → duration cross-check (the trajectory's own ∫du/u̇ against the planner's).
 //!
@@ -10,7 +10,7 @@
 //! emitter ([`crate::emit::emit`]) accepts: a trajectory that violates a limit at its own
 //! servo samples is never written.
 
-pub mod servo_check;
+pub(crate) mod servo_check;
 
 use crate::check::CheckReport;
 use crate::constraints::travel::check_travel;

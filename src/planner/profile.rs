@@ -9,6 +9,7 @@ use super::motion::ChainRule;
 use crate::kinematics::UMotion;
 use crate::trajectory::Profile;
 
+/// A section's feedrate: a clamped quintic B-spline in g = u̇^m over u, at rest at both ends.
 #[derive(Debug, Clone)]
 pub struct SplineProfile {
     kv: KnotVector,
@@ -18,22 +19,13 @@ pub struct SplineProfile {
 }
 
 impl SplineProfile {
-    pub fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
+    pub(crate) fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
         SplineProfile {
             kv,
             c,
             m,
             chain: ChainRule::new(m),
         }
-    }
-
-    pub fn knot_vector(&self) -> &KnotVector {
-        &self.kv
-    }
-
-    /// Control points (values of g).
-    pub fn controls(&self) -> &[f64] {
-        &self.c
     }
 }
 

@@ -4,7 +4,7 @@
 //! - [`Trapezoid`] (m = 2): accelerate at a from rest, cruise at v, decelerate at a to rest:
 //!   u̇ = min(√(2a(u − u₀)), v, √(2a(u₁ − u))), duration L/v + v/a when the cruise is reached,
 //!   2√(L/a) otherwise; u(t) = u₀ + ½at² while accelerating.
-//! - [`JerkTriangle`] (m = 3/2): u = u₀ + j·t³/6 up to the middle, mirrored after:
+//! - `JerkTriangle` (m = 3/2; only in the crate's own tests): u = u₀ + j·t³/6 up to the middle, mirrored after:
 //!   u̇ = (j/2)(6(u − u₀)/j)^(2/3), duration 2·(3L/j)^(1/3).
 
 use super::Profile;
@@ -13,9 +13,13 @@ use crate::kinematics::UMotion;
 /// Constant-acceleration rest-to-rest motion over [u0, u1] with speed cap `v`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trapezoid {
+    /// Start of the range (u units).
     pub u0: f64,
+    /// End of the range (u units).
     pub u1: f64,
+    /// Acceleration ü while speeding up and slowing down (u units/s²).
     pub a: f64,
+    /// Speed cap u̇ (u units/s).
     pub v: f64,
 }
 
@@ -34,6 +38,7 @@ impl Trapezoid {
         self.peak() * self.peak() / (2.0 * self.a)
     }
 
+    /// Duration of the motion (s).
     pub fn duration_s(&self) -> f64 {
         let cruise_u = self.length() - 2.0 * self.ramp_u();
         2.0 * self.ramp_s() + cruise_u.max(0.0) / self.peak()
@@ -79,24 +84,27 @@ impl Profile for Trapezoid {
     }
 }
 
-/// Jerk-limited rest-to-rest motion over [u0, u1] at constant u⃛ = j (no cruise).
+/// Jerk-limited rest-to-rest motion over [u0, u1] at constant u⃛ = j (no cruise); an exact
+/// case for the trajectory tests.
+#[cfg(test)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JerkTriangle {
-    pub u0: f64,
-    pub u1: f64,
-    pub j: f64,
+pub(crate) struct JerkTriangle {
+    pub(crate) u0: f64,
+    pub(crate) u1: f64,
+    pub(crate) j: f64,
 }
 
+#[cfg(test)]
 impl JerkTriangle {
     fn half_s(&self) -> f64 {
         (3.0 * (self.u1 - self.u0) / self.j).cbrt()
     }
 
-    pub fn duration_s(&self) -> f64 {
+    pub(crate) fn duration_s(&self) -> f64 {
         2.0 * self.half_s()
     }
 
-    pub fn u_at(&self, t: f64) -> f64 {
+    pub(crate) fn u_at(&self, t: f64) -> f64 {
         let d = self.duration_s();
         let t = t.clamp(0.0, d);
         if t <= 0.5 * d {
@@ -107,6 +115,7 @@ impl JerkTriangle {
     }
 }
 
+#[cfg(test)]
 impl Profile for JerkTriangle {
     fn u_range(&self) -> (f64, f64) {
         (self.u0, self.u1)

@@ -1,16 +1,16 @@
 //! The planned trajectory: feedrate profiles u̇(u) per section, integrated in time
 //! (t(u) = ∫du/u̇), evaluated with `at_time`. This module only evaluates; the planner plans.
 //!
-//! - [`table`]: per-move time table, Gauss–Legendre with the rest-end substitution, inversion.
-//! - [`timeline`]: [`Trajectory`] (sections in order, `at_time`, streaming `samples`).
+//! - `table`: per-move time table, Gauss–Legendre with the rest-end substitution, inversion.
+//! - `timeline`: [`Trajectory`] (sections in order, `at_time`, streaming `samples`).
 //! - [`closed_form`]: profiles with exact time laws, for tests and benchmarks.
 
 pub mod closed_form;
 
-pub mod table;
+pub(crate) mod table;
 #[cfg(test)]
 mod tests;
-pub mod timeline;
+pub(crate) mod timeline;
 
 pub use timeline::{LAST_SAMPLE_SNAP_REL, Samples, Trajectory, TrajectoryError};
 
@@ -32,10 +32,13 @@ pub trait Profile: Send + Sync {
 
 /// One piece of the timeline: a move along a section, or a hold at a point.
 pub enum Section {
+    /// Motion along a section's profile, from rest to rest.
     Move(Box<dyn Profile>),
     /// Held still at u for a time (dwells; pauses have zero duration).
     Hold {
+        /// Where (path parameter).
         u: f64,
+        /// How long (s).
         duration_s: f64,
     },
 }

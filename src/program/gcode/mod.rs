@@ -1,9 +1,9 @@
 //! RS274/NGC G-code (LinuxCNC semantics) → toolpath.
 //!
-//! Stages, one file each: [`number`] and [`grammar`] (nom rules of `grammars/gcode.ebnf` →
-//! [`syntax`] lines), [`modal`] (a line's words checked as a block against the modal groups in
-//! [`codes`]; [`unsupported`] names features that are not implemented), [`interp`] (modal state
-//! machine → [`crate::path::ToolpathBuilder`]), with the geometry in [`arc`] and [`bezier`].
+//! Stages, one file each: `number` and `grammar` (nom rules of `grammars/gcode.ebnf` →
+//! `syntax` lines), `modal` (a line's words checked as a block against the modal groups in
+//! `codes`; `unsupported` names features that are not implemented), `interp` (modal state
+//! machine → [`crate::path::ToolpathBuilder`]), with the geometry in `arc` and `bezier`.
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in
@@ -11,16 +11,16 @@
 //! read. Limits: no parameters, expressions, subroutines, canned cycles, offsets (see the
 //! grammar's header for the full list).
 
-pub mod arc;
-pub mod bezier;
-pub mod codes;
-pub mod grammar;
-pub mod interp;
-pub mod modal;
+pub(crate) mod arc;
+pub(crate) mod bezier;
+pub(crate) mod codes;
+pub(crate) mod grammar;
+pub(crate) mod interp;
+pub(crate) mod modal;
 mod motion;
-pub mod number;
-pub mod syntax;
-pub mod unsupported;
+pub(crate) mod number;
+pub(crate) mod syntax;
+pub(crate) mod unsupported;
 
 use crate::diag::Diagnostic;
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};
