@@ -66,6 +66,7 @@ fn stage(jerk: Option<f64>) -> Stage {
         jounce: None,
         crackle: None,
         piezo: None,
+        control: None,
     };
     Stage {
         units: LengthUnit::Um,

@@ -17,6 +17,7 @@ pub mod planner;
 pub mod program;
 pub mod quadrature;
 pub mod reference;
+pub mod simulate;
 pub mod stage;
 pub mod trajectory;
 pub mod units;

@@ -5,6 +5,7 @@ mod parse;
 mod plan;
 #[cfg(feature = "rerun")]
 mod record;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +27,9 @@ pub enum Command {
     Plan(plan::Args),
     /// Verify a setpoint file against a stage's limits, from the samples alone.
     Check(check::Args),
+    /// Simulate the stage's servo loops tracking a setpoint file: following, contour and
+    /// residual error, actuator force.
+    Simulate(simulate::Args),
 }
 
 /// How a successful run ended; the value is the process exit code.
@@ -42,6 +46,7 @@ pub fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Parse(args) => parse::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Check(args) => check::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

@@ -40,7 +40,9 @@ impl Stage {
                 free_stroke_um: 120.0,
                 preload_n: 20.0,
                 retracted_at: 0.0,
+                second_mode: None,
             }),
+            control: None,
         };
         Stage {
             units: LengthUnit::Um,

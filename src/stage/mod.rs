@@ -3,17 +3,20 @@
 //! All limits are in stage units and seconds: velocity in units/s, acceleration units/s²,
 //! jerk units/s³, jounce units/s⁴, crackle units/s⁵. A stage comes from a TOML file
 //! ([`Stage::from_toml`], see `toml.rs` for the keys and checks) or is the built-in default
-//! ([`Stage::builtin_default`], see `default.rs`). The piezo actuator model is in `piezo.rs`.
+//! ([`Stage::builtin_default`], see `default.rs`). The piezo actuator model is in `piezo.rs`,
+//! the servo controller `nanofeed simulate` models in `control.rs`.
 //!
 //! An axis absent from the stage (`axes[k] == None`) must not move: the travel check
 //! (`constraints::travel::check_travel`) rejects a toolpath that moves along it.
 
+pub mod control;
 mod default;
 pub mod piezo;
 mod toml;
 
 pub use self::toml::StageError;
-pub use piezo::Piezo;
+pub use control::{Control, ControlKind};
+pub use piezo::{Piezo, SecondMode};
 
 use crate::units::LengthUnit;
 use serde::Serialize;
@@ -51,6 +54,8 @@ pub struct Axis {
     pub crackle: Option<f64>,
     /// Position-dependent actuator force envelope.
     pub piezo: Option<Piezo>,
+    /// Servo controller for `nanofeed simulate` (`[axes.*.control]`); `None` = default tuning.
+    pub control: Option<Control>,
 }
 
 impl Axis {

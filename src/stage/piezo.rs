@@ -20,6 +20,8 @@
 //!   zero extra force, so the lower bound is 0. Retraction is driven by the flexure and the
 //!   preload alone. The envelope is therefore 0 ≤ F ≤ F_b·(1 − δ/δ_f).
 //!
+//! An optional second structural mode ([`SecondMode`]) only matters to `nanofeed simulate`.
+//!
 //! A push-pull pair of stacks would give a symmetric envelope |F| ≤ …; it is not modelled:
 //! single preloaded stacks are what 100 µm flexure stages use.
 
@@ -42,6 +44,23 @@ pub struct Piezo {
     pub preload_n: f64,
     /// Axis position (stage units) where the stack is fully retracted (δ = 0).
     pub retracted_at: f64,
+    /// Optional second, higher structural mode (for `nanofeed simulate`).
+    pub second_mode: Option<SecondMode>,
+}
+
+/// A second structural mode seen by the position sensor, added to the flexure mode:
+/// q̈ + 2ζ₂ω₂q̇ + ω₂²q = g₂·F/m, sensed position δ + q (keys `second_mode_hz`,
+/// `second_mode_damping_ratio`, `second_mode_gain` of `[axes.*.piezo]`). The gain g₂ is the
+/// mode's share of the high-frequency compliance relative to the moving mass (negative when
+/// the mode moves against the carriage, as for a sensor on a non-collocated point).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SecondMode {
+    /// Natural frequency ω₂/2π (Hz).
+    pub frequency_hz: f64,
+    /// Modal damping ratio ζ₂ (default 0.01).
+    pub damping_ratio: f64,
+    /// Participation g₂ (dimensionless, non-zero).
+    pub gain: f64,
 }
 
 /// Metres per micrometre.
@@ -90,6 +109,7 @@ mod tests {
             free_stroke_um: 120.0,
             preload_n: 10.0,
             retracted_at: 0.0,
+            second_mode: None,
         }
     }
 

@@ -20,10 +20,14 @@
 //! free_stroke_um = 120.0
 //! preload_n = 20.0                  # optional, ≥ 0, default 0
 //! retracted_at = 0.0                # optional, stage units, default travel min
+//! second_mode_hz = 2500.0           # optional second mode (`simulate`), > 0
+//! second_mode_damping_ratio = 0.01  # optional, > 0, default 0.01 (needs second_mode_hz)
+//! second_mode_gain = 0.05           # with second_mode_hz: finite, non-zero
+//! [axes.x.control]          # optional servo controller for `simulate`, see `stage::control`
 //! ```
 //! Unknown keys are errors. Every error names its key and points at it (file:line:col).
 
-use super::piezo::Piezo;
+use super::piezo::{Piezo, SecondMode};
 use super::{AXIS_NAMES, Axis, Stage};
 use crate::diag::{Diagnostic, Severity};
 use crate::units::LengthUnit;
@@ -82,6 +86,7 @@ struct RawAxis {
     jounce: Option<Spanned<f64>>,
     crackle: Option<Spanned<f64>>,
     piezo: Option<Spanned<RawPiezo>>,
+    control: Option<Spanned<super::control::RawControl>>,
 }
 
 #[derive(Deserialize)]
@@ -94,16 +99,28 @@ struct RawPiezo {
     free_stroke_um: Spanned<f64>,
     preload_n: Option<Spanned<f64>>,
     retracted_at: Option<Spanned<f64>>,
+    second_mode_hz: Option<Spanned<f64>>,
+    second_mode_damping_ratio: Option<Spanned<f64>>,
+    second_mode_gain: Option<Spanned<f64>>,
 }
 
+/// Damping ratio of a second mode without `second_mode_damping_ratio`.
+const DEFAULT_SECOND_MODE_DAMPING: f64 = 0.01;
+
 /// Builds located errors against one source text.
-struct Ctx<'a> {
+pub(super) struct Ctx<'a> {
     name: &'a str,
     text: &'a str,
 }
 
 impl Ctx<'_> {
-    fn error(&self, key: &str, span: Range<usize>, message: String, label: &str) -> StageError {
+    pub(super) fn error(
+        &self,
+        key: &str,
+        span: Range<usize>,
+        message: String,
+        label: &str,
+    ) -> StageError {
         StageError {
             key: Some(key.to_string()),
             diagnostic: Box::new(Diagnostic::at_offset(
@@ -118,7 +135,7 @@ impl Ctx<'_> {
     }
 
     /// A limit that must be finite and > 0.
-    fn positive(&self, key: &str, v: &Spanned<f64>) -> Result<f64, StageError> {
+    pub(super) fn positive(&self, key: &str, v: &Spanned<f64>) -> Result<f64, StageError> {
         let x = *v.get_ref();
         if x.is_finite() && x > 0.0 {
             Ok(x)
@@ -133,7 +150,11 @@ impl Ctx<'_> {
     }
 
     /// A parameter that must be finite and ≥ 0 (absent means 0).
-    fn non_negative(&self, key: &str, v: &Option<Spanned<f64>>) -> Result<f64, StageError> {
+    pub(super) fn non_negative(
+        &self,
+        key: &str,
+        v: &Option<Spanned<f64>>,
+    ) -> Result<f64, StageError> {
         let Some(v) = v else { return Ok(0.0) };
         let x = *v.get_ref();
         if x.is_finite() && x >= 0.0 {
@@ -148,7 +169,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn optional_positive(
+    pub(super) fn optional_positive(
         &self,
         key: &str,
         v: &Option<Spanned<f64>>,
@@ -247,6 +268,11 @@ fn parse_axis(
         .as_ref()
         .map(|p| parse_piezo(ctx, axis, p, [lo, hi], units))
         .transpose()?;
+    let control = r
+        .control
+        .as_ref()
+        .map(|c| super::control::parse_control(ctx, axis, c.get_ref()))
+        .transpose()?;
     Ok(Axis {
         travel: [lo, hi],
         velocity,
@@ -255,6 +281,7 @@ fn parse_axis(
         jounce,
         crackle,
         piezo,
+        control,
     })
 }
 
@@ -295,6 +322,7 @@ fn parse_piezo(
         free_stroke_um: ctx.positive(&key("free_stroke_um"), &r.free_stroke_um)?,
         preload_n: ctx.non_negative(&key("preload_n"), &r.preload_n)?,
         retracted_at,
+        second_mode: second_mode(ctx, axis, r)?,
     };
     // The stack must be able to hold the carriage still at both travel ends (the envelope is
     // linear in x, so the ends decide).
@@ -315,4 +343,64 @@ fn parse_piezo(
         }
     }
     Ok(p)
+}
+
+/// The optional second mode: `second_mode_hz` and `second_mode_gain` together, the damping
+/// ratio only with them.
+fn second_mode(ctx: &Ctx, axis: &str, r: &RawPiezo) -> Result<Option<SecondMode>, StageError> {
+    let key = |k: &str| format!("axes.{axis}.piezo.{k}");
+    let Some(hz) = &r.second_mode_hz else {
+        let stray = [
+            ("second_mode_gain", &r.second_mode_gain),
+            ("second_mode_damping_ratio", &r.second_mode_damping_ratio),
+        ];
+        if let Some((k, Some(v))) = stray.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(ctx.error(
+                &key(k),
+                v.span(),
+                format!("{} needs {}", key(k), key("second_mode_hz")),
+                "no second mode defined",
+            ));
+        }
+        return Ok(None);
+    };
+    let frequency_hz = ctx.positive(&key("second_mode_hz"), hz)?;
+    let damping_ratio = ctx
+        .optional_positive(
+            &key("second_mode_damping_ratio"),
+            &r.second_mode_damping_ratio,
+        )?
+        .unwrap_or(DEFAULT_SECOND_MODE_DAMPING);
+    let gain = match &r.second_mode_gain {
+        Some(g) if g.get_ref().is_finite() && *g.get_ref() != 0.0 => *g.get_ref(),
+        Some(g) => {
+            return Err(ctx.error(
+                &key("second_mode_gain"),
+                g.span(),
+                format!(
+                    "{} must be finite and non-zero, got {}",
+                    key("second_mode_gain"),
+                    g.get_ref()
+                ),
+                "expected a finite number ≠ 0",
+            ));
+        }
+        None => {
+            return Err(ctx.error(
+                &key("second_mode_hz"),
+                hz.span(),
+                format!(
+                    "{} needs {} (the mode's participation)",
+                    key("second_mode_hz"),
+                    key("second_mode_gain")
+                ),
+                "gain missing",
+            ));
+        }
+    };
+    Ok(Some(SecondMode {
+        frequency_hz,
+        damping_ratio,
+        gain,
+    }))
 }

@@ -131,6 +131,7 @@ pub fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
         jounce: limits[3],
         crackle: limits[4],
         piezo: None,
+        control: None,
     };
     Stage {
         units: LengthUnit::Um,
