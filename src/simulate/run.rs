@@ -31,7 +31,7 @@ use std::collections::VecDeque;
 const MIN_WINDOW: usize = 64;
 /// Largest half-window (bounds memory and time when the loop is very slow).
 const MAX_WINDOW: usize = 8192;
-/// The half-window covers this many loop time constants 1/ω_c.
+/// The half-window covers this many time constants of the slowest closed-loop pole.
 const WINDOW_TIME_CONSTANTS: f64 = 8.0;
 /// Phase margin below which the report warns.
 const LOW_PHASE_MARGIN_DEG: f64 = 30.0;
@@ -80,11 +80,11 @@ pub fn simulate(
         .ok_or_else(|| SimError::Empty(name.into()))?;
     let mut warnings = Vec::new();
     let mut axes = build_axes(stage, first.x, &mut warnings)?;
-    let slowest_hz = axes
+    let slowest_pole = axes
         .iter()
-        .filter_map(|a| a.report.controller.crossover_hz)
-        .fold(f64::INFINITY, f64::min);
-    let window = polyline_window(slowest_hz, period_s);
+        .map(|a| a.report.controller.spectral_radius)
+        .fold(0.0, f64::max);
+    let window = polyline_window(slowest_pole);
     let mut contour_ref = match toolpath {
         Some(tp) => ContourReference::Program(PathDistance::new(tp)),
         None => ContourReference::Setpoints,
@@ -359,13 +359,15 @@ fn build_axes(
     Ok(out)
 }
 
-/// Half-window W covering [`WINDOW_TIME_CONSTANTS`] loop time constants.
-fn polyline_window(crossover_hz: f64, period_s: f64) -> usize {
-    let samples = WINDOW_TIME_CONSTANTS / (std::f64::consts::TAU * crossover_hz * period_s);
-    if samples.is_finite() {
-        (samples.ceil() as usize).clamp(MIN_WINDOW, MAX_WINDOW)
+/// Half-window W covering [`WINDOW_TIME_CONSTANTS`] time constants of the slowest closed-loop
+/// pole (|z| = ρ decays as ρᵏ: one time constant is −1/ln ρ periods), so that the setpoints
+/// the lagging stage is still passing are in the window.
+fn polyline_window(spectral_radius: f64) -> usize {
+    let samples = -WINDOW_TIME_CONSTANTS / spectral_radius.ln();
+    if samples.is_finite() && samples > 0.0 {
+        (samples.ceil().min(MAX_WINDOW as f64) as usize).max(MIN_WINDOW)
     } else {
-        MIN_WINDOW
+        MAX_WINDOW
     }
 }
 
