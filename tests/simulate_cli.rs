@@ -211,7 +211,7 @@ fn bad_input_exits_2_and_leaves_no_file() {
     // (file contents or None for `good`, extra args, expected message)
     let bad_row = "t,x,y,z\n0,20,50,0\n0.00005,2O,50,0\n";
     let bad_period = "t,x,y,z\n0,20,50,0\n0.0001,20,50,0\n";
-    let cases: [(Option<&str>, &[&str], &str); 5] = [
+    let cases: [(Option<&str>, &[&str], &str); 4] = [
         (
             Some(bad_row),
             &[],
@@ -227,7 +227,6 @@ fn bad_input_exits_2_and_leaves_no_file() {
             &["--stage", "programs/stage-va.toml"],
             "axis x has no [axes.x.piezo] table",
         ),
-        (None, &["--rerun", "x.rrd"], "--rerun x.rrd"),
         (
             None,
             &["--settle-time", "0"],
@@ -305,4 +304,42 @@ fn jerk_limit_lowers_the_contour_error_at_the_trailing_edge() {
         e_jerk / e_va
     );
     assert!(e_jerk < 0.8 * e_va, "v/a {e_va} µm, jerk {e_jerk} µm");
+}
+
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn without_the_feature_rerun_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = csv(dir.path(), "still.csv", 20, |_| 20.0);
+    let rrd = dir.path().join("s.rrd");
+    let o = run(&["simulate", s(&input), "--rerun", s(&rrd)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("without Rerun support"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!rrd.exists());
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn recording_of_a_simulation_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let setpoints = plan(dir.path(), "programs/circle_g2.ngc", None, "c.bin");
+    let rrd = dir.path().join("c.rrd");
+    let o = run(&[
+        "simulate",
+        s(&setpoints),
+        "--program",
+        "programs/circle_g2.ngc",
+        "--rerun",
+        s(&rrd),
+        "--rerun-points",
+        "500",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&rrd).unwrap();
+    assert_eq!(&bytes[..3], b"RRF", "Rerun's file magic");
 }

@@ -67,9 +67,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    if let Some(path) = &args.rerun {
+    if let Some(path) = &args.rerun
+        && !cfg!(feature = "rerun")
+    {
         bail!(
-            "--rerun {}: recordings of simulations are not available in this nanofeed",
+            "--rerun {}: this nanofeed was built without Rerun support \
+             (rebuild with the `rerun` feature)",
             path.display()
         );
     }
@@ -99,9 +102,18 @@ pub fn run(args: Args) -> Result<Outcome> {
     };
     let mut source = input::open(&args.setpoints, input).map_err(check_error)?;
     let mut trace = args.trace.as_deref().map(Trace::create).transpose()?;
-    let mut observer = |s: &SampleRecord| match &mut trace {
-        Some(t) => t.write(s),
-        None => Ok(()),
+    let mut kept = args
+        .rerun
+        .as_ref()
+        .map(|_| Decimated::new(args.rerun_points));
+    let mut observer = |s: &SampleRecord| {
+        if let Some(k) = &mut kept {
+            k.push(s);
+        }
+        match &mut trace {
+            Some(t) => t.write(s),
+            None => Ok(()),
+        }
     };
     let report = simulate(
         &args.setpoints,
@@ -114,6 +126,9 @@ pub fn run(args: Args) -> Result<Outcome> {
     .map_err(sim_error)?;
     if let Some(t) = trace {
         t.commit()?;
+    }
+    if let (Some(path), Some(kept)) = (&args.rerun, kept) {
+        save_recording(path, &args, &stage, &report, kept)?;
     }
     finish(&args, &report)
 }
@@ -241,4 +256,101 @@ impl Trace {
             .commit()
             .with_context(|| format!("cannot write {}", self.path.display()))
     }
+}
+
+/// The samples kept for a recording, in bounded memory: every `stride`-th period; when
+/// 2·`max_points` are held, every other one is dropped and the stride doubles. The period of
+/// the peak contour error is always kept.
+struct Decimated {
+    max_points: usize,
+    stride: usize,
+    seen: usize,
+    samples: Vec<SampleRecord>,
+    peak: Option<SampleRecord>,
+}
+
+impl Decimated {
+    fn new(max_points: usize) -> Decimated {
+        Decimated {
+            max_points: max_points.max(2),
+            stride: 1,
+            seen: 0,
+            samples: Vec::new(),
+            peak: None,
+        }
+    }
+
+    fn push(&mut self, s: &SampleRecord) {
+        let c = s.contour.unwrap_or(0.0);
+        if self.peak.is_none_or(|p| c > p.contour.unwrap_or(0.0)) {
+            self.peak = Some(*s);
+        }
+        if self.seen.is_multiple_of(self.stride) {
+            self.samples.push(*s);
+            if self.samples.len() >= 2 * self.max_points {
+                let mut i = 0;
+                self.samples.retain(|_| {
+                    i += 1;
+                    i % 2 == 1
+                });
+                self.stride *= 2;
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// The kept samples in time order, the peak included.
+    #[cfg_attr(not(feature = "rerun"), allow(dead_code))]
+    fn finish(mut self) -> Vec<SampleRecord> {
+        if let Some(p) = self.peak {
+            let at = self.samples.partition_point(|s| s.t_s < p.t_s);
+            if self.samples.get(at).is_none_or(|s| s.t_s != p.t_s) {
+                self.samples.insert(at, p);
+            }
+        }
+        self.samples
+    }
+}
+
+#[cfg(feature = "rerun")]
+fn save_recording(
+    path: &Path,
+    args: &Args,
+    stage: &nanofeed::stage::Stage,
+    report: &SimReport,
+    kept: Decimated,
+) -> Result<()> {
+    use nanofeed_viz as viz;
+    let samples = kept.finish();
+    let z0 = samples.first().map_or(0.0, |s| s.commanded[2]);
+    let data = viz::SimulationData {
+        title: format!("nanofeed simulate {}", args.setpoints),
+        summary: report.table(),
+        units: stage.units.symbol().to_string(),
+        axes: std::array::from_fn(|k| stage.axes[k].is_some()),
+        planar: samples
+            .iter()
+            .all(|s| s.commanded[2] == z0 && s.simulated[2] == z0),
+        t_s: samples.iter().map(|s| s.t_s).collect(),
+        commanded: samples.iter().map(|s| s.commanded).collect(),
+        simulated: samples.iter().map(|s| s.simulated).collect(),
+        contour: samples.iter().map(|s| s.contour.unwrap_or(0.0)).collect(),
+    };
+    let options = viz::RecordingOptions {
+        max_points: args.rerun_points,
+        ..viz::RecordingOptions::default()
+    };
+    viz::save_simulation(&data, path, &options)
+        .with_context(|| format!("writing the Rerun recording {}", path.display()))
+}
+
+#[cfg(not(feature = "rerun"))]
+fn save_recording(
+    _path: &Path,
+    _args: &Args,
+    _stage: &nanofeed::stage::Stage,
+    _report: &SimReport,
+    _kept: Decimated,
+) -> Result<()> {
+    unreachable!("run refuses --rerun without the feature before any work")
 }

@@ -11,13 +11,16 @@
 //! kd = K/ω_z − kp/ω_p, derivative filter ω_f = ω_p. Default f_c = min(2.5·f₁, f_s/20,
 //! f₂/3): above the resonance it is suppressed by the loop, f_s/20 keeps the sampling delay
 //! ω_cT/2 under 9°, and a second mode must stay well above the crossover. On the built-in stage
-//! (f₁ = 411 Hz, ζ = 0.019, 20 kHz) this gives f_c = 1000 Hz, a 47° phase margin and a
-//! gain margin of about 10 dB (measured by `loop_analysis`, reported by `simulate`).
+//! (f₁ = 411 Hz, ζ = 0.019, 20 kHz) this gives f_c = 1000 Hz, a 48.4° phase margin and a
+//! 16.9 dB gain margin (measured on the sampled loop by `loop_analysis`, reported by
+//! `simulate`); with `programs/stage-servo.toml`'s 2.5 kHz second mode, f_c = 833 Hz, 50.2°,
+//! 18.5 dB.
 //!
 //! `pi_notch`: the usual commercial piezo loop, crossover below the resonance: a notch at f₁
 //! whose zeros cancel the plant's poles (ζ_z = ζ₁) and whose poles are damped to ζ_p = 0.5,
 //! then ki/s + kp with the PI zero at 5ω_c (kp = ki/(5ω_c)), ki set so that |L| = 1 at ω_c.
-//! Default f_c = min(f₁/5, f₂/10).
+//! Default f_c = min(f₁/5, f₂/10): 82 Hz on the built-in stage, 88.8° phase margin, 24.3 dB
+//! gain margin.
 
 use super::controller::{Controller, Gains, Notch};
 use super::loop_analysis::{LoopMargins, OpenLoop, sum_of_modes};
