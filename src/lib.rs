@@ -53,6 +53,7 @@ pub mod planner;
 pub mod program;
 mod quadrature;
 pub mod reference;
+pub mod simulate;
 pub mod stage;
 pub mod trajectory;
 pub mod units;
