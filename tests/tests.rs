@@ -16,6 +16,7 @@ mod gcode_exact;
 mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_props;
+mod output_safety;
 mod pipeline_cli;
 mod pipeline_random;
 mod planner_copp;

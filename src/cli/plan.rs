@@ -3,8 +3,9 @@
 
 use super::Outcome;
 use anyhow::{Context, Result, bail};
+use nanofeed::emit::atomic::{AtomicFile, Output, OutputKind, same_file};
 use nanofeed::emit::report::PlanReport;
-use nanofeed::emit::{self, Column, Format, atomic::AtomicFile};
+use nanofeed::emit::{self, Column, Format};
 use nanofeed::pipeline::{self, JobError, JobOptions, Scaling, VerifiedPlan};
 use nanofeed::planner::{PlannerKind, PlannerOptions};
 use nanofeed::program::ParseOptions;
@@ -104,6 +105,9 @@ pub fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;
+    let format: Format = args.format.into();
+    let target = output_target(args.output.as_deref(), &args.program, format);
+    let outputs = OutputPlan::new(&args, target.as_deref())?;
     let source = read_program(&args.program)?;
     let options = JobOptions {
         parse: parse_options(&stage, &args.program_args),
@@ -117,16 +121,39 @@ pub fn run(args: Args) -> Result<Outcome> {
             eprintln!("{w}");
         }
     }
-    let format: Format = args.format.into();
-    let target = output_target(args.output.as_deref(), &args.program, format);
-    let summary = write_setpoints(&verified, &columns, format, &target, args.quiet)?;
+    // From here on a signal sets a flag that every phase checks: the outputs are committed
+    // together at the end, or not at all.
+    emit::interrupt::install().context("cannot install the signal handlers")?;
+    let mut pending = Vec::new();
+    let setpoints = outputs
+        .setpoints
+        .as_ref()
+        .map(|p| open_output(p, "output"))
+        .transpose()?;
+    let summary = match setpoints {
+        None => write_setpoints(&verified, &columns, format, None, args.quiet)?,
+        Some((path, mut out)) => {
+            let summary = write_setpoints(&verified, &columns, format, Some(&mut out), args.quiet)
+                .with_context(|| format!("{} was not written", path.display()))?;
+            pending.push((path, out));
+            summary
+        }
+    };
+    stop_if_interrupted("before the recording and report were written")?;
     if let Some(path) = &args.rerun {
-        save_recording(path, &args, &verified, &stage)?;
+        let (path, mut out) = open_output(path, "recording")?;
+        save_recording(out.file(), &args, &verified, &stage)?;
+        pending.push((path, out));
+        stop_if_interrupted("while the recording was saved")?;
     }
     let report = PlanReport::new(&args.program, &stage, &verified, &summary);
     if let Some(path) = &args.report {
-        write_report(path, &report)?;
+        let (path, mut out) = open_output(path, "report")?;
+        write_report(out.file(), &report)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        pending.push((path, out));
     }
+    commit_all(pending)?;
     if !args.quiet {
         eprintln!("nanofeed: {}", report.summary());
         if let Some(path) = target {
@@ -134,6 +161,100 @@ pub fn run(args: Args) -> Result<Outcome> {
         }
     }
     Ok(Outcome::Ok)
+}
+
+/// The output paths of one run, classified and checked against each other and the inputs
+/// before any work.
+struct OutputPlan {
+    /// `None` = stdout.
+    setpoints: Option<PathBuf>,
+}
+
+impl OutputPlan {
+    fn new(args: &Args, setpoints: Option<&Path>) -> Result<OutputPlan> {
+        let mut outputs: Vec<(&str, &Path, OutputKind)> = Vec::new();
+        let named = [
+            ("-o", setpoints),
+            ("--report", args.report.as_deref()),
+            ("--rerun", args.rerun.as_deref()),
+        ];
+        for (flag, path) in named {
+            let Some(path) = path else { continue };
+            let kind = OutputKind::of(path)
+                .with_context(|| format!("{flag} {}: cannot write there", path.display()))?;
+            if let OutputKind::Replace(resolved) = &kind {
+                // Fails early (missing or read-only directory) rather than after planning.
+                drop(AtomicFile::create(resolved).with_context(|| {
+                    format!("{flag} {}: cannot create a file there", path.display())
+                })?);
+            }
+            outputs.push((flag, path, kind));
+        }
+        let inputs = [
+            (
+                "the input program",
+                (args.program != "-").then(|| Path::new(&args.program)),
+            ),
+            ("the stage file", args.stage.as_deref()),
+        ];
+        for (i, (flag, path, kind)) in outputs.iter().enumerate() {
+            if !kind.is_replaced() {
+                continue;
+            }
+            for (what, input) in inputs {
+                if input.is_some_and(|input| same_file(path, input)) {
+                    bail!(
+                        "{flag} {} is {what}: refusing to overwrite it",
+                        path.display()
+                    );
+                }
+            }
+            for (other_flag, other, _) in outputs.iter().take(i) {
+                if same_file(path, other) {
+                    bail!(
+                        "{other_flag} {} and {flag} {} name the same file: each output needs \
+                         its own",
+                        other.display(),
+                        path.display()
+                    );
+                }
+            }
+        }
+        Ok(OutputPlan {
+            setpoints: setpoints.map(Path::to_path_buf),
+        })
+    }
+}
+
+fn open_output(path: &Path, what: &str) -> Result<(PathBuf, Output)> {
+    let out = Output::open(path)
+        .with_context(|| format!("cannot create the {what} {}", path.display()))?;
+    Ok((path.to_path_buf(), out))
+}
+
+fn stop_if_interrupted(when: &str) -> Result<()> {
+    if emit::interrupt::interrupted() {
+        bail!("interrupted by a signal {when}; no output was written");
+    }
+    Ok(())
+}
+
+/// Flushes every output to disk, then renames them onto their targets: a full disk or a signal
+/// before the renames leaves every target untouched.
+fn commit_all(mut pending: Vec<(PathBuf, Output)>) -> Result<()> {
+    for (path, out) in &mut pending {
+        out.sync()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    stop_if_interrupted("before the outputs were committed")?;
+    for (path, out) in pending {
+        out.commit()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if emit::interrupt::interrupted() {
+        bail!("interrupted by a signal after the outputs were written (they are complete)");
+    }
+    Ok(())
 }
 
 /// Program errors are rendered diagnostics already; the rest say which program failed.
@@ -180,19 +301,25 @@ fn check_rerun(path: Option<&Path>) -> Result<()> {
 }
 
 #[cfg(feature = "rerun")]
-fn save_recording(path: &Path, args: &Args, verified: &VerifiedPlan, stage: &Stage) -> Result<()> {
+fn save_recording(
+    out: &mut std::fs::File,
+    args: &Args,
+    verified: &VerifiedPlan,
+    stage: &Stage,
+) -> Result<()> {
     let recording = super::record::Recording {
         title: args.program.clone(),
         verified,
         stage,
         max_points: args.rerun_points,
     };
-    super::record::save(&recording, path)
+    let bytes = super::record::encode(&recording)?;
+    out.write_all(&bytes).context("writing the Rerun recording")
 }
 
 #[cfg(not(feature = "rerun"))]
 fn save_recording(
-    _path: &Path,
+    _out: &mut std::fs::File,
     _args: &Args,
     _verified: &VerifiedPlan,
     _stage: &Stage,
@@ -272,11 +399,12 @@ fn output_target(output: Option<&str>, program: &str, format: Format) -> Option<
     }
 }
 
+/// Emits into `out`, or stdout when `None`.
 fn write_setpoints(
     verified: &VerifiedPlan,
     columns: &[Column],
     format: Format,
-    target: &Option<PathBuf>,
+    out: Option<&mut Output>,
     quiet: bool,
 ) -> Result<emit::EmitSummary> {
     let total = verified.trajectory().sample_count(verified.period_s());
@@ -287,17 +415,9 @@ fn write_setpoints(
         let mut sink = emit::sink(format, out);
         emit::emit(verified, columns, &mut *sink, &cancel, &mut progress).map_err(emit_error)
     };
-    let summary = match target {
+    let summary = match out {
         None => emit_into(&mut std::io::stdout().lock())?,
-        Some(path) => {
-            let mut file = AtomicFile::create(path)
-                .with_context(|| format!("cannot create the output beside {}", path.display()))?;
-            let summary = emit_into(file.file())
-                .with_context(|| format!("{} was not written", path.display()))?;
-            file.commit()
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            summary
-        }
+        Some(out) => emit_into(out.file())?,
     };
     bar.finish_and_clear();
     Ok(summary)
@@ -319,11 +439,8 @@ fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     indicatif::ProgressBar::new(total)
 }
 
-fn write_report(path: &Path, report: &PlanReport) -> Result<()> {
-    let mut file = AtomicFile::create(path)
-        .with_context(|| format!("cannot create the report beside {}", path.display()))?;
-    serde_json::to_writer_pretty(&mut *file.file(), report)?;
-    writeln!(file.file())?;
-    file.commit()
-        .with_context(|| format!("cannot write {}", path.display()))
+fn write_report(out: &mut std::fs::File, report: &PlanReport) -> Result<()> {
+    serde_json::to_writer_pretty(&mut *out, report)?;
+    writeln!(out)?;
+    Ok(())
 }

@@ -10,7 +10,6 @@ use nanofeed::pipeline::VerifiedPlan;
 use nanofeed::stage::Stage;
 use nanofeed::trajectory::Trajectory;
 use nanofeed_viz as viz;
-use std::path::Path;
 
 /// Points per toolpath piece in the 3-D view.
 const POINTS_PER_PIECE: usize = 12;
@@ -24,7 +23,9 @@ pub struct Recording<'a> {
     pub max_points: usize,
 }
 
-pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
+/// The complete bytes of the recording (the caller writes them atomically with its other
+/// outputs).
+pub fn encode(rec: &Recording<'_>) -> Result<Vec<u8>> {
     let options = viz::RecordingOptions {
         max_points: rec.max_points,
         ..viz::RecordingOptions::default()
@@ -63,8 +64,7 @@ pub fn save(rec: &Recording<'_>, path: &Path) -> Result<()> {
             })
             .collect(),
     };
-    viz::save(&data, path, &options)
-        .with_context(|| format!("writing the Rerun recording {}", path.display()))
+    viz::encode(&data, &options).context("encoding the Rerun recording")
 }
 
 /// Streams the servo-rate samples through the viz recorder (bounded memory), keeping the peak
