@@ -5,6 +5,7 @@ mod planner_support;
 mod util;
 
 mod check_faults;
+mod check_matrix;
 mod constraints_table;
 mod constraints_travel;
 mod corpus;

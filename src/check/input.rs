@@ -45,6 +45,8 @@ struct BinSource<'a> {
     reader: BinReader<Box<dyn BufRead + 'a>>,
     index: [usize; 4],
     frame: Vec<f64>,
+    /// Frames read so far.
+    frames: u64,
 }
 
 impl<'a> BinSource<'a> {
@@ -59,12 +61,20 @@ impl<'a> BinSource<'a> {
                 )
             })?;
         }
+        let period_s = reader.header.period_s;
+        if !(period_s.is_finite() && period_s > 0.0) {
+            return Err(CheckError::BadPeriod {
+                name: name.to_string(),
+                period_s,
+            });
+        }
         let frame = vec![0.0; cols.len()];
         Ok(BinSource {
             name: name.to_string(),
             reader,
             index,
             frame,
+            frames: 0,
         })
     }
 }
@@ -75,10 +85,21 @@ impl RowSource for BinSource<'_> {
             .reader
             .next_frame(&mut self.frame)
             .map_err(|e| CheckError::Binary(self.name.clone(), e))?;
-        Ok(more.then(|| {
-            let [t, x, y, z] = self.index.map(|i| self.frame[i]);
-            Row { t, x: [x, y, z] }
-        }))
+        if !more {
+            return Ok(None);
+        }
+        let values = self.index.map(|i| self.frame[i]);
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(CheckError::NonFinite {
+                name: self.name.clone(),
+                frame: self.frames,
+                column: ["t", "x", "y", "z"][k],
+                value: values[k],
+            });
+        }
+        self.frames += 1;
+        let [t, x, y, z] = values;
+        Ok(Some(Row { t, x: [x, y, z] }))
     }
     fn announced_period_s(&self) -> Option<f64> {
         Some(self.reader.header.period_s)

@@ -18,7 +18,13 @@
 //!   a limit).
 //!
 //! A limit holds when peak ≤ limit·(1 + [`LIMIT_REL_TOL`]) + the rounding slack of the
-//! difference (2ⁿ·ε·|x|max/Tⁿ).
+//! difference (2ⁿ·ε·|x|max/Tⁿ). Where that slack exceeds [`UNVERIFIABLE_SLACK_SHARE`] of the
+//! limit (high orders at high sample rates: at 10 MHz the jerk slack of a 100 µm stage is
+//! 1.8e8 µm/s³), the samples cannot show that the limit holds: the row is reported
+//! "unverifiable at this rate" and the report is not ok.
+//!
+//! Non-finite samples (NaN, ±inf in t, x, y or z) and a binary header whose period is not a
+//! finite number > 0 are errors (the file cannot be checked), as in CSV.
 
 pub mod deviation;
 pub mod differences;
@@ -35,6 +41,9 @@ pub use report::{CheckReport, LimitRow, Quantity};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
 pub const LIMIT_REL_TOL: f64 = 1e-6;
+/// Share of a limit above which the rounding slack of its difference makes the check blind to
+/// an excess of that size: the row is then unverifiable.
+pub const UNVERIFIABLE_SLACK_SHARE: f64 = 0.01;
 /// Largest allowed deviation of a sample time from t₀ + k·T, relative to T.
 pub const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference
@@ -52,6 +61,16 @@ pub enum CheckError {
     Malformed(Box<crate::diag::Diagnostic>),
     #[error("{0}: no samples")]
     Empty(String),
+    #[error("{name}: frame {frame}: `{column}` is {value}, not a finite number")]
+    NonFinite {
+        name: String,
+        /// 0-based frame index.
+        frame: u64,
+        column: &'static str,
+        value: f64,
+    },
+    #[error("{name}: the header's sample period is {period_s} s (expected a finite number > 0)")]
+    BadPeriod { name: String, period_s: f64 },
 }
 
 /// A running peak and when it happened.
@@ -126,7 +145,13 @@ impl<'a> Verifier<'a> {
         }
         let expected = self.t0 + self.k as f64 * self.period_s;
         let rounding = 4.0 * f64::EPSILON * row.t.abs().max(expected.abs());
-        let error = ((row.t - expected).abs() - rounding).max(0.0) / self.period_s;
+        // Written out rather than `.max(0.0)`, which would turn a NaN time stamp into 0.
+        let excess = (row.t - expected).abs() - rounding;
+        let error = if excess > 0.0 || excess.is_nan() {
+            excess / self.period_s
+        } else {
+            0.0
+        };
         self.period_error.add(error, row.t);
         for axis in 0..3 {
             self.min[axis] = self.min[axis].min(row.x[axis]);

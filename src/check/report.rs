@@ -3,12 +3,14 @@
 //! JSON (stable): `{"ok": bool, "format": "csv"|"bin", "samples": N, "period_s": T,
 //! "duration_s": D, "max_path_deviation": d|null, "max_path_deviation_at_s": t|null,
 //! "rows": [{"axis": "x"|"y"|"z"|"path"|"time", "quantity": …, "peak": …, "limit": …|null,
-//! "utilisation": …|null, "at_s": …, "ok": bool}, …]}`. Quantities: `period` (peak = largest
+//! "utilisation": …|null, "at_s": …, "ok": bool, "verifiable": bool}, …]}`. `ok` of a row: no
+//! excess found; `verifiable`: the rounding slack of the samples is small enough to find one
+//! (see [`super::UNVERIFIABLE_SLACK_SHARE`]); the report's `ok` needs both on every row. Quantities: `period` (peak = largest
 //! |t_k − t₀ − kT|/T), `travel min`, `travel max`, `still` (absent axis: largest |x − x₀|),
 //! `start at rest`, `end at rest` (speeds), `velocity`, `acceleration`, `jerk`, `jounce`,
 //! `crackle`, `piezo force` (peak and limit are utilisations), `feed`.
 
-use super::{LIMIT_REL_TOL, PERIOD_REL_TOL};
+use super::{LIMIT_REL_TOL, PERIOD_REL_TOL, UNVERIFIABLE_SLACK_SHARE};
 use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 use std::fmt::Write;
@@ -106,7 +108,18 @@ pub struct LimitRow {
     pub utilisation: Option<f64>,
     /// Time of the peak (s).
     pub at_s: f64,
+    /// No excess found (peak within the limit and the rounding slack).
     pub ok: bool,
+    /// False when the rounding slack of the samples is above [`UNVERIFIABLE_SLACK_SHARE`] of
+    /// the limit: the samples cannot show that the limit holds ("unverifiable at this rate").
+    pub verifiable: bool,
+}
+
+impl LimitRow {
+    /// Shown to hold: no excess found, and one would have been.
+    pub fn holds(&self) -> bool {
+        self.ok && self.verifiable
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -145,6 +158,7 @@ impl<'a> Builder<'a> {
         slack: f64,
         at_s: f64,
     ) {
+        let verifiable = limit.is_none_or(|l| slack <= UNVERIFIABLE_SLACK_SHARE * l.abs());
         let (utilisation, ok) = match limit {
             Some(l) => (
                 Some(if l > 0.0 {
@@ -166,6 +180,7 @@ impl<'a> Builder<'a> {
             utilisation,
             at_s,
             ok,
+            verifiable,
         });
     }
 
@@ -279,7 +294,7 @@ impl<'a> Builder<'a> {
         deviation: Option<(f64, f64)>,
     ) -> CheckReport {
         CheckReport {
-            ok: self.rows.iter().all(|r| r.ok),
+            ok: self.rows.iter().all(LimitRow::holds),
             format: format.to_string(),
             samples,
             period_s: self.period_s,
@@ -319,7 +334,26 @@ impl CheckReport {
                 limit,
                 util,
                 r.at_s,
-                if r.ok { "ok" } else { "EXCEEDED" }
+                match (r.ok, r.verifiable) {
+                    (false, _) => "EXCEEDED",
+                    (true, true) => "ok",
+                    (true, false) => "UNVERIFIABLE at this rate",
+                }
+            );
+        }
+        let blind: Vec<String> = self
+            .rows
+            .iter()
+            .filter(|r| r.ok && !r.verifiable)
+            .map(|r| format!("{} {}", r.axis, r.quantity))
+            .collect();
+        if !blind.is_empty() {
+            let _ = writeln!(
+                s,
+                "unverifiable at this rate: {} (the rounding of the positions, 2ⁿ·ε·|x|/Tⁿ, \
+                 is above {} % of the limit)",
+                blind.join(", "),
+                100.0 * UNVERIFIABLE_SLACK_SHARE
             );
         }
         if let Some(d) = self.max_path_deviation {
@@ -333,6 +367,8 @@ impl CheckReport {
             "{}",
             if self.ok {
                 "all limits hold"
+            } else if self.rows.iter().all(|r| r.ok) {
+                "LIMITS NOT VERIFIED"
             } else {
                 "LIMITS EXCEEDED"
             }

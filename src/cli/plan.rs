@@ -120,6 +120,19 @@ pub fn run(args: Args) -> Result<Outcome> {
         for w in verified.warnings() {
             eprintln!("{w}");
         }
+        for row in verified
+            .check_report()
+            .rows
+            .iter()
+            .filter(|r| !r.verifiable)
+        {
+            eprintln!(
+                "nanofeed: warning: {} of axis {} cannot be verified from the samples at {} Hz \
+                 (the rounding of the positions is above 1 % of its limit); the planner's \
+                 own constraints hold it, `nanofeed check` will report it unverifiable",
+                row.quantity, row.axis, stage.sample_rate_hz
+            );
+        }
     }
     // From here on a signal sets a flag that every phase checks: the outputs are committed
     // together at the end, or not at all.
