@@ -10,6 +10,7 @@ mod constraints_table;
 mod constraints_travel;
 mod corpus;
 mod emit_line;
+mod extremes;
 mod gcode_arc_props;
 mod gcode_bad;
 mod gcode_cli;

@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use nanofeed::emit::atomic::{AtomicFile, Output, OutputKind, same_file};
 use nanofeed::emit::report::PlanReport;
 use nanofeed::emit::{self, Column, Format};
+use nanofeed::path::{RestKind, Toolpath};
 use nanofeed::pipeline::{self, JobError, JobOptions, Scaling, VerifiedPlan};
 use nanofeed::planner::{PlannerKind, PlannerOptions};
 use nanofeed::program::ParseOptions;
@@ -99,7 +100,16 @@ pub struct Args {
     /// decimated, keeping each bucket's extremes).
     #[arg(long, value_name = "N", default_value_t = 20_000)]
     pub rerun_points: usize,
+    /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
 }
+
+/// Default `--max-samples`: 10⁹ rows, 13.9 h at 20 kHz, about 40 GB of CSV.
+const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000;
+/// Largest `--knots`: each knot span costs memory and time in every scan (10⁵ knots plan in
+/// about 23 s); beyond 10⁶ the allocation alone can fail.
+const MAX_KNOTS: usize = 1_000_000;
 
 pub fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
@@ -112,10 +122,26 @@ pub fn run(args: Args) -> Result<Outcome> {
     let options = JobOptions {
         parse: parse_options(&stage, &args.program_args),
         scaling: scaling(&args.program_args),
-        planner: planner_options(&args),
+        planner: planner_options(&args)?,
     };
+    // Parsed once more by the pipeline: cheap next to planning, and it keeps a dwell of days
+    // from being planned and sampled before it is refused.
+    let (toolpath, _) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
+        .map_err(|e| job_error(&args.program, e))?;
+    check_dwell_samples(&args, &toolpath, &stage)?;
+    drop(toolpath);
     let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
+    let samples = verified.trajectory().sample_count(verified.period_s());
+    if samples > args.max_samples {
+        bail!(
+            "{}: the plan has {samples} samples ({:.1} s at {} Hz), more than --max-samples {}",
+            args.program,
+            verified.duration_s(),
+            stage.sample_rate_hz,
+            args.max_samples
+        );
+    }
     if !args.quiet {
         for w in verified.warnings() {
             eprintln!("{w}");
@@ -270,6 +296,29 @@ fn commit_all(mut pending: Vec<(PathBuf, Output)>) -> Result<()> {
     Ok(())
 }
 
+/// Refuses, before planning, a program whose dwells alone need more than `--max-samples`
+/// samples (`G4 P100000` is 2·10⁹ rows at 20 kHz).
+fn check_dwell_samples(args: &Args, toolpath: &Toolpath, stage: &Stage) -> Result<()> {
+    let mut total_s = 0.0;
+    for rest in &toolpath.rest_points {
+        if let RestKind::Dwell { seconds } = rest.kind {
+            total_s += seconds;
+            let samples = total_s * stage.sample_rate_hz;
+            if samples > args.max_samples as f64 {
+                bail!(
+                    "{}:{}: the dwells up to this line last {total_s} s, {samples:.3e} samples \
+                     at {} Hz: more than --max-samples {}",
+                    args.program,
+                    rest.line,
+                    stage.sample_rate_hz,
+                    args.max_samples
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Program errors are rendered diagnostics already; the rest say which program failed.
 pub(super) fn job_error(program: &str, e: JobError) -> anyhow::Error {
     match e {
@@ -279,7 +328,10 @@ pub(super) fn job_error(program: &str, e: JobError) -> anyhow::Error {
     }
 }
 
-fn planner_options(args: &Args) -> PlannerOptions {
+fn planner_options(args: &Args) -> Result<PlannerOptions> {
+    if let Some(k) = args.knots.filter(|&k| k == 0 || k > MAX_KNOTS) {
+        bail!("--knots {k}: expected 1 … {MAX_KNOTS} knot spans per section");
+    }
     let mut o = PlannerOptions {
         knots: args.knots,
         knot_spacing: args.knot_spacing,
@@ -298,7 +350,7 @@ fn planner_options(args: &Args) -> PlannerOptions {
     if let Some(m) = args.max_scans {
         o.max_scans = m;
     }
-    o
+    Ok(o)
 }
 
 /// Fails early, before any work, when a recording is asked for but cannot be made.

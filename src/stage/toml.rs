@@ -3,7 +3,7 @@
 //! Keys (every limit in stage units and seconds):
 //! ```toml
 //! units = "um"              # "nm" | "um" | "mm"
-//! sample_rate_hz = 20000    # servo rate, > 0
+//! sample_rate_hz = 20000    # servo rate, 1 Hz … 100 MHz
 //! feed = 4000.0             # optional cap on the tangential speed, > 0
 //! [axes.x]                  # x, y, z; at least one; an absent axis must not move
 //! travel = [0.0, 100.0]     # min < max
@@ -22,6 +22,10 @@
 //! retracted_at = 0.0                # optional, stage units, default travel min
 //! ```
 //! Unknown keys are errors. Every error names its key and points at it (file:line:col).
+//! Every limit L of order n (velocity 1 … crackle 5; the feed is a velocity) must be finite
+//! and give a time scale (travel/L)^(1/n) between 1 ns and 10⁶ s; the piezo block must be able
+//! to hold its preload (preload ≤ blocked force), reach the travel maximum (free stroke longer
+//! than the extension from `retracted_at` to it) and hold the carriage at both travel ends.
 
 use super::piezo::Piezo;
 use super::{AXIS_NAMES, Axis, Stage};
@@ -56,7 +60,10 @@ impl From<StageError> for Diagnostic {
 }
 
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a stage table (units, sample_rate_hz, [axes.*])"
+)]
 struct RawStage {
     units: Spanned<String>,
     sample_rate_hz: Spanned<f64>,
@@ -65,7 +72,10 @@ struct RawStage {
 }
 
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table of axes ([axes.x], [axes.y], [axes.z])"
+)]
 struct RawAxes {
     x: Option<Spanned<RawAxis>>,
     y: Option<Spanned<RawAxis>>,
@@ -73,9 +83,13 @@ struct RawAxes {
 }
 
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an axis table (travel, velocity, acceleration, …)"
+)]
 struct RawAxis {
-    travel: Spanned<[f64; 2]>,
+    /// A list, checked to hold exactly two numbers (a fixed-size array would be cut silently).
+    travel: Spanned<Vec<f64>>,
     velocity: Spanned<f64>,
     acceleration: Spanned<f64>,
     jerk: Option<Spanned<f64>>,
@@ -85,7 +99,10 @@ struct RawAxis {
 }
 
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a piezo table (moving_mass_kg, blocked_force_n, …)"
+)]
 struct RawPiezo {
     moving_mass_kg: Spanned<f64>,
     flexure_stiffness_n_per_m: Spanned<f64>,
@@ -148,14 +165,68 @@ impl Ctx<'_> {
         }
     }
 
-    fn optional_positive(
+    /// A limit on the n-th derivative: positive, and with a time scale (span/L)^(1/n) inside
+    /// [[`MIN_TIME_SCALE_S`], [`MAX_TIME_SCALE_S`]] (a limit so small that crossing the travel
+    /// takes years, or so large that it is reached in less than a picosecond, is a typo, and
+    /// its powers overflow or underflow in the planner).
+    fn limit(&self, key: &str, v: &Spanned<f64>, order: i32, span: f64) -> Result<f64, StageError> {
+        let x = self.positive(key, v)?;
+        let time_scale_s = (span / x).powf(1.0 / order as f64);
+        if (MIN_TIME_SCALE_S..=MAX_TIME_SCALE_S).contains(&time_scale_s) {
+            return Ok(x);
+        }
+        let bound = |t: f64| span / t.powi(order);
+        Err(self.error(
+            key,
+            v.span(),
+            format!(
+                "{key} = {x:e} is outside the usable range {:.3e} … {:.3e} for a travel of \
+                 {span} (the time (travel/limit)^(1/{order}) must lie between {MIN_TIME_SCALE_S:e} \
+                 and {MAX_TIME_SCALE_S:e} s)",
+                bound(MAX_TIME_SCALE_S),
+                bound(MIN_TIME_SCALE_S)
+            ),
+            "not a plausible limit",
+        ))
+    }
+
+    fn optional_limit(
         &self,
         key: &str,
         v: &Option<Spanned<f64>>,
+        order: i32,
+        span: f64,
     ) -> Result<Option<f64>, StageError> {
-        v.as_ref().map(|v| self.positive(key, v)).transpose()
+        v.as_ref()
+            .map(|v| self.limit(key, v, order, span))
+            .transpose()
+    }
+
+    /// The servo rate, inside [[`MIN_SAMPLE_RATE_HZ`], [`MAX_SAMPLE_RATE_HZ`]].
+    fn sample_rate(&self, v: &Spanned<f64>) -> Result<f64, StageError> {
+        let key = "sample_rate_hz";
+        let x = self.positive(key, v)?;
+        if (MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&x) {
+            return Ok(x);
+        }
+        Err(self.error(
+            key,
+            v.span(),
+            format!("{key} = {x:e} is outside {MIN_SAMPLE_RATE_HZ:e} … {MAX_SAMPLE_RATE_HZ:e} Hz"),
+            "not a servo rate",
+        ))
     }
 }
+
+/// Slowest servo rate accepted (Hz).
+pub const MIN_SAMPLE_RATE_HZ: f64 = 1.0;
+/// Fastest servo rate accepted (Hz): 100 MHz, ten times the fastest digital servo loops; above
+/// it every sampled derivative beyond the velocity drowns in float rounding.
+pub const MAX_SAMPLE_RATE_HZ: f64 = 1e8;
+/// Shortest time scale (travel/limit)^(1/n) of a limit (s).
+pub const MIN_TIME_SCALE_S: f64 = 1e-9;
+/// Longest time scale of a limit (s): about 11.6 days.
+pub const MAX_TIME_SCALE_S: f64 = 1e6;
 
 impl Stage {
     /// Parses and validates a stage file; `name` is used in error locations.
@@ -176,8 +247,7 @@ impl Stage {
         })?;
         let ctx = Ctx { name, text };
         let units = parse_units(&ctx, &raw.units)?;
-        let sample_rate_hz = ctx.positive("sample_rate_hz", &raw.sample_rate_hz)?;
-        let feed = ctx.optional_positive("feed", &raw.feed)?;
+        let sample_rate_hz = ctx.sample_rate(&raw.sample_rate_hz)?;
         let axes_span = raw.axes.span();
         let raw_axes = raw.axes.into_inner();
         let mut axes = [None, None, None];
@@ -186,6 +256,13 @@ impl Stage {
                 axes[k] = Some(parse_axis(&ctx, AXIS_NAMES[k], &raw_axis, units)?);
             }
         }
+        let largest_span = axes.iter().flatten().map(|a| a.travel[1] - a.travel[0]);
+        let largest_span = largest_span.fold(0.0, f64::max);
+        let feed = raw
+            .feed
+            .as_ref()
+            .map(|f| ctx.limit("feed", f, 1, largest_span.max(f64::MIN_POSITIVE)))
+            .transpose()?;
         if axes.iter().all(Option::is_none) {
             return Err(ctx.error(
                 "axes",
@@ -225,7 +302,18 @@ fn parse_axis(
 ) -> Result<Axis, StageError> {
     let r = raw.get_ref();
     let key = |k: &str| format!("axes.{axis}.{k}");
-    let [lo, hi] = *r.travel.get_ref();
+    let &[lo, hi] = r.travel.get_ref().as_slice() else {
+        return Err(ctx.error(
+            &key("travel"),
+            r.travel.span(),
+            format!(
+                "{} must be [min, max], got {} numbers",
+                key("travel"),
+                r.travel.get_ref().len()
+            ),
+            "expected two numbers",
+        ));
+    };
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(ctx.error(
             &key("travel"),
@@ -237,11 +325,12 @@ fn parse_axis(
             "travel inverted or empty",
         ));
     }
-    let velocity = ctx.positive(&key("velocity"), &r.velocity)?;
-    let acceleration = ctx.positive(&key("acceleration"), &r.acceleration)?;
-    let jerk = ctx.optional_positive(&key("jerk"), &r.jerk)?;
-    let jounce = ctx.optional_positive(&key("jounce"), &r.jounce)?;
-    let crackle = ctx.optional_positive(&key("crackle"), &r.crackle)?;
+    let span = hi - lo;
+    let velocity = ctx.limit(&key("velocity"), &r.velocity, 1, span)?;
+    let acceleration = ctx.limit(&key("acceleration"), &r.acceleration, 2, span)?;
+    let jerk = ctx.optional_limit(&key("jerk"), &r.jerk, 3, span)?;
+    let jounce = ctx.optional_limit(&key("jounce"), &r.jounce, 4, span)?;
+    let crackle = ctx.optional_limit(&key("crackle"), &r.crackle, 5, span)?;
     let piezo = r
         .piezo
         .as_ref()
@@ -296,9 +385,56 @@ fn parse_piezo(
         preload_n: ctx.non_negative(&key("preload_n"), &r.preload_n)?,
         retracted_at,
     };
+    if p.preload_n > p.blocked_force_n {
+        let span = r.preload_n.as_ref().map_or(raw.span(), Spanned::span);
+        return Err(ctx.error(
+            &key("preload_n"),
+            span,
+            format!(
+                "{} = {} N is above the blocked force {} N: the stack cannot even hold the \
+                 preload",
+                key("preload_n"),
+                p.preload_n,
+                p.blocked_force_n
+            ),
+            "preload above the blocked force",
+        ));
+    }
+    let metres_per_unit = units.in_um() * 1e-6;
+    let needed_um = (travel[1] - p.retracted_at) * metres_per_unit * 1e6;
+    if p.free_stroke_um <= needed_um {
+        return Err(ctx.error(
+            &key("free_stroke_um"),
+            r.free_stroke_um.span(),
+            format!(
+                "{} = {} µm is not longer than the extension the travel needs ({needed_um} µm \
+                 from retracted_at to the travel maximum)",
+                key("free_stroke_um"),
+                p.free_stroke_um
+            ),
+            "stroke shorter than the travel",
+        ));
+    }
+    // The largest acceleration the stack can give the moving mass, as a time scale over the
+    // travel, must be plausible like every limit (a mass of 1e300 kg is a typo).
+    let accel_units = p.blocked_force_n / p.moving_mass_kg / metres_per_unit;
+    let time_scale_s = ((travel[1] - travel[0]) / accel_units).sqrt();
+    if !(MIN_TIME_SCALE_S..=MAX_TIME_SCALE_S).contains(&time_scale_s) {
+        return Err(ctx.error(
+            &key("moving_mass_kg"),
+            r.moving_mass_kg.span(),
+            format!(
+                "{} = {} kg with blocked_force_n = {} N gives an acceleration of {accel_units:e} \
+                 units/s², outside what the planner can use for this travel",
+                key("moving_mass_kg"),
+                p.moving_mass_kg,
+                p.blocked_force_n
+            ),
+            "not a plausible mass",
+        ));
+    }
     // The stack must be able to hold the carriage still at both travel ends (the envelope is
     // linear in x, so the ends decide).
-    let metres_per_unit = units.in_um() * 1e-6;
     for x in travel {
         let need = p.static_force_n(x, metres_per_unit);
         let can = p.envelope_n(x, metres_per_unit).1;
