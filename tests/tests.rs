@@ -30,6 +30,7 @@ mod planner_property;
 mod planner_reference;
 mod programs_golden;
 mod programs_parse;
+mod random_paths;
 mod reference_circle;
 mod reference_line;
 mod reference_piezo;
