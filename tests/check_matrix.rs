@@ -116,7 +116,7 @@ fn set_limit(stage: &mut Stage, order: usize, value: f64) {
 
 #[test]
 fn one_order_exceeded_by_one_percent_fails_on_that_axis_and_order_only() {
-    for axis in 0..3 {
+    for (axis, name) in AXIS_NAMES.iter().enumerate() {
         let rows = samples(axis);
         let p = peaks(&rows, axis);
         let text = csv(&rows);
@@ -126,10 +126,7 @@ fn one_order_exceeded_by_one_percent_fails_on_that_axis_and_order_only() {
             let report = check(&text, &stage).unwrap();
             assert_eq!(
                 failing(&report),
-                [(
-                    AXIS_NAMES[axis].to_string(),
-                    Quantity::DERIVATIVES[order - 1]
-                )],
+                [(name.to_string(), Quantity::DERIVATIVES[order - 1])],
                 "axis {axis} order {order}"
             );
         }
@@ -196,7 +193,7 @@ fn period_jitter_of_one_percent_above_the_tolerance_fails() {
 /// fail, and nothing else.
 #[test]
 fn not_at_rest_at_the_start_or_the_end_fails_on_that_axis() {
-    for axis in 0..3 {
+    for (axis, name) in AXIS_NAMES.iter().enumerate() {
         for at_end in [false, true] {
             let base = samples(axis);
             let p = peaks(&base, axis);
@@ -223,7 +220,7 @@ fn not_at_rest_at_the_start_or_the_end_fails_on_that_axis() {
             } else {
                 Quantity::StartAtRest
             };
-            let name = AXIS_NAMES[axis].to_string();
+            let name = name.to_string();
             let want = if at_end {
                 vec![(name.clone(), Quantity::Acceleration), (name, rest)]
             } else {

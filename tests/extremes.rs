@@ -260,6 +260,14 @@ fn absurd_knot_counts_are_refused() {
         assert_eq!(out.status.code(), Some(2));
         assert!(stderr(&out).contains("--knots"), "{}", stderr(&out));
     }
+    let out = plan_text(
+        dir.path(),
+        "l.ngc",
+        LINE.as_bytes(),
+        &["--knot-spacing", "1e-300"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--knot-spacing"), "{}", stderr(&out));
 }
 
 #[test]

@@ -52,6 +52,9 @@ fuzz_target!(|data: &[u8]| {
         ..JobOptions::default()
     };
     if let Ok(plan) = plan_program("fuzz.ngc", source, stage(), &options) {
-        assert!(plan.check_report().ok, "a verified plan failed its own check");
+        assert!(
+            plan.check_report().ok,
+            "a verified plan failed its own check"
+        );
     }
 });

@@ -129,6 +129,16 @@ pub fn run(args: Args) -> Result<Outcome> {
     let (toolpath, _) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
     check_dwell_samples(&args, &toolpath, &stage)?;
+    if let Some(h) = args.knot_spacing {
+        let spans = toolpath.length() / h;
+        if spans > MAX_KNOTS as f64 {
+            bail!(
+                "--knot-spacing {h}: {spans:.3e} knot spans over the path's length {}, more \
+                 than {MAX_KNOTS}",
+                toolpath.length()
+            );
+        }
+    }
     drop(toolpath);
     let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
