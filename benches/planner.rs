@@ -72,6 +72,7 @@ fn stage(jerk: Option<f64>) -> Stage {
         sample_rate_hz: 20_000.0,
         feed: None,
         axes: [Some(axis.clone()), Some(axis), None],
+        extra_axes: None,
     }
 }
 

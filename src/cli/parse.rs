@@ -246,6 +246,7 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         stage_unit: args.stage_unit.into(),
         program_in_stage_units: args.program_in_stage_units,
         arc_tolerance: args.arc_tolerance,
+        ..ParseOptions::default()
     };
     let (name, text) = read_program(&args.program)?;
     let parsed = parse_program(&name, &text, &options)?;

@@ -7,7 +7,7 @@ use nanofeed::emit::report::PlanReport;
 use nanofeed::emit::{self, Column, Format, atomic::AtomicFile};
 use nanofeed::pipeline::{self, JobError, JobOptions, Scaling, VerifiedPlan};
 use nanofeed::planner::{PlannerKind, PlannerOptions};
-use nanofeed::program::ParseOptions;
+use nanofeed::program::{ExtraAxes, ParseOptions};
 use nanofeed::stage::Stage;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -48,6 +48,32 @@ pub struct ProgramArgs {
     /// Scale the program to fill 90 % of the stage travel and centre it there.
     #[arg(long)]
     pub fit: bool,
+    /// Program axes the stage lacks (Z on an XY stage, A B C U V W): `error` (the stage
+    /// file's `extra_axes`, else the default), `ignore` (dropped), `tool` (dropped; Z switches
+    /// the `tool` column and every switch is a rest point).
+    #[arg(long, value_enum, value_name = "MODE")]
+    pub extra_axes: Option<ExtraAxesArg>,
+    /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units).
+    #[arg(long, value_name = "Z", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub tool_z: f64,
+}
+
+/// `--extra-axes` (see [`ExtraAxes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExtraAxesArg {
+    Error,
+    Ignore,
+    Tool,
+}
+
+impl From<ExtraAxesArg> for ExtraAxes {
+    fn from(a: ExtraAxesArg) -> ExtraAxes {
+        match a {
+            ExtraAxesArg::Error => ExtraAxes::Error,
+            ExtraAxesArg::Ignore => ExtraAxes::Ignore,
+            ExtraAxesArg::Tool => ExtraAxes::Tool,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -63,7 +89,7 @@ pub struct Args {
     pub output: Option<String>,
     #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
     pub format: FormatArg,
-    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line.
+    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool.
     #[arg(long, value_delimiter = ',')]
     pub columns: Vec<String>,
     /// Write the JSON report (see the README) to this file.
@@ -102,11 +128,15 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
-    let columns = parse_columns(&args.columns)?;
+    let mut columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;
     let source = read_program(&args.program)?;
+    let parse = parse_options(&stage, &args.program_args);
+    if parse.extra_axes == ExtraAxes::Tool && !columns.contains(&Column::Tool) {
+        columns.push(Column::Tool);
+    }
     let options = JobOptions {
-        parse: parse_options(&stage, &args.program_args),
+        parse,
         scaling: scaling(&args.program_args),
         planner: planner_options(&args),
     };
@@ -217,7 +247,7 @@ fn parse_columns(names: &[String]) -> Result<Vec<Column>> {
         match Column::from_name(name) {
             Some(c) => extra.push(c),
             None => bail!(
-                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line)"
+                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool)"
             ),
         }
     }
@@ -240,6 +270,12 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
     ParseOptions {
         stage_unit: stage.units,
         program_in_stage_units: args.program_in_stage_units,
+        extra_axes: args
+            .extra_axes
+            .map(ExtraAxes::from)
+            .or(stage.extra_axes)
+            .unwrap_or_default(),
+        tool_z: args.tool_z,
         ..ParseOptions::default()
     }
 }

@@ -1,7 +1,8 @@
 //! Row columns and their values at a sample.
 //!
 //! Every row starts with `t,x,y,z`; `--columns` appends any of `vx vy vz ax ay az jx jy jz
-//! feed u line` (in the order given). v, a, j are the planned (analytic) derivatives from the
+//! feed u line tool` (in the order given; `tool` is the state of `--extra-axes tool`: 1 from
+//! the rest point where it switches on to the one where it switches off). v, a, j are the planned (analytic) derivatives from the
 //! chain rule, `feed` = |v| (tangential speed), `u` the path parameter, `line` the 1-based
 //! source line of the block being executed (written as a number in every format).
 
@@ -27,13 +28,15 @@ pub enum Column {
     Feed,
     U,
     Line,
+    /// 1 while the tool is on (`--extra-axes tool`), else 0.
+    Tool,
 }
 
 /// The columns every file starts with.
 pub const BASE_COLUMNS: [Column; 4] = [Column::T, Column::X, Column::Y, Column::Z];
 
 /// Optional columns in their documented order.
-pub const OPTIONAL_COLUMNS: [Column; 12] = [
+pub const OPTIONAL_COLUMNS: [Column; 13] = [
     Column::Vx,
     Column::Vy,
     Column::Vz,
@@ -46,6 +49,7 @@ pub const OPTIONAL_COLUMNS: [Column; 12] = [
     Column::Feed,
     Column::U,
     Column::Line,
+    Column::Tool,
 ];
 
 impl Column {
@@ -67,6 +71,7 @@ impl Column {
             Column::Feed => "feed",
             Column::U => "u",
             Column::Line => "line",
+            Column::Tool => "tool",
         }
     }
 
@@ -90,6 +95,14 @@ impl Column {
     }
 }
 
+fn tool_value(toolpath: &Toolpath, u: f64) -> f64 {
+    if toolpath.tool_on(u) == Some(true) {
+        1.0
+    } else {
+        0.0
+    }
+}
+
 /// Everything a row can hold at one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleState {
@@ -98,6 +111,8 @@ pub struct SampleState {
     /// `[x, v, a, j, s, c]`.
     pub d: [Vector3<f64>; 6],
     pub line: usize,
+    /// The tool state (1 on, 0 off; 0 when the toolpath has no tool changes).
+    pub tool: f64,
 }
 
 impl SampleState {
@@ -111,6 +126,7 @@ impl SampleState {
                 u,
                 d: [toolpath.origin, z, z, z, z, z],
                 line: 0,
+                tool: tool_value(toolpath, u),
             };
         }
         let index = toolpath.locate(u);
@@ -120,6 +136,7 @@ impl SampleState {
             u,
             d: axis_derivatives(&sample, motion),
             line: toolpath.segments[index].meta.line,
+            tool: tool_value(toolpath, u),
         }
     }
 
@@ -142,6 +159,7 @@ impl SampleState {
             Column::Feed => self.d[1].norm(),
             Column::U => self.u,
             Column::Line => self.line as f64,
+            Column::Tool => self.tool,
         }
     }
 

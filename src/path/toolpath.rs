@@ -80,6 +80,11 @@ pub enum RestKind {
     Pause,
     /// G61.1 exact stop at a block end.
     ExactStop,
+    /// `--extra-axes tool`: the tool switches on or off here (at rest); the first one, at
+    /// u = 0, gives the state at the start.
+    Tool {
+        on: bool,
+    },
 }
 
 impl RestKind {
@@ -92,6 +97,8 @@ impl RestKind {
             RestKind::Dwell { seconds } => format!("dwell {seconds} s"),
             RestKind::Pause => "pause (M0/M1)".into(),
             RestKind::ExactStop => "exact stop (G61.1)".into(),
+            RestKind::Tool { on: true } => "tool on".into(),
+            RestKind::Tool { on: false } => "tool off".into(),
         }
     }
 }
@@ -169,6 +176,25 @@ impl Toolpath {
             .fold((self.origin, self.origin), |(lo, hi), (a, b)| {
                 (lo.inf(&a), hi.sup(&b))
             })
+    }
+
+    /// The tool state at u: that of the last [`RestKind::Tool`] rest point at or before u
+    /// (a switch takes effect at its rest point); `None` when the path has no tool states.
+    pub fn tool_on(&self, u: f64) -> Option<bool> {
+        let upto = self.rest_points.partition_point(|r| r.u <= u);
+        let mut state = None;
+        for r in self.rest_points[..upto].iter().rev() {
+            if let RestKind::Tool { on } = r.kind {
+                state = Some(on);
+                break;
+            }
+        }
+        state.or_else(|| {
+            self.rest_points.iter().find_map(|r| match r.kind {
+                RestKind::Tool { .. } => Some(false),
+                _ => None,
+            })
+        })
     }
 
     /// The independent motion sections: parameter intervals between consecutive distinct rest

@@ -134,6 +134,7 @@ pub fn program_toolpath(
 ) -> Result<(Toolpath, Vec<String>), JobError> {
     let parse = ParseOptions {
         stage_unit: stage.units,
+        stage_axes: std::array::from_fn(|k| stage.axes[k].is_some()),
         ..options.parse
     };
     let parsed = parse_program(name, source, &parse).map_err(|d| JobError::Program(Box::new(d)))?;

@@ -17,7 +17,44 @@ pub struct ParseOptions {
     /// Largest allowed distance of an arc's cubic approximation from the true arc, in stage
     /// units.
     pub arc_tolerance: f64,
+    /// What to do with program axes the stage lacks (`--extra-axes`).
+    pub extra_axes: ExtraAxes,
+    /// With [`ExtraAxes::Tool`]: the tool is on while the program's Z is at or below this
+    /// (program units, program coordinates).
+    pub tool_z: f64,
+    /// Which of X, Y, Z the stage has (the pipeline sets it from the stage; all by default).
+    pub stage_axes: [bool; 3],
+    /// Most iterations one O-word loop may run before it is reported as endless.
+    pub max_loop_iterations: u64,
 }
+
+/// `--extra-axes`: program axes the stage does not have (Z on an XY stage, A B C U V W).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExtraAxes {
+    /// The first block that moves along one is an error (suggesting the other modes).
+    #[default]
+    Error,
+    /// Dropped: a move along them alone takes no stage time.
+    Ignore,
+    /// Dropped, and Z switches a tool: a `tool` column (1 while Z ≤ `tool_z`) and a rest point
+    /// at every tool change.
+    Tool,
+}
+
+impl ExtraAxes {
+    /// The name used on the command line and in stage files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExtraAxes::Error => "error",
+            ExtraAxes::Ignore => "ignore",
+            ExtraAxes::Tool => "tool",
+        }
+    }
+}
+
+/// Loops stop with an error after this many iterations (an endless `while` must not hang).
+pub const DEFAULT_MAX_LOOP_ITERATIONS: u64 = 10_000_000;
 
 impl Default for ParseOptions {
     fn default() -> Self {
@@ -26,6 +63,10 @@ impl Default for ParseOptions {
             program_in_stage_units: false,
             // 0.1 nm on a micrometre stage.
             arc_tolerance: 1e-4,
+            extra_axes: ExtraAxes::Error,
+            tool_z: 0.0,
+            stage_axes: [true; 3],
+            max_loop_iterations: DEFAULT_MAX_LOOP_ITERATIONS,
         }
     }
 }

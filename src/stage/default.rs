@@ -47,6 +47,7 @@ impl Stage {
             sample_rate_hz: 20_000.0,
             feed: None,
             axes: [Some(axis.clone()), Some(axis), None],
+            extra_axes: None,
         }
     }
 }

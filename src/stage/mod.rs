@@ -6,7 +6,8 @@
 //! ([`Stage::builtin_default`], see `default.rs`). The piezo actuator model is in `piezo.rs`.
 //!
 //! An axis absent from the stage (`axes[k] == None`) must not move: the travel check
-//! (`constraints::travel::check_travel`) rejects a toolpath that moves along it.
+//! (`constraints::travel::check_travel`) rejects a toolpath that moves along it; programs that
+//! move along it are read with the stage's `extra_axes` rule (or `--extra-axes`).
 
 mod default;
 pub mod piezo;
@@ -32,6 +33,8 @@ pub struct Stage {
     pub feed: Option<f64>,
     /// x, y, z; an absent axis must not move.
     pub axes: [Option<Axis>; 3],
+    /// `extra_axes`: what programs' axes this stage lacks do (`--extra-axes` overrides it).
+    pub extra_axes: Option<crate::program::ExtraAxes>,
 }
 
 /// One axis: travel and limits on the time derivatives of its position.

@@ -5,6 +5,7 @@
 //! units = "um"              # "nm" | "um" | "mm"
 //! sample_rate_hz = 20000    # servo rate, > 0
 //! feed = 4000.0             # optional cap on the tangential speed, > 0
+//! extra_axes = "tool"       # optional: "error" | "ignore" | "tool" (program axes not here)
 //! [axes.x]                  # x, y, z; at least one; an absent axis must not move
 //! travel = [0.0, 100.0]     # min < max
 //! velocity = 3000.0         # > 0
@@ -26,6 +27,7 @@
 use super::piezo::Piezo;
 use super::{AXIS_NAMES, Axis, Stage};
 use crate::diag::{Diagnostic, Severity};
+use crate::program::ExtraAxes;
 use crate::units::LengthUnit;
 use serde::Deserialize;
 use std::fmt;
@@ -61,6 +63,7 @@ struct RawStage {
     units: Spanned<String>,
     sample_rate_hz: Spanned<f64>,
     feed: Option<Spanned<f64>>,
+    extra_axes: Option<Spanned<String>>,
     axes: Spanned<RawAxes>,
 }
 
@@ -194,12 +197,32 @@ impl Stage {
                 "no axis here",
             ));
         }
+        let extra_axes = raw
+            .extra_axes
+            .as_ref()
+            .map(|v| parse_extra_axes(&ctx, v))
+            .transpose()?;
         Ok(Stage {
             units,
             sample_rate_hz,
             feed,
             axes,
+            extra_axes,
         })
+    }
+}
+
+fn parse_extra_axes(ctx: &Ctx, v: &Spanned<String>) -> Result<ExtraAxes, StageError> {
+    match v.get_ref().as_str() {
+        "error" => Ok(ExtraAxes::Error),
+        "ignore" => Ok(ExtraAxes::Ignore),
+        "tool" => Ok(ExtraAxes::Tool),
+        other => Err(ctx.error(
+            "extra_axes",
+            v.span(),
+            format!("extra_axes must be one of \"error\", \"ignore\", \"tool\", got \"{other}\""),
+            "unknown mode",
+        )),
     }
 }
 

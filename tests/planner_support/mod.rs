@@ -137,6 +137,7 @@ pub fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
         sample_rate_hz: rate_hz,
         feed: None,
         axes: [Some(axis.clone()), Some(axis), None],
+        extra_axes: None,
     }
 }
 

@@ -20,6 +20,27 @@ pub enum Motion {
     Cubic,
     /// G5.1
     Quadratic,
+    /// G73, G81–G89.
+    Cycle(Cycle),
+}
+
+/// The canned cycles implemented (see `canned.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cycle {
+    /// G73: peck drilling with chip break.
+    G73,
+    /// G81: drilling.
+    G81,
+    /// G82: drilling with dwell.
+    G82,
+    /// G83: peck drilling.
+    G83,
+    /// G85: boring, feed out.
+    G85,
+    /// G86: boring, spindle stop, rapid out.
+    G86,
+    /// G89: boring, dwell, feed out.
+    G89,
 }
 
 impl Motion {
@@ -79,6 +100,18 @@ pub enum GEffect {
     /// G94.
     FeedPerMinute,
     PathControl(PathControl),
+    /// G92, G92.1, G92.2, G92.3, G10, G28.1, G30.1 (see `offsets.rs`).
+    Offset,
+    /// G28 (false) / G30 (true).
+    Home(bool),
+    /// G53: this block's coordinates are machine coordinates.
+    MachineCoordinates,
+    /// G54 … G59.3 (0-based).
+    CoordinateSystem(usize),
+    /// G98 (true: back to the old Z) / G99 (to R).
+    RetractOldZ(bool),
+    /// G80.
+    CancelCycle,
     /// No effect on a piezo stage; the text says why.
     Ignored(&'static str),
 }
@@ -154,22 +187,34 @@ pub fn classify_g(t: i64) -> Result<GInfo, String> {
         410 | 411 | 420 | 421 => m(7, Ignored("no tool table: the tool radius is zero")),
         430..=432 => m(8, Ignored("no tool table: the tool length offset is zero")),
         490 => m(8, Ignored("no tool length offset is in force")),
-        530 => m(
-            0,
-            Ignored("no work offsets exist: machine and program coordinates agree"),
-        ),
-        540 | 550 | 560 | 570 | 580 | 590 | 591 | 592 | 593 => m(
-            12,
-            Ignored("no work offsets exist: every coordinate system is the machine's"),
-        ),
+        530 => m(0, MachineCoordinates),
+        540 => m(12, CoordinateSystem(0)),
+        550 => m(12, CoordinateSystem(1)),
+        560 => m(12, CoordinateSystem(2)),
+        570 => m(12, CoordinateSystem(3)),
+        580 => m(12, CoordinateSystem(4)),
+        590 => m(12, CoordinateSystem(5)),
+        591 => m(12, CoordinateSystem(6)),
+        592 => m(12, CoordinateSystem(7)),
+        593 => m(12, CoordinateSystem(8)),
+        100 | 281 | 301 | 920..=923 => m(0, Offset),
+        280 => m(0, Home(false)),
+        300 => m(0, Home(true)),
+        730 => m(1, Motion(self::Motion::Cycle(Cycle::G73))),
+        810 => m(1, Motion(self::Motion::Cycle(Cycle::G81))),
+        820 => m(1, Motion(self::Motion::Cycle(Cycle::G82))),
+        830 => m(1, Motion(self::Motion::Cycle(Cycle::G83))),
+        850 => m(1, Motion(self::Motion::Cycle(Cycle::G85))),
+        860 => m(1, Motion(self::Motion::Cycle(Cycle::G86))),
+        890 => m(1, Motion(self::Motion::Cycle(Cycle::G89))),
         610 => m(13, PathControl(self::PathControl::ExactPath)),
         611 => m(13, PathControl(self::PathControl::ExactStop)),
         640 => m(13, PathControl(self::PathControl::Blend)),
-        // Not in group 1 here (LinuxCNC puts it there): with no canned cycles G80 has nothing
-        // to cancel, and CAM preambles write it next to G0.
+        // Not in group 1 here (LinuxCNC puts it there): CAM preambles write it next to G0; it
+        // ends a canned-cycle motion mode.
         800 => Ok(GInfo {
             group: None,
-            effect: Ignored("no canned cycle is ever active"),
+            effect: CancelCycle,
         }),
         900 => m(3, Absolute(true)),
         910 => m(3, Absolute(false)),
@@ -177,7 +222,8 @@ pub fn classify_g(t: i64) -> Result<GInfo, String> {
         911 => m(4, ArcAbsolute(false)),
         940 => m(5, FeedPerMinute),
         960 | 970 => m(14, Ignored("there is no spindle")),
-        980 | 990 => m(10, Ignored("no canned cycle is ever active")),
+        980 => m(10, RetractOldZ(true)),
+        990 => m(10, RetractOldZ(false)),
         _ => Err(unsupported_g(t)),
     }
 }

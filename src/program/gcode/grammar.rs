@@ -2,8 +2,9 @@
 //! it; each quotes its rule. Errors are [`SyntaxError`]s carrying what was expected; they are
 //! turned into located [`Diagnostic`]s here and nom's own error kinds never reach the user.
 
+use super::grammar_expr::{expression, name, parameter, value};
 use super::number::real_value;
-use super::syntax::{Comment, Line, LineBody, Word};
+use super::syntax::{Comment, Expr, Item, Line, LineBody, OKind, OName, OWord, Word, WordExpr};
 use crate::diag::Diagnostic;
 use nom::bytes::complete::take_while;
 use nom::character::complete::satisfy;
@@ -31,7 +32,7 @@ impl<'a> SyntaxError<'a> {
         }
     }
 
-    fn spanning(mut self, bytes: usize) -> Self {
+    pub(super) fn spanning(mut self, bytes: usize) -> Self {
         self.span = bytes.max(1);
         self
     }
@@ -48,16 +49,8 @@ impl<'a> ParseError<&'a str> for SyntaxError<'a> {
 
 pub type PResult<'a, T> = IResult<&'a str, T, SyntaxError<'a>>;
 
-fn fail<T>(e: SyntaxError<'_>) -> PResult<'_, T> {
+pub(super) fn fail<T>(e: SyntaxError<'_>) -> PResult<'_, T> {
     Err(nom::Err::Failure(e))
-}
-
-/// A word as read, before offsets are attached: the letter (upper case), value and its text.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RawWord<'a> {
-    pub letter: char,
-    pub value: f64,
-    pub text: &'a str,
 }
 
 /// `blank = " " | "\t" ;` — any run of them (possibly empty).
@@ -93,65 +86,151 @@ pub fn eol_comment(input: &str) -> PResult<'_, &str> {
     Ok(("", rest))
 }
 
-/// `word = letter , real_value ;  letter = ? "A".."Z" | "a".."z" ? ;`
-pub fn word(input: &str) -> PResult<'_, RawWord<'_>> {
+/// `word = letter , value ;  letter = ? "A".."Z" | "a".."z" ? ;`
+pub fn word(input: &str) -> PResult<'_, WordExpr<'_>> {
     let (rest, letter) = satisfy(|c: char| c.is_ascii_alphabetic()).parse(input)?;
     let letter = letter.to_ascii_uppercase();
-    match real_value(rest) {
+    match value(rest) {
         Ok((after, value)) => Ok((
             after,
-            RawWord {
+            WordExpr {
                 letter,
                 value,
                 text: &input[..input.len() - after.len()],
             },
         )),
-        Err(nom::Err::Error(e)) => fail(match e.at.chars().next() {
-            Some('#') => unsupported_parameter(e.at),
-            Some('[') => unsupported_expression(e.at),
-            _ => SyntaxError::new(
-                e.at,
-                format!("expected a number after `{letter}`"),
-                "expected a number here",
-            ),
-        }),
+        Err(nom::Err::Error(e)) => fail(SyntaxError::new(
+            e.at,
+            format!("expected a number after `{letter}`"),
+            "expected a number, `[expression]` or `#parameter` here",
+        )),
         Err(e) => Err(e),
     }
 }
 
-fn unsupported_parameter(at: &str) -> SyntaxError<'_> {
-    SyntaxError::new(
-        at,
-        "parameters (`#`) are not supported",
-        "parameter reference or assignment",
-    )
+/// `assignment = parameter , "=" , value ;` — e.g. `#1 = [#2 + 1]`, `#<depth> = -2`.
+pub fn assignment(input: &str) -> PResult<'_, Item<'_>> {
+    let (rest, param) = parameter(input)?;
+    let (rest, _) = blanks(rest)?;
+    let Some(rest) = rest.strip_prefix('=') else {
+        return fail(SyntaxError::new(
+            rest,
+            "a parameter on its own must be set: expected `=`",
+            "expected `= value`",
+        ));
+    };
+    let (rest, value) = value(rest).map_err(|e| match e {
+        nom::Err::Error(e) => nom::Err::Failure(SyntaxError::new(
+            e.at,
+            "expected a value after `=`",
+            "expected a number, `[expression]` or `#parameter`",
+        )),
+        other => other,
+    })?;
+    Ok((
+        rest,
+        Item::Assign {
+            param,
+            value,
+            text: &input[..input.len() - rest.len()],
+        },
+    ))
 }
 
-fn unsupported_expression(at: &str) -> SyntaxError<'_> {
-    SyntaxError::new(
-        at,
-        "expressions (`[ ]`) are not supported",
-        "expression; write the number instead",
-    )
-}
-
-/// `line_number = "N" , real_value ;` (a non-negative number).
-pub fn line_number(input: &str) -> PResult<'_, RawWord<'_>> {
-    let (rest, w) = word(input)?;
-    if w.letter != 'N' {
-        return Err(nom::Err::Error(SyntaxError::new(input, "", "")));
-    }
-    if w.value < 0.0 {
+/// `line_number = "N" , real_value ;` (a non-negative number): its value and text.
+pub fn line_number(input: &str) -> PResult<'_, (f64, &str)> {
+    let (rest, _) = satisfy(|c: char| c == 'N' || c == 'n').parse(input)?;
+    let (rest, v) = real_value(rest).map_err(|_| {
+        nom::Err::Failure(SyntaxError::new(
+            rest,
+            "expected a number after `N`",
+            "expected a number here",
+        ))
+    })?;
+    if v < 0.0 {
         return fail(SyntaxError::new(
             input,
             "negative line number",
             "expected `N` followed by a non-negative number",
         ));
     }
-    Ok((rest, w))
+    Ok((rest, (v, &input[..input.len() - rest.len()])))
 }
 
-/// `segment = word | comment | eol_comment ;` (blanks between segments are skipped by `line`).
+/// `o_word = "O" , o_name , o_keyword , { expression } ;  o_name = digits | name ;`
+/// `o_keyword = "sub" | "endsub" | "call" | "do" | "while" | "endwhile" | "if" | "elseif"
+///            | "else" | "endif" | "break" | "continue" | "return" | "repeat" | "endrepeat" ;`
+pub fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
+    let (rest, _) = satisfy(|c: char| c == 'O' || c == 'o').parse(input)?;
+    let (rest, _) = blanks(rest)?;
+    let (rest, o_name) = if rest.starts_with('<') {
+        let (r, n) = name(rest)?;
+        (r, OName::Named(n))
+    } else {
+        match real_value(rest) {
+            Ok((r, v)) if v >= 0.0 && v.fract() == 0.0 && v < 1e12 => (r, OName::Number(v as i64)),
+            _ => {
+                return fail(SyntaxError::new(
+                    rest,
+                    "expected an O-word number or `<name>` after `O`",
+                    "O-word name",
+                ));
+            }
+        }
+    };
+    let (rest, _) = blanks(rest)?;
+    let (after, keyword) = take_while(|c: char| c.is_ascii_alphabetic()).parse(rest)?;
+    let Some(kind) = o_keyword(keyword) else {
+        return fail(
+            SyntaxError::new(
+                rest,
+                if keyword.is_empty() {
+                    "expected an O-word keyword".to_string()
+                } else {
+                    format!("unknown O-word keyword `{keyword}`")
+                },
+                "expected sub, endsub, call, do, while, endwhile, if, elseif, else, endif, \
+                 break, continue, return, repeat or endrepeat",
+            )
+            .spanning(keyword.len()),
+        );
+    };
+    let text = &input[..input.len() - after.len()];
+    let mut args: Vec<Expr> = Vec::new();
+    let mut rest = after;
+    loop {
+        let (r, _) = blanks(rest)?;
+        if !r.starts_with('[') {
+            rest = r;
+            break;
+        }
+        let (r, e) = expression(r)?;
+        args.push(e);
+        rest = r;
+    }
+    Ok((
+        rest,
+        OWord {
+            name: o_name,
+            kind,
+            args,
+            text,
+        },
+    ))
+}
+
+fn o_keyword(word: &str) -> Option<OKind> {
+    use OKind::*;
+    [
+        Sub, EndSub, Call, Do, While, EndWhile, If, ElseIf, Else, EndIf, Break, Continue, Return,
+        Repeat, EndRepeat,
+    ]
+    .into_iter()
+    .find(|k| k.keyword().eq_ignore_ascii_case(word))
+}
+
+/// `segment = word | assignment | comment | eol_comment | control ;` (blanks between
+/// segments are skipped by `line`).
 pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
     let Some(c) = input.chars().next() else {
         return Err(nom::Err::Error(SyntaxError::new(input, "", "")));
@@ -161,17 +240,26 @@ pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
         ';' => eol_comment(input).map(|(r, t)| (r, Segment::Comment(t))),
         'O' | 'o' => fail(SyntaxError::new(
             input,
-            "O-words (subroutines, loops, conditionals) are not supported",
-            "O-word",
+            "an O-word must begin its line (after an optional `N` number)",
+            "O-word after other words",
         )),
         'N' | 'n' => fail(SyntaxError::new(
             input,
             "a line number `N` must begin the line",
             "line number after other words",
         )),
-        c if c.is_ascii_alphabetic() => word(input).map(|(r, w)| (r, Segment::Word(w))),
-        '#' => fail(unsupported_parameter(input)),
-        '[' => fail(unsupported_expression(input)),
+        c if c.is_ascii_alphabetic() => word(input).map(|(r, w)| (r, Segment::Item(Item::Word(w)))),
+        '#' => assignment(input).map(|(r, a)| (r, Segment::Item(a))),
+        '[' => fail(SyntaxError::new(
+            input,
+            "an expression must follow a letter or `=`",
+            "expression with nothing to use it",
+        )),
+        ']' => fail(SyntaxError::new(
+            input,
+            "unbalanced `]`: no `[` to close",
+            "stray `]`",
+        )),
         '%' => fail(SyntaxError::new(
             input,
             "`%` must stand alone on its line",
@@ -198,9 +286,9 @@ pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
 }
 
 /// One item of a line.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Segment<'a> {
-    Word(RawWord<'a>),
+    Item(Item<'a>),
     Comment(&'a str),
     /// A control character (C0 other than tab, or DEL, or a byte-order mark): meaningless,
     /// skipped with a warning.
@@ -216,12 +304,15 @@ pub fn is_ignorable_control(c: char) -> bool {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RawLine<'a> {
     pub block_delete: bool,
-    pub line_number: Option<RawWord<'a>>,
+    pub line_number: Option<(f64, &'a str)>,
     pub percent: bool,
+    pub o_word: Option<OWord<'a>>,
     pub segments: Vec<Segment<'a>>,
 }
 
-/// `line = { blank } , [ "/" ] , { blank } , [ line_number ] , ( percent | { { blank } , segment } ) , { blank } ;`
+/// `line = { blank } , [ "/" ] , { blank } , [ line_number ] , { blank } ,
+///         ( percent | o_word , { { blank } , comment_segment } | { { blank } , segment } ) ,
+///         { blank } ;`
 /// `percent = "%" , { { blank } , ( comment | eol_comment ) } ;`
 pub fn line(input: &str) -> PResult<'_, RawLine<'_>> {
     let (rest, _) = blanks(input)?;
@@ -240,11 +331,16 @@ pub fn line(input: &str) -> PResult<'_, RawLine<'_>> {
         block_delete,
         line_number: n,
         percent: false,
+        o_word: None,
         segments: Vec::new(),
     };
     let (r, _) = blanks(rest)?;
     if let Some(after) = r.strip_prefix('%') {
         out.percent = true;
+        rest = after;
+    } else if r.starts_with(['O', 'o']) {
+        let (after, o) = o_word(r)?;
+        out.o_word = Some(o);
         rest = after;
     }
     loop {
@@ -253,11 +349,18 @@ pub fn line(input: &str) -> PResult<'_, RawLine<'_>> {
             return Ok((r, out));
         }
         let (r2, seg) = segment(r)?;
-        if out.percent && matches!(seg, Segment::Word(_)) {
+        if out.percent && matches!(seg, Segment::Item(_)) {
             return fail(SyntaxError::new(
                 r,
                 "`%` must stand alone on its line",
                 "word after the program delimiter",
+            ));
+        }
+        if out.o_word.is_some() && matches!(seg, Segment::Item(_)) {
+            return fail(SyntaxError::new(
+                r,
+                "an O-word line holds nothing else (except comments)",
+                "word after the O-word",
             ));
         }
         out.segments.push(seg);
@@ -266,7 +369,7 @@ pub fn line(input: &str) -> PResult<'_, RawLine<'_>> {
 }
 
 /// Byte offset of `part` (a subslice) within `whole`.
-fn offset_in(whole: &str, part: &str) -> usize {
+pub fn offset_in(whole: &str, part: &str) -> usize {
     (part.as_ptr() as usize).saturating_sub(whole.as_ptr() as usize)
 }
 
@@ -276,7 +379,7 @@ fn offset_in(whole: &str, part: &str) -> usize {
 pub fn program<'s>(
     name: &'s str,
     source: &'s str,
-) -> impl Iterator<Item = Result<Line, Diagnostic>> + 's {
+) -> impl Iterator<Item = Result<Line<'s>, Diagnostic>> + 's {
     source_lines(source).map(move |(number, text)| read_line(name, source, number, text))
 }
 
@@ -289,21 +392,20 @@ pub fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> {
 }
 
 /// Reads one line of `source` (`text` must be a subslice of it) into the syntax tree.
-pub fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<Line, Diagnostic> {
-    let located = |w: &RawWord| Word {
-        letter: w.letter,
-        value: w.value,
-        offset: offset_in(source, w.text),
-        len: w.text.len(),
-    };
+pub fn read_line<'s>(
+    name: &str,
+    source: &'s str,
+    number: usize,
+    text: &'s str,
+) -> Result<Line<'s>, Diagnostic> {
     match line(text) {
         Ok((_, raw)) => {
-            let mut words = Vec::new();
+            let mut items = Vec::new();
             let mut comments = Vec::new();
             let mut controls = Vec::new();
-            for seg in &raw.segments {
+            for seg in raw.segments {
                 match seg {
-                    Segment::Word(w) => words.push(located(w)),
+                    Segment::Item(item) => items.push(item),
                     Segment::Comment(t) => comments.push(Comment {
                         text: t.to_string(),
                         offset: offset_in(source, t).saturating_sub(1),
@@ -314,16 +416,22 @@ pub fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<
                     }
                 }
             }
+            let body = match (raw.percent, raw.o_word) {
+                (true, _) => LineBody::Percent,
+                (false, Some(o)) => LineBody::OWord(o),
+                (false, None) => LineBody::Block(items),
+            };
             Ok(Line {
                 number,
                 offset: offset_in(source, text),
                 block_delete: raw.block_delete,
-                line_number: raw.line_number.as_ref().map(located),
-                body: if raw.percent {
-                    LineBody::Percent
-                } else {
-                    LineBody::Block(words)
-                },
+                line_number: raw.line_number.map(|(value, t)| Word {
+                    letter: 'N',
+                    value,
+                    offset: offset_in(source, t),
+                    len: t.len(),
+                }),
+                body,
                 comments,
                 controls,
             })
@@ -351,9 +459,32 @@ pub fn read_line(name: &str, source: &str, number: usize, text: &str) -> Result<
 mod tests {
     use super::*;
 
+    use crate::program::gcode::syntax::ExprKind;
+
+    fn number(e: &Expr) -> f64 {
+        match e.kind {
+            ExprKind::Number(v) => v,
+            _ => panic!("{e:?} is not a number"),
+        }
+    }
+
+    /// (letter, value, offset, len) of a line's numeric words.
+    fn located(l: &Line) -> Vec<(char, f64, usize, usize)> {
+        let LineBody::Block(items) = &l.body else {
+            return vec![];
+        };
+        items
+            .iter()
+            .filter_map(|i| match i {
+                Item::Word(w) => Some((w.letter, number(&w.value), w.text.as_ptr() as usize, w.text.len())),
+                _ => None,
+            })
+            .collect()
+    }
+
     fn words(text: &str) -> Vec<(char, f64)> {
         let l = read_line("t", text, 1, text).unwrap_or_else(|d| panic!("{d}"));
-        l.words().iter().map(|w| (w.letter, w.value)).collect()
+        located(&l).into_iter().map(|(c, v, _, _)| (c, v)).collect()
     }
 
     fn err(text: &str) -> Diagnostic {
@@ -371,7 +502,7 @@ mod tests {
         ];
         for (input, letter, value, rest) in table {
             let (r, w) = word(input).unwrap();
-            assert_eq!((w.letter, w.value, r), (letter, value, rest), "{input}");
+            assert_eq!((w.letter, number(&w.value), r), (letter, value, rest), "{input}");
         }
     }
 
@@ -380,7 +511,7 @@ mod tests {
         assert_eq!(blanks(" \t X1"), Ok(("X1", " \t ")));
         assert_eq!(blanks("X1"), Ok(("X1", "")));
         let (rest, n) = line_number("N 1 0G1").unwrap();
-        assert_eq!((rest, n.value), ("G1", 10.0));
+        assert_eq!((rest, n.0), ("G1", 10.0));
         assert!(line_number("N-1").is_err());
         assert!(line_number("G1").is_err());
         let table: [(&str, &str); 4] =
@@ -402,8 +533,9 @@ mod tests {
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[2].number, 3);
         assert_eq!(lines[2].offset, src.find("G0").unwrap());
-        assert_eq!(lines[0].words()[1].offset, 3);
-        assert_eq!(lines[0].words()[1].len, 2);
+        let w = located(&lines[0]);
+        assert_eq!(w[1].2 - src.as_ptr() as usize, 3);
+        assert_eq!(w[1].3, 2);
     }
 
     #[test]
@@ -452,13 +584,20 @@ mod tests {
         let table = [
             ("G1 X", 5, "expected a number after `X`"),
             ("G1 X1 (oops", 7, "unterminated comment"),
-            ("G1 X#1", 5, "parameters"),
-            ("#1=2", 1, "parameters"),
-            ("G1 X[1+2]", 5, "expressions"),
-            ("o100 sub", 1, "O-words"),
+            ("G1 X[1+2", 5, "unbalanced `[`"),
+            ("G1 X1]", 6, "unbalanced `]`"),
+            ("#1", 3, "expected `=`"),
+            ("#1=", 4, "expected a value after `=`"),
+            ("o100 foo", 6, "unknown O-word keyword"),
+            ("G1 X1 o100 sub", 7, "O-word must begin"),
+            ("o100 sub G1", 10, "holds nothing else"),
+            ("G1 XFOO[1]", 5, "unknown function `FOO`"),
+            ("G1 X[1 = 2]", 8, "compare with EQ"),
+            ("G1 XATAN[1]", 12, "ATAN needs two arguments"),
+            ("G1 X[1 + ]", 10, "expected a value"),
             ("G1 N10", 4, "line number"),
             ("G1 X1 $", 7, "unexpected character"),
-            ("G1 X--1", 5, "expected a number"),
+            ("G1 X*1", 5, "expected a number"),
         ];
         for (text, col, msg) in table {
             let d = err(text);

@@ -2,18 +2,28 @@
 //! each block in LinuxCNC's order (feed mode, F, ignored words, G4, plane, units, path
 //! control, distance modes, motion, stops).
 //!
-//! State at the start: position (0, 0, 0) in program coordinates (there are no work offsets,
-//! so program and machine coordinates agree; whether that is inside the stage's travel is
-//! checked later, against the stage), G21 millimetres, G90, G91.1, G17, G94, no motion mode,
-//! no feed, G61 exact path. Coordinates are converted to the stage unit as they are read,
-//! so G20/G21 may change anywhere.
+//! State at the start: position (0, 0, 0) in machine coordinates, every offset 0 (so program
+//! and machine coordinates agree until G92, G10 or G54–G59.3 change that; whether the path is
+//! inside the stage's travel is checked later, against the stage), G21 millimetres, G90,
+//! G91.1, G17, G94, G54, G98, no motion mode, no feed, G61 exact path. Coordinates are
+//! converted to the stage unit as they are read, so G20/G21 may change anywhere.
+//!
+//! Axes the stage lacks (`ParseOptions::stage_axes`) follow `ParseOptions::extra_axes`: with
+//! `error` the first block that moves along one is an error; otherwise the interpreter keeps
+//! tracking them but the toolpath holds them at 0 (every piece is projected: exact for lines
+//! and Bézier pieces), so a move along them alone is a zero-length piece, dropped. With `tool`,
+//! the tool is on while the program Z ≤ `tool_z`; a line crossing that height is split there and
+//! every switch is a [`RestKind::Tool`] rest point.
 
+use super::canned::CycleState;
 use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane};
+use super::offsets::Offsets;
+use super::params::Params;
 use super::modal::Block;
 use super::syntax::Word;
 use crate::diag::{Diagnostic, Severity};
 use crate::path::{BlendMode, MotionKind, RestKind, SegmentMeta, Toolpath, ToolpathBuilder};
-use crate::program::ParseOptions;
+use crate::program::{ExtraAxes, ParseOptions};
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
 use std::collections::HashSet;
@@ -46,6 +56,15 @@ pub struct Interp<'s> {
     pub(super) last_line: usize,
     /// M2 / M30 seen: nothing after it runs.
     pub(super) ended: bool,
+    pub(super) params: Params,
+    pub(super) offsets: Offsets,
+    /// Axes held at 0 in the toolpath (absent from the stage, extra axes not an error).
+    pub(super) dropped: [bool; 3],
+    /// The tool state with `--extra-axes tool`.
+    pub(super) tool_on: Option<bool>,
+    pub(super) cycle: CycleState,
+    /// G53 on the current block.
+    pub(super) machine_block: bool,
 }
 
 type Res = Result<(), Diagnostic>;
@@ -73,7 +92,25 @@ impl<'s> Interp<'s> {
             blocks: 0,
             last_line: 1,
             ended: false,
+            params: Params::default(),
+            offsets: Offsets::default(),
+            dropped: std::array::from_fn(|k| {
+                !opts.stage_axes[k] && opts.extra_axes != ExtraAxes::Error
+            }),
+            tool_on: None,
+            cycle: CycleState::default(),
+            machine_block: false,
         }
+        .with_initial_tool()
+    }
+
+    fn with_initial_tool(mut self) -> Self {
+        if self.opts.extra_axes == ExtraAxes::Tool {
+            let on = 0.0 <= self.opts.tool_z;
+            self.tool_on = Some(on);
+            self.builder.rest(RestKind::Tool { on }, 1);
+        }
+        self
     }
 
     pub fn finish(mut self) -> (Toolpath, Vec<Diagnostic>, usize) {
@@ -177,8 +214,17 @@ impl<'s> Interp<'s> {
             self.dwell(b, w)?;
         }
         self.modes(b)?;
+        self.offset_codes(b)?;
+        if let Some((w, _, info)) = b.g.iter().find(|(_, _, i)| matches!(i.effect, GEffect::Home(_))) {
+            let GEffect::Home(second) = info.effect else { unreachable!() };
+            self.go_home(b, w, second)?;
+        }
+        let axes_used = b
+            .g
+            .iter()
+            .any(|(_, _, i)| matches!(i.effect, GEffect::Offset | GEffect::Home(_)));
         let motion_here = b.motion();
-        let executes = motion_here.is_some() || b.axis_word().is_some();
+        let executes = motion_here.is_some() || (b.axis_word().is_some() && !axes_used);
         let mode = if executes {
             motion_here.map(|m| m.1).or(self.motion)
         } else {
@@ -235,13 +281,17 @@ impl<'s> Interp<'s> {
                 "numbers have no exponent: `1.5E2` is 1.5 followed by the word E2",
             ));
         }
+        let cycle = matches!(b.motion(), Some((_, Motion::Cycle(_))))
+            || (b.motion().is_none() && matches!(self.motion, Some(Motion::Cycle(_))));
         if let Some(w) = b.word('L')
             && !b.has_m(66)
+            && !b.has_g(100)
+            && !cycle
         {
             return Err(self.error(
                 &w,
                 "`L` word with nothing to use it",
-                "L is used by G10 and canned cycles, which are not supported",
+                "L is used by G10, canned cycles and M66",
             ));
         }
         Ok(())
@@ -259,9 +309,26 @@ impl<'s> Interp<'s> {
         Ok(())
     }
 
+    pub(super) fn warn_tool_table(&mut self, w: &Word) {
+        self.warn_once(
+            "G10 tool".into(),
+            w,
+            "G10 L1/L10/L11 ignored: there is no tool table".into(),
+        );
+    }
+
     fn modes(&mut self, b: &Block) -> Res {
+        self.machine_block = false;
         for (_, _, info) in &b.g {
             match info.effect {
+                GEffect::CoordinateSystem(cs) => self.offsets.cs = cs,
+                GEffect::RetractOldZ(old) => self.cycle.retract_old_z = old,
+                GEffect::MachineCoordinates => self.machine_block = true,
+                GEffect::CancelCycle => {
+                    if matches!(self.motion, Some(Motion::Cycle(_))) {
+                        self.motion = None;
+                    }
+                }
                 GEffect::Plane(p) => self.plane = p,
                 GEffect::Units(u) => self.units = u,
                 GEffect::Absolute(a) => self.absolute = a,
@@ -288,19 +355,25 @@ impl<'s> Interp<'s> {
         let arc = mode.is_some_and(Motion::is_arc);
         let cubic = mode == Some(Motion::Cubic);
         let spline = mode.is_some_and(Motion::is_spline);
+        let cycle = matches!(mode, Some(Motion::Cycle(_)));
+        let peck = matches!(
+            mode,
+            Some(Motion::Cycle(codes::Cycle::G73 | codes::Cycle::G83))
+        );
+        let g10 = b.has_g(100);
         let g64 = b.has_g(640);
         let io = b.m.iter().any(|(_, n, _)| (62..=66).contains(n));
         let rules: [(char, bool, &str); 6] = [
             ('I', arc || spline, "G2, G3, G5 or G5.1"),
             ('J', arc || spline, "G2, G3, G5 or G5.1"),
             ('K', arc, "G2 or G3"),
-            ('R', arc, "G2 or G3"),
+            ('R', arc || cycle || g10, "G2, G3, G10 or a canned cycle"),
             (
                 'P',
-                arc || cubic || g64 || io || b.has_g(40),
-                "G2, G3, G4, G5, G64 or M62–M66",
+                arc || cubic || g64 || io || g10 || cycle || b.has_g(40),
+                "G2, G3, G4, G5, G10, G64, a canned cycle or M62–M66",
             ),
-            ('Q', cubic || g64 || b.has_m(66), "G5, G64 or M66"),
+            ('Q', cubic || g64 || peck || b.has_m(66), "G5, G64, G73, G83 or M66"),
         ];
         for (letter, used, users) in rules {
             if !used && let Some(w) = b.word(letter) {
@@ -314,21 +387,119 @@ impl<'s> Interp<'s> {
         Ok(())
     }
 
-    fn target(&self, b: &Block) -> Vector3<f64> {
+    /// The block's end point in machine coordinates: absolute words are program coordinates
+    /// (machine ones with G53), incremental ones add to the current point.
+    pub(super) fn target(&self, b: &Block) -> Vector3<f64> {
         let f = self.factor();
+        let offset = if self.machine_block {
+            Vector3::zeros()
+        } else {
+            self.offsets.total()
+        };
         let mut t = self.pos;
         for (i, c) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             if let Some(v) = b.value(c) {
-                t[i] = if self.absolute { v * f } else { t[i] + v * f };
+                t[i] = if self.absolute && !self.machine_block {
+                    v * f + offset[i]
+                } else if self.machine_block {
+                    v * f
+                } else {
+                    t[i] + v * f
+                };
             }
         }
         t
     }
 
-    fn meta(&mut self, b: &Block, m: Motion, at: &Word) -> Result<SegmentMeta, Diagnostic> {
+    /// A toolpath point: dropped axes held at 0.
+    pub(super) fn project(&self, mut p: Vector3<f64>) -> Vector3<f64> {
+        for k in 0..3 {
+            if self.dropped[k] {
+                p[k] = 0.0;
+            }
+        }
+        p
+    }
+
+    /// With `--extra-axes error`, a block moving along an axis the stage lacks is an error.
+    pub(super) fn check_axes(&self, b: &Block, end: &Vector3<f64>, at: &Word) -> Res {
+        if self.opts.extra_axes != ExtraAxes::Error {
+            return Ok(());
+        }
+        for (k, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
+            if !self.opts.stage_axes[k] && end[k] != self.pos[k] {
+                let w = b.word(letter).unwrap_or(*at);
+                return Err(self.error(
+                    &w,
+                    format!(
+                        "this block moves along {letter} but the stage has no {} axis; \
+                         `--extra-axes ignore` drops {letter} moves, `--extra-axes tool` makes Z \
+                         switch a tool",
+                        letter.to_ascii_lowercase()
+                    ),
+                    "move along an absent axis",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The tool state at machine position `p` (with `--extra-axes tool`).
+    fn tool_state_at(&self, p: &Vector3<f64>) -> bool {
+        (p.z - self.offsets.total().z) / self.factor() <= self.opts.tool_z
+    }
+
+    /// After a move to `self.pos`: a rest point where the tool switches.
+    fn update_tool(&mut self, line: usize) {
+        if let Some(on) = self.tool_on {
+            let now = self.tool_state_at(&self.pos);
+            if now != on {
+                self.tool_on = Some(now);
+                self.builder.rest(RestKind::Tool { on: now }, line);
+            }
+        }
+    }
+
+    /// A straight move to `end` (machine coordinates) with `meta`: checked against absent
+    /// axes, projected, split where it crosses the tool height.
+    pub(super) fn straight(&mut self, b: &Block, at: &Word, end: Vector3<f64>, meta: SegmentMeta) -> Res {
+        self.check_axes(b, &end, at)?;
+        if let Some(on) = self.tool_on
+            && self.tool_state_at(&end) != on
+        {
+            let z0 = (self.pos.z - self.offsets.total().z) / self.factor();
+            let z1 = (end.z - self.offsets.total().z) / self.factor();
+            let s = ((self.opts.tool_z - z0) / (z1 - z0)).clamp(0.0, 1.0);
+            let mid = self.pos + (end - self.pos) * s;
+            let (p0, p1) = (self.project(self.pos), self.project(mid));
+            self.builder.push_line(p0, p1, meta);
+            self.pos = mid;
+            self.tool_on = Some(!on);
+            self.builder.rest(RestKind::Tool { on: !on }, b.line);
+        }
+        let (p0, p1) = (self.project(self.pos), self.project(end));
+        self.builder.push_line(p0, p1, meta);
+        self.pos = end;
+        self.update_tool(b.line);
+        Ok(())
+    }
+
+    /// A rapid move to `end` (machine coordinates).
+    pub(super) fn traverse(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
+        let meta = self.meta(b, Motion::Rapid, at)?;
+        self.straight(b, at, end, meta)
+    }
+
+    /// A feed move to `end` (machine coordinates).
+    pub(super) fn feed_to(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
+        let meta = self.meta(b, Motion::Linear, at)?;
+        self.straight(b, at, end, meta)
+    }
+
+    pub(super) fn meta(&mut self, b: &Block, m: Motion, at: &Word) -> Result<SegmentMeta, Diagnostic> {
         let kind = match m {
             Motion::Rapid => MotionKind::Rapid,
-            Motion::Linear => MotionKind::Linear,
+            Motion::Linear | Motion::Cycle(_) => MotionKind::Linear,
             Motion::ArcCw | Motion::ArcCcw => MotionKind::Arc,
             Motion::Cubic | Motion::Quadratic => MotionKind::Bezier,
         };
@@ -365,22 +536,32 @@ impl<'s> Interp<'s> {
     }
 
     fn motion_block(&mut self, b: &Block, m: Motion, at: &Word) -> Res {
+        let u_before = self.builder.u();
+        if let Motion::Cycle(c) = m {
+            self.prev_pq = None;
+            return self.canned_cycle(b, c, at);
+        }
         let meta = self.meta(b, m, at)?;
         let end = self.target(b);
-        let u_before = self.builder.u();
         match m {
-            Motion::Rapid | Motion::Linear => self.builder.push_line(self.pos, end, meta),
+            Motion::Rapid | Motion::Linear | Motion::Cycle(_) => {
+                self.straight(b, at, end, meta)?;
+            }
             Motion::ArcCw | Motion::ArcCcw => {
+                self.check_axes(b, &end, at)?;
                 let arc = self.arc(b, m == Motion::ArcCw, end, at)?;
                 let pieces = arc
                     .pieces(self.opts.arc_tolerance)
                     .map_err(|msg| self.error(at, msg, "this arc"))?;
                 for p in pieces {
+                    let p = p.map(|c| self.project(c));
                     self.builder.push_bezier(p, meta);
                 }
             }
             Motion::Cubic | Motion::Quadratic => {
+                self.check_axes(b, &end, at)?;
                 let control = self.spline(b, m, end, at)?;
+                let control = control.map(|c| self.project(c));
                 self.builder.push_bezier(control, meta);
             }
         }
@@ -388,6 +569,7 @@ impl<'s> Interp<'s> {
             self.prev_pq = None;
         }
         self.pos = end;
+        self.update_tool(b.line);
         if self.path == PathControl::ExactStop && self.builder.u() > u_before {
             self.builder.rest(RestKind::ExactStop, b.line);
         }

@@ -1,30 +1,39 @@
 //! RS274/NGC G-code (LinuxCNC semantics) → toolpath.
 //!
-//! Stages, one file each: [`number`] and [`grammar`] (nom rules of `grammars/gcode.ebnf` →
-//! [`syntax`] lines), [`modal`] (a line's words checked as a block against the modal groups in
-//! [`codes`]; [`unsupported`] names features that are not implemented), [`interp`] (modal state
-//! machine → [`crate::path::ToolpathBuilder`]), with the geometry in [`arc`] and [`bezier`].
+//! Stages, one file each: [`number`], [`grammar`] and [`grammar_expr`] (nom rules of
+//! `grammars/gcode.ebnf` → [`syntax`] lines, parsed once each by `lines`), `oword` (control
+//! flow: subroutines, loops, conditionals), `eval` and [`params`] (expressions and parameters),
+//! [`modal`] (a line's evaluated words checked as a block against the modal groups in
+//! [`codes`]; [`unsupported`] names features that are not implemented), [`interp`] (modal
+//! state machine → [`crate::path::ToolpathBuilder`]) with `offsets` (G92, G54–G59.3, G10,
+//! G28/G30), `canned` (G73, G81–G89) and the geometry in [`arc`] and [`bezier`].
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in
-//! LinuxCNC with its block-delete switch off (its default), with one warning. M2 / M30 end the program: later lines are not
-//! read. Limits: no parameters, expressions, subroutines, canned cycles, offsets (see the
-//! grammar's header for the full list).
+//! LinuxCNC with its block-delete switch off (its default), with one warning. M2 / M30 end the
+//! program: later lines are not read.
 
 pub mod arc;
 pub mod bezier;
 pub mod codes;
+mod eval;
 pub mod grammar;
+pub mod grammar_expr;
 pub mod interp;
+mod lines;
 pub mod modal;
+mod canned;
 mod motion;
 pub mod number;
+mod offsets;
+mod oword;
+pub mod params;
 pub mod syntax;
 pub mod unsupported;
 
 use crate::diag::Diagnostic;
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};
-use syntax::LineBody;
+use syntax::{Item, Line, LineBody, Word};
 
 /// Parses a G-code program into its toolpath. `name` labels diagnostics (`<stdin>` for stdin).
 pub fn parse(
@@ -46,33 +55,44 @@ pub fn parse(
         ));
     }
     let mut interp = interp::Interp::new(name, source, options);
+    let mut lines = lines::Lines::new(name, source);
+    let mut flow = oword::Flow::default();
     let mut before_content = true;
-    for line in grammar::program(name, source) {
-        let line = line?;
+    let mut pc = 0;
+    while pc < lines.len() {
+        let line = lines.get(pc)?;
         for &(c, offset) in &line.controls {
             if c != '\u{feff}' {
                 interp.control_character(c, offset);
             }
         }
-        if line.body == LineBody::Percent {
-            if before_content {
+        match &line.body {
+            LineBody::Percent => {
+                if !before_content {
+                    break;
+                }
                 before_content = false;
+            }
+            LineBody::OWord(o) => {
+                before_content = false;
+                pc = flow.step(o, pc, &mut lines, &mut interp)?;
                 continue;
             }
-            break;
+            LineBody::Block(items) if items.is_empty() => {}
+            LineBody::Block(items) => {
+                before_content = false;
+                if line.block_delete {
+                    interp.block_delete(&line);
+                }
+                let words = evaluate_line(&mut interp, &line, items)?;
+                let block = modal::block(name, source, line.number, &words, options)?;
+                interp.execute(&block)?;
+                if interp.ended {
+                    break;
+                }
+            }
         }
-        if line.words().is_empty() {
-            continue;
-        }
-        before_content = false;
-        if line.block_delete {
-            interp.block_delete(&line);
-        }
-        let block = modal::block(name, source, &line)?;
-        interp.execute(&block)?;
-        if interp.ended {
-            break;
-        }
+        pc += 1;
     }
     let (toolpath, warnings, blocks) = interp.finish();
     Ok(ParsedProgram {
@@ -81,4 +101,34 @@ pub fn parse(
         blocks,
         kind: ProgramKind::GCode,
     })
+}
+
+/// The line's words with their values, after its parameter settings: every value on the
+/// line is read with the parameters as they were before it, then the settings apply.
+fn evaluate_line(
+    interp: &mut interp::Interp,
+    line: &Line,
+    items: &[Item],
+) -> Result<Vec<Word>, Diagnostic> {
+    let mut words = Vec::with_capacity(items.len());
+    let mut settings = Vec::new();
+    for item in items {
+        match item {
+            Item::Word(w) => words.push(Word {
+                letter: w.letter,
+                value: interp.eval(&w.value)?,
+                offset: grammar::offset_in(interp.source, w.text),
+                len: w.text.len(),
+            }),
+            Item::Assign { param, value, text } => {
+                let v = interp.eval(value)?;
+                settings.push((interp.param_target(param, text)?, v, *text));
+            }
+        }
+    }
+    for (target, v, text) in settings {
+        interp.set_param(&target, v, text)?;
+    }
+    let _ = line;
+    Ok(words)
 }

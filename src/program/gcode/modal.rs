@@ -3,9 +3,10 @@
 //! allowed), known codes only. The result is a [`Block`] the interpreter executes.
 
 use super::codes::{self, GInfo, MInfo, Motion};
-use super::syntax::{Line, Word};
+use super::syntax::Word;
 use super::unsupported::unsupported_axis;
 use crate::diag::Diagnostic;
+use crate::program::{ExtraAxes, ParseOptions};
 
 /// A checked block: its G and M codes with their meaning, and the other words by letter.
 #[derive(Debug, Clone)]
@@ -28,9 +29,11 @@ impl Block {
     pub fn has(&self, letter: char) -> bool {
         self.word(letter).is_some()
     }
-    /// The first of X, Y, Z given.
+    /// The first axis word given (X, Y, Z, then A B C U V W).
     pub fn axis_word(&self) -> Option<Word> {
-        ['X', 'Y', 'Z'].into_iter().find_map(|c| self.word(c))
+        ['X', 'Y', 'Z', 'A', 'B', 'C', 'U', 'V', 'W']
+            .into_iter()
+            .find_map(|c| self.word(c))
     }
     /// The motion code given on this line, if any.
     pub fn motion(&self) -> Option<(Word, Motion)> {
@@ -51,21 +54,30 @@ fn at(name: &str, source: &str, w: &Word, message: String, label: &str) -> Diagn
     Diagnostic::at_offset(name, source, w.offset, w.len, message, label)
 }
 
-/// Checks `line`'s words into a [`Block`].
-pub fn block(name: &str, source: &str, line: &Line) -> Result<Block, Diagnostic> {
+/// Checks the words of line `number` (1-based) into a [`Block`]. Axis words A B C U V W are
+/// kept (to be dropped) unless `options.extra_axes` is [`ExtraAxes::Error`].
+pub fn block(
+    name: &str,
+    source: &str,
+    number: usize,
+    words: &[Word],
+    options: &ParseOptions,
+) -> Result<Block, Diagnostic> {
     let mut b = Block {
-        line: line.number,
+        line: number,
         g: Vec::new(),
         m: Vec::new(),
         args: [None; 26],
-        first: line.words().first().copied(),
+        first: words.first().copied(),
     };
-    for w in line.words() {
+    for w in words {
         match w.letter {
             'G' => add_g(name, source, &mut b, w)?,
             'M' => add_m(name, source, &mut b, w)?,
             c => {
-                if let Some(msg) = unsupported_axis(c) {
+                if options.extra_axes == ExtraAxes::Error
+                    && let Some(msg) = unsupported_axis(c)
+                {
                     return Err(at(name, source, w, msg, "extra axis word"));
                 }
                 let slot = &mut b.args[(c as u8 - b'A') as usize];
@@ -162,7 +174,25 @@ mod tests {
 
     fn check(text: &str) -> Result<Block, Diagnostic> {
         let line = read_line("t", text, 1, text).unwrap();
-        block("t", text, &line)
+        let super::super::syntax::LineBody::Block(items) = &line.body else {
+            panic!("{text}: not a block")
+        };
+        let words: Vec<Word> = items
+            .iter()
+            .map(|i| match i {
+                super::super::syntax::Item::Word(w) => Word {
+                    letter: w.letter,
+                    value: match w.value.kind {
+                        super::super::syntax::ExprKind::Number(v) => v,
+                        _ => panic!("{text}: not a number"),
+                    },
+                    offset: super::super::grammar::offset_in(text, w.text),
+                    len: w.text.len(),
+                },
+                _ => panic!("{text}: a parameter setting"),
+            })
+            .collect();
+        block("t", text, 1, &words, &ParseOptions::default())
     }
 
     #[test]
@@ -188,7 +218,7 @@ mod tests {
             ("G0 G1 X1", 4, "modal group 1 (motion)"),
             ("G20 G21", 5, "modal group 6 (units)"),
             ("M3 M4", 4, "M3 and M4"),
-            ("G81 X1", 1, "canned cycle G81"),
+            ("G84 X1", 1, "canned cycle G84"),
             ("G5.2 X1", 1, "NURBS"),
             ("G12", 1, "unknown G code G12"),
             ("G1.23", 1, "malformed G code"),

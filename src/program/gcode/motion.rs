@@ -154,7 +154,8 @@ impl Interp<'_> {
                         ));
                     }
                 }
-                [w1.unwrap().value * f, w2.unwrap().value * f]
+                let o = self.offsets.total();
+                [w1.unwrap().value * f + o[a], w2.unwrap().value * f + o[bb]]
             } else {
                 let o1 = w1.map_or(0.0, |w| w.value * f);
                 let o2 = w2.map_or(0.0, |w| w.value * f);

@@ -10,15 +10,13 @@ pub fn unsupported_g(t: i64) -> String {
     let feature = match t {
         52 => "NURBS motion",
         70 => "lathe diameter mode",
-        100 => "setting offsets and tool data",
         171 | 181 | 191 => "UVW plane selection",
-        280 | 281 => "go-to-predefined-position (home)",
-        300 | 301 => "go-to-predefined-position (home 2)",
         330 | 331 => "spindle-synchronised motion",
         382..=385 => "probing",
         520 => "local coordinate offset",
-        730 | 740 | 760 | 810..=890 => "canned cycle",
-        920..=923 => "coordinate system offset",
+        740 | 760 => "lathe canned cycle",
+        840 => "rigid tapping canned cycle",
+        870 | 880 => "canned cycle (back boring / manual retract)",
         930 => "inverse-time feed mode",
         950 => "feed-per-revolution mode",
         _ => return format!("unknown G code {code}"),
@@ -30,7 +28,12 @@ pub fn unsupported_g(t: i64) -> String {
 pub fn unsupported_axis(letter: char) -> Option<String> {
     "ABCUVW"
         .contains(letter)
-        .then(|| format!("axis `{letter}` is not supported (a piezo stage here has X, Y and Z)"))
+        .then(|| {
+            format!(
+                "axis `{letter}` is not on the stage (a piezo stage here has X, Y and Z); \
+                 `--extra-axes ignore` drops it, `--extra-axes tool` too"
+            )
+        })
 }
 
 #[cfg(test)]
@@ -40,12 +43,11 @@ mod tests {
     #[test]
     fn names_the_feature() {
         let table = [
-            (810, "canned cycle G81 is not supported"),
+            (840, "canned cycle G84 is not supported"),
             (52, "NURBS motion G5.2 is not supported"),
             (930, "inverse-time feed mode G93 is not supported"),
-            (280, "G28"),
-            (920, "G92"),
-            (100, "G10"),
+            (382, "probing G38.2"),
+            (330, "G33"),
             (123, "unknown G code G12.3"),
             (1000, "unknown G code G100"),
         ];
