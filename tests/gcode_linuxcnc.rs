@@ -1,13 +1,18 @@
 //! Differential test against LinuxCNC's own interpreter, `rs274 -g FILE` (Debian package
-//! linuxcnc-uspace), when it is installed; skips cleanly when it is not.
+//! linuxcnc-uspace), when it is installed; skips with a printed line when it is not.
 //!
 //! rs274 prints canonical machining calls (STRAIGHT_FEED, ARC_FEED with centre and turn count,
-//! NURBS_FEED for G5/G5.1 without its end point) in the program's units to 4 decimals. For
-//! each move we compare the end point and the length (for arcs computed from rs274's centre
-//! and rotation, so direction, turns and plane orientation are checked) with our toolpath
-//! built in millimetres, block by block. Zero-length moves, which we drop, are skipped.
-//! Our bad-input files that LinuxCNC supports must also be errors for LinuxCNC.
+//! NURBS_FEED for G5/G5.1 without its end point) in program coordinates and units to 4
+//! decimals, and SET_G5X_OFFSET / SET_G92_OFFSET when the offsets change; we add those to get
+//! machine coordinates (our toolpath's). It runs with a tool table of zero-length tools, so
+//! tool changes work and G43 does not shift Z (we have no tool table). For each move we
+//! compare the end point and the length (for arcs computed from rs274's centre and rotation,
+//! so direction, turns and plane orientation are checked) with our toolpath built in
+//! millimetres, move by move (an arc's cubic pieces count as one move). Zero-length moves,
+//! which we drop, are skipped. Our bad-input files that LinuxCNC supports must also be errors
+//! for LinuxCNC.
 
+use nanofeed::path::MotionKind;
 use nanofeed::program::{ParseOptions, parse_program};
 use nanofeed::units::LengthUnit;
 use std::f64::consts::TAU;
@@ -30,32 +35,65 @@ fn rs274() -> Option<PathBuf> {
 /// rs274 runs one at a time: concurrent runs were seen to fail spuriously.
 static RS274: Mutex<()> = Mutex::new(());
 
+/// Longest rs274 run before it counts as hanging (an endless loop in a bad file).
+const RS274_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
 /// Runs rs274 on `src` in a scratch directory; Ok(stdout) or Err(stderr, exit code).
-fn run(rs274: &Path, src: &str) -> Result<String, String> {
+pub fn run(rs274: &Path, src: &str) -> Result<String, String> {
     let _one = RS274.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("program.ngc");
     std::fs::write(&file, src).unwrap();
-    let out = Command::new(rs274)
+    let tools = dir.path().join("tools.tbl");
+    let table: String = (0..=99).map(|t| format!("T{t} P{t} Z0 D0\n")).collect();
+    std::fs::write(&tools, table).unwrap();
+    let mut child = Command::new(rs274)
+        .arg("-t")
+        .arg(&tools)
         .arg("-g")
         .arg(&file)
         .current_dir(dir.path())
         .stdin(std::process::Stdio::null())
-        .output()
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
         .unwrap();
-    if out.status.success() {
-        Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+    // Drain both pipes while waiting: a full pipe would stall rs274.
+    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            let _ = pipe.read_to_end(&mut buf);
+            buf
+        })
+    };
+    let stdout = drain(Box::new(child.stdout.take().unwrap()));
+    let stderr = drain(Box::new(child.stderr.take().unwrap()));
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > RS274_TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("rs274 ran longer than {RS274_TIMEOUT:?}"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let (out, err) = (stdout.join().unwrap(), stderr.join().unwrap());
+    if status.success() {
+        Ok(String::from_utf8_lossy(&out).into_owned())
     } else {
         Err(format!(
             "{} (exit {:?})",
-            String::from_utf8_lossy(&out.stderr).replace('\n', " | "),
-            out.status.code()
+            String::from_utf8_lossy(&err).replace('\n', " | "),
+            status.code()
         ))
     }
 }
 
 #[derive(Debug, Clone, Copy)]
-enum Event {
+pub enum Event {
     Line([f64; 3], f64),
     /// End (x, y, z), plane axes, centre (first, second), rotation, scale.
     Arc([f64; 3], [usize; 3], [f64; 2], i64, f64),
@@ -70,9 +108,11 @@ fn args(call: &str) -> Vec<&str> {
         .unwrap_or_default()
 }
 
-fn events(canon: &str) -> Vec<Event> {
+pub fn events(canon: &str) -> Vec<Event> {
     let mut scale = 1.0;
     let mut axes = [0, 1, 2];
+    let mut g5x = [0.0; 3];
+    let mut g92 = [0.0; 3];
     let mut out = Vec::new();
     for line in canon.lines() {
         // `  211 N885   CALL(...)`: counter, block number (or `N.....`), call.
@@ -84,7 +124,12 @@ fn events(canon: &str) -> Vec<Event> {
         };
         let call = call.trim_start();
         let nums: Vec<f64> = args(call).iter().filter_map(|a| a.parse().ok()).collect();
-        if call.starts_with("USE_LENGTH_UNITS") {
+        let offset = |k: usize| g5x[k] + g92[k];
+        if call.starts_with("SET_G5X_OFFSET") {
+            g5x = [nums[1] * scale, nums[2] * scale, nums[3] * scale];
+        } else if call.starts_with("SET_G92_OFFSET") {
+            g92 = [nums[0] * scale, nums[1] * scale, nums[2] * scale];
+        } else if call.starts_with("USE_LENGTH_UNITS") {
             scale = if call.contains("INCHES") { 25.4 } else { 1.0 };
         } else if call.starts_with("SELECT_PLANE") {
             axes = if call.contains("XZ") {
@@ -96,15 +141,18 @@ fn events(canon: &str) -> Vec<Event> {
             };
         } else if call.starts_with("STRAIGHT_") {
             out.push(Event::Line(
-                [nums[0] * scale, nums[1] * scale, nums[2] * scale],
+                std::array::from_fn(|k| nums[k] * scale + offset(k)),
                 scale,
             ));
         } else if call.starts_with("ARC_FEED") {
             let mut end = [0.0; 3];
-            end[axes[0]] = nums[0] * scale;
-            end[axes[1]] = nums[1] * scale;
-            end[axes[2]] = nums[5] * scale;
-            let center = [nums[2] * scale, nums[3] * scale];
+            end[axes[0]] = nums[0] * scale + offset(axes[0]);
+            end[axes[1]] = nums[1] * scale + offset(axes[1]);
+            end[axes[2]] = nums[5] * scale + offset(axes[2]);
+            let center = [
+                nums[2] * scale + offset(axes[0]),
+                nums[3] * scale + offset(axes[1]),
+            ];
             out.push(Event::Arc(end, axes, center, nums[4] as i64, scale));
         } else if call.starts_with("NURBS_FEED") {
             out.push(Event::Spline);
@@ -137,10 +185,15 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
     };
     let p = parse_program(name, src, &opts).unwrap_or_else(|d| panic!("{d}"));
     let mut out: Vec<(usize, [f64; 3], f64)> = Vec::new();
+    let mut previous_arc = false;
     for s in &p.toolpath.segments {
         let e = s.cubic.end();
+        // An arc's cubic pieces are one canonical move; lines (canned cycles, G28) are one each.
+        let arc = s.meta.kind == MotionKind::Arc;
+        let continues = arc && previous_arc;
+        previous_arc = arc;
         match out.last_mut() {
-            Some((line, end, len)) if *line == s.meta.line => {
+            Some((line, end, len)) if continues && *line == s.meta.line => {
                 *end = [e.x, e.y, e.z];
                 *len += s.cubic.arc_length();
             }
@@ -256,12 +309,143 @@ const PROGRAMS: &[(&str, &str)] = &[
         "blanks.ngc",
         "G21 F100\nG0X +0. 12 34Y 7\ng1 x1.5\n/G1 X3\n",
     ),
+    ("parameters.ngc", PARAMETERS),
+    ("owords.ngc", OWORDS),
+    ("offsets.ngc", OFFSETS),
+    ("canned.ngc", CANNED),
+    ("inch_offsets.ngc", INCH_OFFSETS),
 ];
+
+/// Every operator and function, numbered / named / global parameters, same-line settings.
+const PARAMETERS: &str = "#1=2
+#<r>=[#1*3]
+#<_g>=[2**3**2 MOD 7]
+G21 F100
+G1 X[#1+#<r>] Y[ATAN[1]/[1]]
+G1 X[SQRT[16]*COS[60]] Y[FIX[-2.5]+FUP[2.5]+ROUND[2.5]]
+G1 X[ABS[-3]+EXP[0]+LN[1]] Y[ASIN[1]/ACOS[0]+SIN[30]+TAN[45]]
+G1 X[1 LT 2 AND 3 GT 2] Y[#<_g> + [4 XOR 0] + [0 OR 0] + [1 EQ 1.00001] + [2 NE 2]]
+G1 X[EXISTS[#<r>]*5+EXISTS[#<nope>]] Y[-#1 - -3 + 1 GE 1 + 2 LE 2]
+#3=1 #4=[#3+1] G1 X[#3+7] Y[#4+7]
+G1 X#3 Y#4
+##3=9 G1 X[-7 MOD 3] Y[7.5 MOD -2]
+G1 X#2 Y[#[1+1]/2]
+G1 X[#<_x> + 1] Y[#5420 + #<_y>]
+";
+
+/// Subroutines (arguments, return values, called before their definition), loops, branches.
+const OWORDS: &str = "G21 F100
+o<sq> sub
+  G1 X[#1] Y[#2]
+  G1 X[#1 + #3] Y[#2]
+  o<sq> return [#1 * 2]
+o<sq> endsub
+#1 = 0
+o10 while [#1 LT 5]
+  #1 = [#1 + 1]
+  o11 if [#1 EQ 2]
+    o10 continue
+  o11 elseif [#1 EQ 4]
+    G1 X40 Y40
+  o11 else
+    G1 X[#1] Y[#1 * 2]
+  o11 endif
+o10 endwhile
+o20 repeat [3]
+  G91 G1 X1
+  G90
+o20 endrepeat
+#2 = 0
+o30 do
+  #2 = [#2 + 1]
+  G1 Y[#2 * 3]
+  o40 if [#2 GE 3]
+    o30 break
+  o40 endif
+o30 while [1]
+o<sq> call [5] [6] [7]
+G1 X#<_value> Y#1
+o<later> call [2]
+G1 X1 Y1
+M2
+o<later> sub
+  G1 X[#1 * 10] Y[#1]
+  o<deeper> call [#1 + 1]
+o<later> endsub
+o<deeper> sub
+  G1 X[#1] Y[#1 * 7]
+o<deeper> endsub
+";
+
+/// G92 family, G54–G59.3 with G10 L2/L20, G53, G28/G30 with and without axis words.
+const OFFSETS: &str = "G21 F100
+G0 X1 Y1 Z1
+G92 X0 Y0
+G1 X2 Y2
+G92.2
+G1 X2 Y3
+G92.3
+G1 X3 Y3
+G92.1
+G1 X3 Y4
+G10 L2 P2 X10 Y20 Z1
+G55 G1 X1 Y1
+G10 L20 P0 X0 Y0
+G1 X1 Y2
+G91 G1 X1 Y1
+G90
+G54 G1 X1 Y1
+G53 G0 X5 Y5
+G28.1
+G0 X7 Y8 Z3
+G28
+G0 X2 Y2
+G30.1
+G0 X9 Y9
+G28 X4 Y4
+G30 Z0
+G92 X1 Y2 Z3
+G1 X4
+G59.3 G1 X1 Y1
+";
+
+/// G98 / G99, G81 G82 G83 G73 G85 G89 G86, sticky Z R, repeats L in G91.
+const CANNED: &str = "G21 F100 G17 G90 M3 S1000
+G0 Z5
+G98 G81 X1 Y1 Z-1 R2
+X2 Y2
+G99 G82 X3 Y3 Z-2 R1 P0.5
+G83 X4 Y4 Z-3 R1 Q1
+G73 X5 Y5 Z-2.5 R1 Q0.7
+G85 X6 Y6 Z-1 R1
+G89 X7 Y7 Z-1 R1 P0.2
+G98 G86 X8 Y8 Z-1 R1.5 P0
+G80
+G0 Z-0.5
+G81 X9 Y9 Z-2 R0
+G0 Z5
+G91 G81 X1 Y0 Z-1 R-2 L3
+G90 G80
+G0 X0 Y0
+";
+
+/// Offsets survive a change of units.
+const INCH_OFFSETS: &str = "G21 F100
+G10 L2 P1 X10 Y5
+G1 X1 Y1
+G20
+G1 X0.1 Y0.1
+G92 X0
+G1 X0.2
+G21
+G1 X3 Y3
+";
 
 #[test]
 fn toolpaths_match_linuxcnc() {
     let Some(rs274) = rs274() else {
-        eprintln!("rs274 (LinuxCNC) not installed: skipped");
+        println!("SKIPPED toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
+        eprintln!("SKIPPED toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
         return;
     };
     let mut inputs: Vec<(String, String)> = PROGRAMS
@@ -306,6 +490,8 @@ fn toolpaths_match_linuxcnc() {
     for (name, src) in &inputs {
         match run(&rs274, &for_linuxcnc(src)) {
             Ok(canon) => bad.extend(compare(name, src, &canon, &mut compared)),
+            // Corpus programs LinuxCNC rejects are the corpus test's business.
+            Err(e) if name.contains("corpus") => eprintln!("{name}: not compared, rs274: {e}"),
             Err(e) => bad.push(format!("{name}: rs274 failed: {e}")),
         }
     }
@@ -318,7 +504,8 @@ fn toolpaths_match_linuxcnc() {
 #[test]
 fn our_errors_are_linuxcnc_errors() {
     let Some(rs274) = rs274() else {
-        eprintln!("rs274 (LinuxCNC) not installed: skipped");
+        println!("SKIPPED our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
+        eprintln!("SKIPPED our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
         return;
     };
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad");

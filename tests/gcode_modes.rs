@@ -163,11 +163,12 @@ fn one_warning_per_kind() {
     let msgs: Vec<&str> = p.warnings.iter().map(|d| d.message.as_str()).collect();
     let count = |prefix: &str| msgs.iter().filter(|m| m.starts_with(prefix)).count();
     for kind in [
-        "S ", "M3 ", "M5 ", "T ", "M6 ", "G40 ", "G49 ", "G80 ", "G54 ", "M8 ", "M9 ",
+        "S ", "M3 ", "M5 ", "T ", "M6 ", "G40 ", "G49 ", "M8 ", "M9 ",
     ] {
         assert_eq!(count(kind), 1, "{kind}: {msgs:?}");
     }
-    assert_eq!(msgs.len(), 11, "{msgs:?}");
+    // G80 and G54 have meanings now (canned cycles, work offsets): no warning.
+    assert_eq!(msgs.len(), 9, "{msgs:?}");
     // Warnings are in source order and located.
     let locs: Vec<_> = p
         .warnings

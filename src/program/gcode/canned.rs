@@ -1,14 +1,16 @@
 //! Canned cycles G73, G81, G82, G83, G85, G86, G89 in the XY plane (G17), as LinuxCNC's
 //! `convert_cycle_*` run them, with G98 (retract to the old Z) / G99 (to R):
 //!
-//! 1. If Z is below R when the cycle starts, traverse Z up to R.
+//! 1. A series of cycle blocks (until a non-cycle motion mode or G80) remembers the initial
+//!    level: Z when it starts. If that is below R, Z first traverses up to R (which becomes the
+//!    initial level).
 //! 2. For each of the L repeats (default 1; with G91 X, Y step incrementally, R is relative to
-//!    the Z at the start and Z to R): traverse XY to the hole at the current height, traverse Z
-//!    to R, then the cycle's strokes: G81 feed to Z; G82 feed, dwell P; G83 peck by Q, back to R
+//!    the Z at the start and Z to R): traverse to the hole at the old level (G98: the initial
+//!    level; G99: the current Z; then the clear height), traverse Z to R, then the strokes: G81 feed to Z; G82 feed, dwell P; G83 peck by Q, back to R
 //!    between pecks and rapid down to 0.254 mm (0.010 in) above the last depth; G73 peck by Q
 //!    with a 0.254 mm chip-break retract; G85 feed in, feed out to R; G86 feed in, dwell P,
 //!    rapid out; G89 feed in, dwell P, feed out to R. Then traverse to the clear height
-//!    (G98: max(old Z, R); G99: R).
+//!    (G98: the initial level; G99: R). This is rs274's sequence of canonical moves.
 //!
 //! Z, R, P, Q are sticky between cycle blocks. On an XY stage with `--extra-axes ignore|tool`
 //! the Z strokes are zero-length, so each hole is a rest point (corner or tool switch).
@@ -34,6 +36,8 @@ pub struct CycleState {
     pub r: Option<f64>,
     pub p: Option<f64>,
     pub q: Option<f64>,
+    /// The initial level of the current series (machine Z), `None` outside a series.
+    pub initial_z: Option<f64>,
 }
 
 impl Default for CycleState {
@@ -44,6 +48,7 @@ impl Default for CycleState {
             r: None,
             p: None,
             q: None,
+            initial_z: None,
         }
     }
 }
@@ -91,12 +96,16 @@ impl Interp<'_> {
         };
         let dwell = self.cycle.p.unwrap_or(0.0);
         let clearance = self.peck_clearance();
-        if self.pos.z < r {
+        let mut initial = self.cycle.initial_z.unwrap_or(self.pos.z);
+        if initial < r {
             let mut up = self.pos;
             up.z = r;
             self.traverse(b, at, up)?;
+            initial = r;
         }
-        let clear_z = if self.cycle.retract_old_z { self.pos.z.max(r) } else { r };
+        self.cycle.initial_z = Some(initial);
+        let clear_z = if self.cycle.retract_old_z { initial } else { r };
+        let mut old_z = if self.cycle.retract_old_z { initial } else { self.pos.z };
         let hole0 = self.pos;
         for k in 1..=repeats {
             let mut hole = self.pos;
@@ -106,7 +115,9 @@ impl Interp<'_> {
                     hole[i] = if self.absolute { v * f + offs[i] } else { hole0[i] + v * f * k as f64 };
                 }
             }
+            hole.z = old_z;
             self.traverse(b, at, hole)?;
+            old_z = clear_z;
             if self.pos.z != r {
                 self.traverse(b, at, with_z(hole, r))?;
             }

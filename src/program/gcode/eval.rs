@@ -205,9 +205,12 @@ impl Interp<'_> {
         match t {
             Target::Numbered(n) => {
                 if self.system_numbered(*n).is_some() {
+                    if self.set_system_numbered(*n, v) {
+                        return Ok(());
+                    }
                     return Err(self.error_at(
                         text,
-                        format!("parameter #{n} is read-only here: offsets are set with G10, G92 and G28.1/G30.1"),
+                        format!("parameter #{n} is read-only"),
                         "read-only parameter",
                     ));
                 }

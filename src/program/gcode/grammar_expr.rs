@@ -83,7 +83,11 @@ pub fn expression(input: &str) -> PResult<'_, Expr<'_>> {
             } else if r.starts_with('=') {
                 SyntaxError::new(r, "`=` is not an operator: compare with EQ", "not an operator")
             } else {
-                SyntaxError::new(r, "expected an operator or `]`", "not an operator")
+                SyntaxError::new(
+                    r,
+                    "expected an operator or `]` to close the `[`",
+                    "not an operator",
+                )
             });
         };
         let (r, v) = value(r).map_err(|e| match e {

@@ -242,6 +242,9 @@ impl<'s> Interp<'s> {
         }
         self.check_users(b, mode)?;
         if let Some(m) = mode {
+            if !matches!(m, Motion::Cycle(_)) {
+                self.cycle.initial_z = None;
+            }
             self.motion = Some(m);
             let at = motion_here.map_or_else(|| b.axis_word().unwrap(), |(w, _)| w);
             self.motion_block(b, m, &at)?;
@@ -321,13 +324,17 @@ impl<'s> Interp<'s> {
         self.machine_block = false;
         for (_, _, info) in &b.g {
             match info.effect {
-                GEffect::CoordinateSystem(cs) => self.offsets.cs = cs,
+                GEffect::CoordinateSystem(cs) => {
+                    self.offsets.cs = cs;
+                    self.offsets.active = self.offsets.g5x[cs];
+                }
                 GEffect::RetractOldZ(old) => self.cycle.retract_old_z = old,
                 GEffect::MachineCoordinates => self.machine_block = true,
                 GEffect::CancelCycle => {
                     if matches!(self.motion, Some(Motion::Cycle(_))) {
                         self.motion = None;
                     }
+                    self.cycle.initial_z = None;
                 }
                 GEffect::Plane(p) => self.plane = p,
                 GEffect::Units(u) => self.units = u,

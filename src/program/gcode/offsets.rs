@@ -13,8 +13,9 @@
 //!   axes move. G53 takes the block's coordinates as machine coordinates.
 //!
 //! Parameters #5161–#5169, #5181–#5189, #5210–#5219, #5220, #5221–#5389 and #5420–#5428 are
-//! these values in the current program unit, computed on read; the interpreter owns them
-//! (setting one is an error naming the G code that does it). Only X, Y, Z are kept (A B C U V W
+//! these values in the current program unit, computed on read. Setting the stored positions and
+//! offsets (#5161–#5189, #5211–#5219, #5221–#5389) changes what G28/G30, G92.3 and the next
+//! G54–G59.3 use, as in LinuxCNC; #5210, #5220 and the position #5420–#5428 are read-only. Only X, Y, Z are kept (A B C U V W
 //! offsets read as 0). G10 L2 R (rotation) is not supported.
 
 use super::interp::Interp;
@@ -29,9 +30,13 @@ pub const COORDINATE_SYSTEMS: usize = 9;
 
 #[derive(Debug, Clone)]
 pub struct Offsets {
+    /// Stored offsets of G54 … G59.3 (#5221 …).
     pub g5x: [Vector3<f64>; COORDINATE_SYSTEMS],
     /// 0-based index of the active system (0 = G54).
     pub cs: usize,
+    /// The offset in force: the active system's, copied when it is selected or set by G10
+    /// (setting #5221… directly takes effect at the next G54–G59.3, as in LinuxCNC).
+    pub active: Vector3<f64>,
     pub g92: Vector3<f64>,
     pub g92_stored: Vector3<f64>,
     pub g92_active: bool,
@@ -44,6 +49,7 @@ impl Default for Offsets {
         Offsets {
             g5x: [Vector3::zeros(); COORDINATE_SYSTEMS],
             cs: 0,
+            active: Vector3::zeros(),
             g92: Vector3::zeros(),
             g92_stored: Vector3::zeros(),
             g92_active: false,
@@ -56,7 +62,7 @@ impl Default for Offsets {
 impl Offsets {
     /// machine − program.
     pub fn total(&self) -> Vector3<f64> {
-        self.g5x[self.cs] + if self.g92_active { self.g92 } else { Vector3::zeros() }
+        self.active + if self.g92_active { self.g92 } else { Vector3::zeros() }
     }
 }
 
@@ -106,6 +112,22 @@ impl Interp<'_> {
         })
     }
 
+    /// Sets a stored position or offset parameter (program units); false when `n` is not one.
+    pub(super) fn set_system_numbered(&mut self, n: usize, v: f64) -> bool {
+        let v = v * self.factor();
+        let o = &mut self.offsets;
+        match n {
+            5161..=5163 => o.g28[n - 5161] = v,
+            5181..=5183 => o.g30[n - 5181] = v,
+            5211..=5213 => o.g92_stored[n - 5211] = v,
+            5221..=5389 if (n - 5221) % 20 < 3 => o.g5x[(n - 5221) / 20][(n - 5221) % 20] = v,
+            5164..=5169 | 5184..=5189 | 5214..=5219 => {}
+            5221..=5389 if (n - 5221) % 20 < 9 => {}
+            _ => return false,
+        }
+        true
+    }
+
     /// The current point in program coordinates (stage units).
     pub(super) fn program_position(&self) -> Vector3<f64> {
         self.pos - self.offsets.total()
@@ -118,7 +140,7 @@ impl Interp<'_> {
         for &(w, t, _) in &b.g {
             match t {
                 920 => {
-                    let base = self.pos - self.offsets.g5x[self.offsets.cs];
+                    let base = self.pos - self.offsets.active;
                     let mut g92 = if self.offsets.g92_active {
                         self.offsets.g92
                     } else {
@@ -189,6 +211,9 @@ impl Interp<'_> {
                     self.pos[k] - g92[k] - v * f
                 };
             }
+        }
+        if cs == self.offsets.cs {
+            self.offsets.active = self.offsets.g5x[cs];
         }
         Ok(())
     }

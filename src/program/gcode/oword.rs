@@ -42,6 +42,9 @@ enum Frame {
 pub struct Flow {
     frames: Vec<Frame>,
     subs: HashMap<OName, usize>,
+    /// Subroutines found by searching ahead from a call (their definition must not be run
+    /// into later: LinuxCNC's "found in illegal location").
+    searched: std::collections::HashSet<OName>,
     found: HashMap<(usize, u16), Option<usize>>,
 }
 
@@ -160,6 +163,18 @@ impl Flow {
         use OKind::*;
         match o.kind {
             Sub => {
+                if self.searched.contains(&o.name) {
+                    return Err(interp.error_at(
+                        o.text,
+                        format!(
+                            "{} sub reached after it was called ahead of its definition \
+                             (LinuxCNC: \"found in illegal location\"); define subroutines \
+                             before their calls or after M2",
+                            o.name
+                        ),
+                        "definition reached by the program flow",
+                    ));
+                }
                 self.subs.insert(o.name.clone(), pc);
                 Ok(self.require(lines, pc, o, &[EndSub], interp)? + 1)
             }
@@ -329,6 +344,7 @@ impl Flow {
                     ));
                 };
                 self.subs.insert(o.name.clone(), d);
+                self.searched.insert(o.name.clone());
                 d
             }
         };

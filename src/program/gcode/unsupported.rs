@@ -30,8 +30,8 @@ pub fn unsupported_axis(letter: char) -> Option<String> {
         .contains(letter)
         .then(|| {
             format!(
-                "axis `{letter}` is not on the stage (a piezo stage here has X, Y and Z); \
-                 `--extra-axes ignore` drops it, `--extra-axes tool` too"
+                "axis `{letter}` is not supported: the stage has only X, Y and Z \
+                 (`--extra-axes ignore` or `tool` drops it)"
             )
         })
 }
