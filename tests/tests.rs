@@ -13,6 +13,7 @@ mod gcode_arc_props;
 mod gcode_bad;
 mod gcode_cli;
 mod gcode_exact;
+mod gcode_extra_axes;
 mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_props;
