@@ -44,8 +44,15 @@ fn ignore_mode_projects_and_z_alone_takes_no_path() {
     assert_eq!(lines.first(), Some(&3));
     assert!(lines.iter().all(|&l| l == 3 || l == 5), "{lines:?}");
     let length: f64 = tp.segments.iter().map(|s| s.cubic.arc_length()).sum();
-    assert!((length - (1.0 + std::f64::consts::PI)).abs() < 1e-6, "{length}");
-    assert!(tp.rest_points.iter().all(|r| !matches!(r.kind, RestKind::Tool { .. })));
+    assert!(
+        (length - (1.0 + std::f64::consts::PI)).abs() < 1e-6,
+        "{length}"
+    );
+    assert!(
+        tp.rest_points
+            .iter()
+            .all(|r| !matches!(r.kind, RestKind::Tool { .. }))
+    );
 }
 
 #[test]
@@ -70,7 +77,10 @@ fn tool_mode_switches_at_rest_points_and_splits_crossing_lines() {
         [true, false, true, false]
     );
     let crossing = tp.position(switches[2].0);
-    assert!((crossing - nalgebra::Vector3::new(2.5, 1.0, 0.0)).norm() < 1e-12, "{crossing}");
+    assert!(
+        (crossing - nalgebra::Vector3::new(2.5, 1.0, 0.0)).norm() < 1e-12,
+        "{crossing}"
+    );
     // The state along the path: off on the way over, on from the crossing through the cut.
     let u_over = 0.5;
     assert_eq!(tp.tool_on(u_over), Some(false));
@@ -104,19 +114,38 @@ fn plotter_example_plans_checks_and_switches_at_rest() {
     let out = dir.path().join("pen.csv");
     let program = "programs/plotter/pen_plot.ngc";
     let run = Command::new(BIN)
-        .args(["plan", program, "--stage", "programs/plotter/stage-plotter.toml", "-o"])
+        .args([
+            "plan",
+            program,
+            "--stage",
+            "programs/plotter/stage-plotter.toml",
+            "-o",
+        ])
         .arg(&out)
         .arg("--quiet")
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let check = Command::new(BIN)
         .args(["check"])
         .arg(&out)
-        .args(["--stage", "programs/plotter/stage-plotter.toml", "--program", program])
+        .args([
+            "--stage",
+            "programs/plotter/stage-plotter.toml",
+            "--program",
+            program,
+        ])
         .output()
         .unwrap();
-    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stdout));
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("t,x,y,z,tool"));
@@ -133,20 +162,32 @@ fn plotter_example_plans_checks_and_switches_at_rest() {
             switches += 1;
             // At rest: the rows around the switch are at the same point.
             let step = (w[1][1] - w[0][1]).hypot(w[1][2] - w[0][2]);
-            assert!(step < 1e-6, "moving at a tool switch (t = {}): step {step} um", w[1][0]);
+            assert!(
+                step < 1e-6,
+                "moving at a tool switch (t = {}): step {step} um",
+                w[1][0]
+            );
         }
     }
     // Three squares and a circle: four pen-down strokes, each on and off.
     assert_eq!(switches, 8, "tool switches");
     let down = rows.iter().filter(|r| r[4] == 1.0).count();
-    assert!(down * 4 > rows.len(), "pen down on {down} of {} rows", rows.len());
+    assert!(
+        down * 4 > rows.len(),
+        "pen down on {down} of {} rows",
+        rows.len()
+    );
     // The same with the flag on the built-in stage.
     let run = Command::new(BIN)
         .args(["plan", program, "--extra-axes", "tool", "--quiet", "-o"])
         .arg(dir.path().join("b.csv"))
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let flagless = Command::new(BIN)
         .args(["plan", program, "--quiet", "-o"])
         .arg(dir.path().join("c.csv"))

@@ -25,7 +25,7 @@ const PRINT_ROUNDING: f64 = 0.5e-4;
 /// Moves shorter than this (mm) print as zero-length in an inch program; skipped on both sides.
 const ZERO_MOVE_MM: f64 = 4.0 * PRINT_ROUNDING * 25.4;
 
-fn rs274() -> Option<PathBuf> {
+pub fn rs274() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
     std::env::split_paths(&path)
         .map(|d| d.join("rs274"))
@@ -93,7 +93,7 @@ pub fn run(rs274: &Path, src: &str) -> Result<String, String> {
 }
 
 #[derive(Debug, Clone, Copy)]
-pub enum Event {
+enum Event {
     Line([f64; 3], f64),
     /// End (x, y, z), plane axes, centre (first, second), rotation, scale.
     Arc([f64; 3], [usize; 3], [f64; 2], i64, f64),
@@ -108,7 +108,7 @@ fn args(call: &str) -> Vec<&str> {
         .unwrap_or_default()
 }
 
-pub fn events(canon: &str) -> Vec<Event> {
+fn events(canon: &str) -> Vec<Event> {
     let mut scale = 1.0;
     let mut axes = [0, 1, 2];
     let mut g5x = [0.0; 3];
@@ -268,7 +268,7 @@ fn compare(name: &str, src: &str, canon: &str, compared: &mut usize) -> Vec<Stri
 
 /// LinuxCNC insists on `%` or M2 at the end and rejects control characters; the programs
 /// are otherwise given as they are.
-fn for_linuxcnc(src: &str) -> String {
+pub fn for_linuxcnc(src: &str) -> String {
     let clean: String = src
         .chars()
         .filter(|c| !c.is_control() || "\n\r\t".contains(*c))

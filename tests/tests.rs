@@ -12,6 +12,7 @@ mod emit_line;
 mod gcode_arc_props;
 mod gcode_bad;
 mod gcode_cli;
+mod gcode_corpus;
 mod gcode_exact;
 mod gcode_extra_axes;
 mod gcode_linuxcnc;

@@ -54,7 +54,12 @@ pub struct ProgramArgs {
     #[arg(long, value_enum, value_name = "MODE")]
     pub extra_axes: Option<ExtraAxesArg>,
     /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units).
-    #[arg(long, value_name = "Z", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "Z",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub tool_z: f64,
 }
 

@@ -60,7 +60,10 @@ impl Interp<'_> {
         if self.plane != Plane::Xy {
             return Err(self.error(
                 at,
-                format!("canned cycles run in the XY plane (G17) here; the {} plane is active", self.plane.name()),
+                format!(
+                    "canned cycles run in the XY plane (G17) here; the {} plane is active",
+                    self.plane.name()
+                ),
                 "not in G17",
             ));
         }
@@ -72,7 +75,11 @@ impl Interp<'_> {
         self.cycle.p = sticky(b.value('P'), self.cycle.p);
         self.cycle.q = sticky(b.value('Q'), self.cycle.q);
         let (Some(z), Some(r)) = (self.cycle.z, self.cycle.r) else {
-            return Err(self.error(at, "a canned cycle needs `Z` (bottom) and `R` (retract plane)", "missing Z or R"));
+            return Err(self.error(
+                at,
+                "a canned cycle needs `Z` (bottom) and `R` (retract plane)",
+                "missing Z or R",
+            ));
         };
         let old_z = self.pos.z;
         let (r, bottom) = if self.absolute {
@@ -105,14 +112,22 @@ impl Interp<'_> {
         }
         self.cycle.initial_z = Some(initial);
         let clear_z = if self.cycle.retract_old_z { initial } else { r };
-        let mut old_z = if self.cycle.retract_old_z { initial } else { self.pos.z };
+        let mut old_z = if self.cycle.retract_old_z {
+            initial
+        } else {
+            self.pos.z
+        };
         let hole0 = self.pos;
         for k in 1..=repeats {
             let mut hole = self.pos;
             let offs = self.offsets.total();
             for (i, letter) in ['X', 'Y'].into_iter().enumerate() {
                 if let Some(v) = b.value(letter) {
-                    hole[i] = if self.absolute { v * f + offs[i] } else { hole0[i] + v * f * k as f64 };
+                    hole[i] = if self.absolute {
+                        v * f + offs[i]
+                    } else {
+                        hole0[i] + v * f * k as f64
+                    };
                 }
             }
             hole.z = old_z;
@@ -129,7 +144,11 @@ impl Interp<'_> {
 
     fn peck_clearance(&self) -> f64 {
         let inch = self.units == crate::units::LengthUnit::Inch;
-        let program_units = if inch { PECK_CLEARANCE_INCH } else { PECK_CLEARANCE_INCH * MM_PER_INCH };
+        let program_units = if inch {
+            PECK_CLEARANCE_INCH
+        } else {
+            PECK_CLEARANCE_INCH * MM_PER_INCH
+        };
         program_units * self.factor()
     }
 
@@ -151,7 +170,8 @@ impl Interp<'_> {
             Cycle::G81 => self.feed_to(b, at, at_z(bottom))?,
             Cycle::G82 | Cycle::G86 => {
                 self.feed_to(b, at, at_z(bottom))?;
-                self.builder.rest(RestKind::Dwell { seconds: dwell }, b.line);
+                self.builder
+                    .rest(RestKind::Dwell { seconds: dwell }, b.line);
             }
             Cycle::G85 => {
                 self.feed_to(b, at, at_z(bottom))?;
@@ -159,7 +179,8 @@ impl Interp<'_> {
             }
             Cycle::G89 => {
                 self.feed_to(b, at, at_z(bottom))?;
-                self.builder.rest(RestKind::Dwell { seconds: dwell }, b.line);
+                self.builder
+                    .rest(RestKind::Dwell { seconds: dwell }, b.line);
                 self.feed_to(b, at, at_z(r))?;
             }
             Cycle::G73 | Cycle::G83 => {

@@ -22,7 +22,12 @@ pub const INTEGER_TOLERANCE: f64 = 1e-4;
 type Value = Result<f64, Diagnostic>;
 
 impl Interp<'_> {
-    pub(super) fn error_at(&self, text: &str, message: impl Into<String>, label: &str) -> Diagnostic {
+    pub(super) fn error_at(
+        &self,
+        text: &str,
+        message: impl Into<String>,
+        label: &str,
+    ) -> Diagnostic {
         Diagnostic::at_offset(
             self.name,
             self.source,
@@ -43,9 +48,7 @@ impl Interp<'_> {
                 let x = self.eval(arg)?;
                 unary(*f, x).map_err(|m| self.error_at(e.text, m, "this function"))
             }
-            ExprKind::Atan(y, x) => {
-                Ok(self.eval(y)?.atan2(self.eval(x)?).to_degrees())
-            }
+            ExprKind::Atan(y, x) => Ok(self.eval(y)?.atan2(self.eval(x)?).to_degrees()),
             ExprKind::Exists(name) => Ok(f64::from(u8::from(self.named_value(name).is_some()))),
             ExprKind::Binary(op, l, r) => {
                 let (a, b) = (self.eval(l)?, self.eval(r)?);
@@ -79,7 +82,9 @@ impl Interp<'_> {
         match p {
             ParamRef::Numbered(index) => {
                 let n = self.param_number(index, text)?;
-                Ok(self.system_numbered(n).unwrap_or_else(|| self.params.numbered(n)))
+                Ok(self
+                    .system_numbered(n)
+                    .unwrap_or_else(|| self.params.numbered(n)))
             }
             ParamRef::Named(name) => self.named_value(name).ok_or_else(|| {
                 self.error_at(
@@ -133,7 +138,9 @@ fn binary(op: BinOp, a: f64, b: f64) -> Result<f64, String> {
     Ok(match op {
         Pow => {
             if a < 0.0 && b.fract() != 0.0 {
-                return Err(format!("negative number {a} raised to a non-integer power {b}"));
+                return Err(format!(
+                    "negative number {a} raised to a non-integer power {b}"
+                ));
             }
             a.powf(b)
         }

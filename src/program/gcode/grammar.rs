@@ -476,7 +476,12 @@ mod tests {
         items
             .iter()
             .filter_map(|i| match i {
-                Item::Word(w) => Some((w.letter, number(&w.value), w.text.as_ptr() as usize, w.text.len())),
+                Item::Word(w) => Some((
+                    w.letter,
+                    number(&w.value),
+                    w.text.as_ptr() as usize,
+                    w.text.len(),
+                )),
                 _ => None,
             })
             .collect()
@@ -502,7 +507,11 @@ mod tests {
         ];
         for (input, letter, value, rest) in table {
             let (r, w) = word(input).unwrap();
-            assert_eq!((w.letter, number(&w.value), r), (letter, value, rest), "{input}");
+            assert_eq!(
+                (w.letter, number(&w.value), r),
+                (letter, value, rest),
+                "{input}"
+            );
         }
     }
 

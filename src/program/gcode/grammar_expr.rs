@@ -81,7 +81,11 @@ pub fn expression(input: &str) -> PResult<'_, Expr<'_>> {
             return fail(if r.is_empty() {
                 unclosed(input)
             } else if r.starts_with('=') {
-                SyntaxError::new(r, "`=` is not an operator: compare with EQ", "not an operator")
+                SyntaxError::new(
+                    r,
+                    "`=` is not an operator: compare with EQ",
+                    "not an operator",
+                )
             } else {
                 SyntaxError::new(
                     r,
@@ -174,7 +178,11 @@ pub fn binary_operator(input: &str) -> PResult<'_, BinOp> {
             return Ok((rest, op));
         }
     }
-    Err(nom::Err::Error(SyntaxError::new(input, "expected an operator", "")))
+    Err(nom::Err::Error(SyntaxError::new(
+        input,
+        "expected an operator",
+        "",
+    )))
 }
 
 /// `parameter = "#" , ( "<" , name , ">" | value ) ;` — `#<name>` named, `#5`, `#[1+2]`,
@@ -269,7 +277,11 @@ pub fn unary_call(input: &str) -> PResult<'_, Expr<'_>> {
             };
             let (r2, _) = blanks(r2)?;
             let Some(r2) = r2.strip_prefix(']') else {
-                return fail(SyntaxError::new(r2, "expected `]`", "EXISTS[#<name>] ends here"));
+                return fail(SyntaxError::new(
+                    r2,
+                    "expected `]`",
+                    "EXISTS[#<name>] ends here",
+                ));
             };
             Ok((r2, expr(ExprKind::Exists(n), input, r2)))
         }

@@ -17,9 +17,9 @@
 
 use super::canned::CycleState;
 use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane};
+use super::modal::Block;
 use super::offsets::Offsets;
 use super::params::Params;
-use super::modal::Block;
 use super::syntax::Word;
 use crate::diag::{Diagnostic, Severity};
 use crate::path::{BlendMode, MotionKind, RestKind, SegmentMeta, Toolpath, ToolpathBuilder};
@@ -215,14 +215,18 @@ impl<'s> Interp<'s> {
         }
         self.modes(b)?;
         self.offset_codes(b)?;
-        if let Some((w, _, info)) = b.g.iter().find(|(_, _, i)| matches!(i.effect, GEffect::Home(_))) {
-            let GEffect::Home(second) = info.effect else { unreachable!() };
+        if let Some((w, _, info)) =
+            b.g.iter()
+                .find(|(_, _, i)| matches!(i.effect, GEffect::Home(_)))
+        {
+            let GEffect::Home(second) = info.effect else {
+                unreachable!()
+            };
             self.go_home(b, w, second)?;
         }
-        let axes_used = b
-            .g
-            .iter()
-            .any(|(_, _, i)| matches!(i.effect, GEffect::Offset | GEffect::Home(_)));
+        let axes_used =
+            b.g.iter()
+                .any(|(_, _, i)| matches!(i.effect, GEffect::Offset | GEffect::Home(_)));
         let motion_here = b.motion();
         let executes = motion_here.is_some() || (b.axis_word().is_some() && !axes_used);
         let mode = if executes {
@@ -380,7 +384,11 @@ impl<'s> Interp<'s> {
                 arc || cubic || g64 || io || g10 || cycle || b.has_g(40),
                 "G2, G3, G4, G5, G10, G64, a canned cycle or M62–M66",
             ),
-            ('Q', cubic || g64 || peck || b.has_m(66), "G5, G64, G73, G83 or M66"),
+            (
+                'Q',
+                cubic || g64 || peck || b.has_m(66),
+                "G5, G64, G73, G83 or M66",
+            ),
         ];
         for (letter, used, users) in rules {
             if !used && let Some(w) = b.word(letter) {
@@ -469,7 +477,13 @@ impl<'s> Interp<'s> {
 
     /// A straight move to `end` (machine coordinates) with `meta`: checked against absent
     /// axes, projected, split where it crosses the tool height.
-    pub(super) fn straight(&mut self, b: &Block, at: &Word, end: Vector3<f64>, meta: SegmentMeta) -> Res {
+    pub(super) fn straight(
+        &mut self,
+        b: &Block,
+        at: &Word,
+        end: Vector3<f64>,
+        meta: SegmentMeta,
+    ) -> Res {
         self.check_axes(b, &end, at)?;
         if let Some(on) = self.tool_on
             && self.tool_state_at(&end) != on
@@ -503,7 +517,12 @@ impl<'s> Interp<'s> {
         self.straight(b, at, end, meta)
     }
 
-    pub(super) fn meta(&mut self, b: &Block, m: Motion, at: &Word) -> Result<SegmentMeta, Diagnostic> {
+    pub(super) fn meta(
+        &mut self,
+        b: &Block,
+        m: Motion,
+        at: &Word,
+    ) -> Result<SegmentMeta, Diagnostic> {
         let kind = match m {
             Motion::Rapid => MotionKind::Rapid,
             Motion::Linear | Motion::Cycle(_) => MotionKind::Linear,

@@ -61,7 +61,10 @@ impl<'s> Lines<'s> {
 /// `[/] [N…] O…` at the start of the text (blanks allowed).
 fn may_start_with_o(text: &str) -> bool {
     let t = text.trim_start_matches([' ', '\t']);
-    let t = t.strip_prefix('/').unwrap_or(t).trim_start_matches([' ', '\t']);
+    let t = t
+        .strip_prefix('/')
+        .unwrap_or(t)
+        .trim_start_matches([' ', '\t']);
     let t = match t.strip_prefix(['N', 'n']) {
         Some(r) => r.trim_start_matches(|c: char| c.is_ascii_digit() || " \t.".contains(c)),
         None => t,

@@ -15,6 +15,7 @@
 
 pub mod arc;
 pub mod bezier;
+mod canned;
 pub mod codes;
 mod eval;
 pub mod grammar;
@@ -22,7 +23,6 @@ pub mod grammar_expr;
 pub mod interp;
 mod lines;
 pub mod modal;
-mod canned;
 mod motion;
 pub mod number;
 mod offsets;

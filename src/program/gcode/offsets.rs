@@ -62,7 +62,12 @@ impl Default for Offsets {
 impl Offsets {
     /// machine − program.
     pub fn total(&self) -> Vector3<f64> {
-        self.active + if self.g92_active { self.g92 } else { Vector3::zeros() }
+        self.active
+            + if self.g92_active {
+                self.g92
+            } else {
+                Vector3::zeros()
+            }
     }
 }
 
@@ -80,9 +85,7 @@ impl Interp<'_> {
             5210 => f64::from(u8::from(o.g92_active)),
             5211..=5219 => axis(&o.g92_stored, n - 5211),
             5220 => (o.cs + 1) as f64,
-            5221..=5389 if (n - 5221) % 20 < 9 => {
-                axis(&o.g5x[(n - 5221) / 20], (n - 5221) % 20)
-            }
+            5221..=5389 if (n - 5221) % 20 < 9 => axis(&o.g5x[(n - 5221) / 20], (n - 5221) % 20),
             5420..=5428 => axis(&self.program_position(), n - 5420),
             _ => return None,
         })
@@ -103,8 +106,9 @@ impl Interp<'_> {
             "_incremental" => flag(!self.absolute),
             "_feed" => self.feed.unwrap_or(0.0),
             "_rpm" | "_current_tool" | "_selected_tool" | "_current_pocket" => 0.0,
-            "_coord_system" => [540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 591.0, 592.0, 593.0]
-                [self.offsets.cs],
+            "_coord_system" => [
+                540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 591.0, 592.0, 593.0,
+            ][self.offsets.cs],
             "_call_level" => self.params.call_level() as f64,
             "_line" => self.last_line as f64,
             "_value" | "_value_returned" => 0.0,
@@ -186,23 +190,50 @@ impl Interp<'_> {
             }
             2 | 20 => {}
             _ => {
-                return Err(self.error(&l, format!("G10 L{} is not supported (L2 and L20 set work offsets)", l.value), "L"));
+                return Err(self.error(
+                    &l,
+                    format!(
+                        "G10 L{} is not supported (L2 and L20 set work offsets)",
+                        l.value
+                    ),
+                    "L",
+                ));
             }
         }
         let Some(p) = b.word('P') else {
-            return Err(self.error(g10, "G10 L2/L20 needs `P` (0 = the current system, 1–9 = G54–G59.3)", "no P"));
+            return Err(self.error(
+                g10,
+                "G10 L2/L20 needs `P` (0 = the current system, 1–9 = G54–G59.3)",
+                "no P",
+            ));
         };
         let n = p.value.round();
         if (p.value - n).abs() > super::eval::INTEGER_TOLERANCE || !(0.0..=9.0).contains(&n) {
-            return Err(self.error(&p, "G10 P must be 0 (the current system) or 1 to 9 (G54–G59.3)", "P"));
+            return Err(self.error(
+                &p,
+                "G10 P must be 0 (the current system) or 1 to 9 (G54–G59.3)",
+                "P",
+            ));
         }
         if let Some(r) = b.word('R')
             && r.value != 0.0
         {
-            return Err(self.error(&r, "rotated coordinate systems (G10 L2 R) are not supported", "R"));
+            return Err(self.error(
+                &r,
+                "rotated coordinate systems (G10 L2 R) are not supported",
+                "R",
+            ));
         }
-        let cs = if n == 0.0 { self.offsets.cs } else { n as usize - 1 };
-        let g92 = if self.offsets.g92_active { self.offsets.g92 } else { Vector3::zeros() };
+        let cs = if n == 0.0 {
+            self.offsets.cs
+        } else {
+            n as usize - 1
+        };
+        let g92 = if self.offsets.g92_active {
+            self.offsets.g92
+        } else {
+            Vector3::zeros()
+        };
         for (k, c) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             if let Some(v) = b.value(c) {
                 self.offsets.g5x[cs][k] = if l.value.round() as i64 == 2 {
@@ -220,7 +251,11 @@ impl Interp<'_> {
 
     /// G28 / G30: through the axis words' point (if any) to the stored position.
     pub(super) fn go_home(&mut self, b: &Block, at: &Word, second: bool) -> Res {
-        let home = if second { self.offsets.g30 } else { self.offsets.g28 };
+        let home = if second {
+            self.offsets.g30
+        } else {
+            self.offsets.g28
+        };
         let axes: Vec<usize> = (0..3).filter(|&k| b.has(['X', 'Y', 'Z'][k])).collect();
         let mut end = home;
         if !axes.is_empty() {

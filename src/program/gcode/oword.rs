@@ -93,7 +93,13 @@ impl Flow {
             let want: Vec<&str> = kinds.iter().map(|k| k.keyword()).collect();
             interp.error_at(
                 o.text,
-                format!("{} {} without a matching {} {}", o.name, o.kind.keyword(), o.name, want.join(" or ")),
+                format!(
+                    "{} {} without a matching {} {}",
+                    o.name,
+                    o.kind.keyword(),
+                    o.name,
+                    want.join(" or ")
+                ),
                 "unclosed O-word structure",
             )
         })
@@ -198,7 +204,11 @@ impl Flow {
                     start,
                     ..
                 }) if name == &o.name => Ok(*start),
-                _ => Err(interp.error_at(o.text, format!("{} endwhile without a while", o.name), "no loop")),
+                _ => Err(interp.error_at(
+                    o.text,
+                    format!("{} endwhile without a while", o.name),
+                    "no loop",
+                )),
             },
             Repeat => {
                 let n = self.condition(o, interp)?.round();
@@ -223,10 +233,18 @@ impl Flow {
                     ..
                 }) = self.frames.last_mut()
                 else {
-                    return Err(interp.error_at(o.text, format!("{} endrepeat without a repeat", o.name), "no loop"));
+                    return Err(interp.error_at(
+                        o.text,
+                        format!("{} endrepeat without a repeat", o.name),
+                        "no loop",
+                    ));
                 };
                 if name != &o.name {
-                    return Err(interp.error_at(o.text, format!("{} endrepeat without a repeat", o.name), "no loop"));
+                    return Err(interp.error_at(
+                        o.text,
+                        format!("{} endrepeat without a repeat", o.name),
+                        "no loop",
+                    ));
                 }
                 *remaining -= 1;
                 let (start, left) = (*start, *remaining);
@@ -245,7 +263,12 @@ impl Flow {
                 let Some(i) = self.loop_frame(&o.name) else {
                     return Err(interp.error_at(
                         o.text,
-                        format!("{} {} outside a loop named {}", o.name, o.kind.keyword(), o.name),
+                        format!(
+                            "{} {} outside a loop named {}",
+                            o.name,
+                            o.kind.keyword(),
+                            o.name
+                        ),
                         "no enclosing loop",
                     ));
                 };
@@ -366,7 +389,11 @@ impl Flow {
         Ok(def + 1)
     }
 
-    fn find_from_start(&mut self, lines: &mut Lines, name: &OName) -> Result<Option<usize>, Diagnostic> {
+    fn find_from_start(
+        &mut self,
+        lines: &mut Lines,
+        name: &OName,
+    ) -> Result<Option<usize>, Diagnostic> {
         if lines.len() == 0 {
             return Ok(None);
         }
@@ -387,7 +414,9 @@ impl Flow {
             if let Frame::Call { return_to } = f {
                 interp.params.pop_call();
                 interp.params.set_named("_value", value.unwrap_or(0.0));
-                interp.params.set_named("_value_returned", f64::from(u8::from(value.is_some())));
+                interp
+                    .params
+                    .set_named("_value_returned", f64::from(u8::from(value.is_some())));
                 return Ok(return_to);
             }
         }

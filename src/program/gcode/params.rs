@@ -113,7 +113,10 @@ mod tests {
         p.set_named("depth", 1.0);
         p.set_named("_g", 2.0);
         p.push_call(&[3.0]);
-        assert_eq!((p.numbered(1), p.numbered(2), p.numbered(31)), (3.0, 0.0, 9.0));
+        assert_eq!(
+            (p.numbered(1), p.numbered(2), p.numbered(31)),
+            (3.0, 0.0, 9.0)
+        );
         assert_eq!(p.named("depth"), None);
         assert_eq!(p.named("_g"), Some(2.0));
         p.set_named("depth", 5.0);

@@ -1,0 +1,93 @@
+//! The corpus of real CAM output against LinuxCNC: every program of `../shared/corpus/` is
+//! read as `nanofeed plan FILE --fit --extra-axes tool` reads it on the built-in XY stage
+//! (interpreted, scaled into the travel, travel-checked: `pipeline::program_toolpath`), and
+//! whatever we reject, LinuxCNC's `rs274` must reject too. Planning and `check` of the same
+//! programs are measured with the release binary (table in notes/lang.md): in this debug
+//! test binary the biggest would take minutes. Skips, with a printed line, without the corpus
+//! or rs274.
+
+use crate::gcode_linuxcnc::{for_linuxcnc, rs274, run};
+use nanofeed::pipeline::{JobOptions, Scaling, program_toolpath};
+use nanofeed::program::{ExtraAxes, ParseOptions};
+use nanofeed::stage::Stage;
+use std::path::PathBuf;
+
+fn corpus() -> Option<Vec<PathBuf>> {
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = [
+        here.join("../shared/corpus"),
+        PathBuf::from("/work/shared/corpus"),
+    ]
+    .into_iter()
+    .find(|p| p.is_dir())?;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file() && p.file_name().is_some_and(|n| n != "README.md"))
+        .collect();
+    files.sort();
+    Some(files)
+}
+
+#[test]
+fn what_we_reject_linuxcnc_rejects() {
+    let Some(files) = corpus() else {
+        println!("SKIPPED what_we_reject_linuxcnc_rejects: corpus not found");
+        eprintln!("SKIPPED what_we_reject_linuxcnc_rejects: corpus not found");
+        return;
+    };
+    let Some(rs274) = rs274() else {
+        println!("SKIPPED what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
+        eprintln!("SKIPPED what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
+        return;
+    };
+    let stage = Stage::builtin_default();
+    let options = JobOptions {
+        parse: ParseOptions {
+            stage_unit: stage.units,
+            extra_axes: ExtraAxes::Tool,
+            ..ParseOptions::default()
+        },
+        scaling: Scaling::Fit(None),
+        ..JobOptions::default()
+    };
+    let mut accepted = 0;
+    let mut disagreements = Vec::new();
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
+        let ours = program_toolpath(&name, &text, &stage, &options);
+        let theirs = run(&rs274, &for_linuxcnc(&text));
+        let verdict = |ok: bool| if ok { "accepts" } else { "rejects" };
+        eprintln!(
+            "{name}: we {}, rs274 {}{}",
+            verdict(ours.is_ok()),
+            verdict(theirs.is_ok()),
+            match (&ours, &theirs) {
+                (Err(e), _) => format!(" — ours: {}", e.to_string().lines().next().unwrap_or("")),
+                (Ok((tp, _)), Err(t)) => format!(
+                    " — we read {} segments; rs274: {}",
+                    tp.segments.len(),
+                    t.chars().take(100).collect::<String>()
+                ),
+                (Ok((tp, _)), Ok(_)) => format!(" ({} segments)", tp.segments.len()),
+            }
+        );
+        match (&ours, &theirs) {
+            (Ok((tp, _)), _) => {
+                accepted += 1;
+                assert!(tp.length() > 0.0, "{name}: empty toolpath");
+            }
+            (Err(e), Ok(_)) => {
+                disagreements.push(format!("{name}: LinuxCNC accepts it; we say {e}"))
+            }
+            (Err(_), Err(_)) => {}
+        }
+    }
+    assert!(disagreements.is_empty(), "\n{}", disagreements.join("\n"));
+    assert!(
+        accepted * 2 > files.len(),
+        "only {accepted} of {} read",
+        files.len()
+    );
+}
