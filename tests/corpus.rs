@@ -5,8 +5,9 @@
 use nanofeed::program::{ParseOptions, parse_program};
 use std::path::PathBuf;
 
-/// Messages that name a deliberately unsupported feature.
-const UNSUPPORTED: &[&str] = &["is not supported", "are not supported"];
+/// Messages that name a deliberately unsupported feature, or a code LinuxCNC rejects too
+/// (`tests/gcode_corpus.rs` checks that against rs274).
+const UNSUPPORTED: &[&str] = &["is not supported", "are not supported", "unknown M code"];
 
 fn corpus_dir() -> Option<PathBuf> {
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));

@@ -16,6 +16,8 @@ fn xy_stage(mode: ExtraAxes) -> ParseOptions {
         stage_unit: LengthUnit::Mm,
         stage_axes: [true, true, false],
         extra_axes: mode,
+        // Tight, so that an arc's cubic pieces have its length to 1e-6 mm.
+        arc_tolerance: 1e-8,
         ..ParseOptions::default()
     }
 }
@@ -196,4 +198,27 @@ fn plotter_example_plans_checks_and_switches_at_rest() {
     assert_eq!(flagless.status.code(), Some(2));
     let err = String::from_utf8_lossy(&flagless.stderr);
     assert!(err.contains("--extra-axes"), "{err}");
+}
+
+#[test]
+fn canned_cycle_holes_are_rest_points_on_an_xy_stage() {
+    // Three collinear holes: without the Z strokes nothing else would stop the stage there.
+    let src = "G21 F60\nG0 Z5\nG99 G81 X1 Y0 Z-1 R1\nX2\nX3\nG80\n";
+    for mode in [ExtraAxes::Ignore, ExtraAxes::Tool] {
+        let p = parse_program("p.ngc", src, &xy_stage(mode)).unwrap();
+        let tp = &p.toolpath;
+        for x in [1.0, 2.0, 3.0] {
+            let stops = tp
+                .rest_points
+                .iter()
+                .filter(|r| (tp.position(r.u) - nalgebra::Vector3::new(x, 0.0, 0.0)).norm() < 1e-12)
+                .count();
+            assert!(stops >= 1, "{mode:?}: no rest point at hole x = {x}");
+        }
+        assert!(
+            tp.segments
+                .iter()
+                .all(|s| s.cubic.c.iter().all(|c| c.z == 0.0))
+        );
+    }
 }

@@ -13,7 +13,8 @@
 //!    (G98: the initial level; G99: R). This is rs274's sequence of canonical moves.
 //!
 //! Z, R, P, Q are sticky between cycle blocks. On an XY stage with `--extra-axes ignore|tool`
-//! the Z strokes are zero-length, so each hole is a rest point (corner or tool switch).
+//! the Z strokes are zero-length; each hole is then an exact-stop rest point (and, with
+//! `tool`, the tool is on while Z is below the tool height).
 
 use super::codes::{Cycle, Plane};
 use super::interp::Interp;
@@ -137,6 +138,10 @@ impl Interp<'_> {
                 self.traverse(b, at, with_z(hole, r))?;
             }
             self.cycle_strokes(b, c, at, hole, r, bottom, peck, clearance, dwell)?;
+            if self.dropped[2] {
+                // The strokes took no path: the hole is still a stop.
+                self.builder.rest(RestKind::ExactStop, b.line);
+            }
             self.traverse(b, at, with_z(hole, clear_z))?;
         }
         Ok(())
