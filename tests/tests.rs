@@ -15,6 +15,7 @@ mod gcode_cli;
 mod gcode_corpus;
 mod gcode_exact;
 mod gcode_extra_axes;
+mod gcode_language;
 mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_props;

@@ -163,21 +163,7 @@ pub fn line_number(input: &str) -> PResult<'_, (f64, &str)> {
 pub fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
     let (rest, _) = satisfy(|c: char| c == 'O' || c == 'o').parse(input)?;
     let (rest, _) = blanks(rest)?;
-    let (rest, o_name) = if rest.starts_with('<') {
-        let (r, n) = name(rest)?;
-        (r, OName::Named(n))
-    } else {
-        match real_value(rest) {
-            Ok((r, v)) if v >= 0.0 && v.fract() == 0.0 && v < 1e12 => (r, OName::Number(v as i64)),
-            _ => {
-                return fail(SyntaxError::new(
-                    rest,
-                    "expected an O-word number or `<name>` after `O`",
-                    "O-word name",
-                ));
-            }
-        }
-    };
+    let (rest, o_name) = o_name(rest)?;
     let (rest, _) = blanks(rest)?;
     let (after, keyword) = take_while(|c: char| c.is_ascii_alphabetic()).parse(rest)?;
     let Some(kind) = o_keyword(keyword) else {
@@ -219,6 +205,23 @@ pub fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
     ))
 }
 
+/// `o_name = digits | name ;` — `o100`, `o<Drill Hole>` (blanks removed, lower case).
+pub fn o_name(input: &str) -> PResult<'_, OName> {
+    if input.starts_with('<') {
+        let (r, n) = name(input)?;
+        return Ok((r, OName::Named(n)));
+    }
+    match real_value(input) {
+        Ok((r, v)) if v >= 0.0 && v.fract() == 0.0 && v < 1e12 => Ok((r, OName::Number(v as i64))),
+        _ => fail(SyntaxError::new(
+            input,
+            "expected an O-word number or `<name>` after `O`",
+            "O-word name",
+        )),
+    }
+}
+
+/// `o_keyword = "sub" | "endsub" | … | "endrepeat" ;` (any case): the statement it names.
 fn o_keyword(word: &str) -> Option<OKind> {
     use OKind::*;
     [

@@ -1,0 +1,124 @@
+//! The LinuxCNC language on exact cases: each program ends with a move to a point whose
+//! coordinates are computed values, so the toolpath's end point is the answer (worked out by
+//! hand in the comments). Error cases check message and location.
+
+use nanofeed::program::{ParseOptions, parse_program};
+use nanofeed::units::LengthUnit;
+
+fn options() -> ParseOptions {
+    ParseOptions {
+        stage_unit: LengthUnit::Mm,
+        ..ParseOptions::default()
+    }
+}
+
+/// The end point (mm) of `src` (F and units added).
+fn end(src: &str) -> [f64; 3] {
+    let p = parse_program("t.ngc", &format!("G21 F100\n{src}"), &options())
+        .unwrap_or_else(|d| panic!("{d}"));
+    let e = p.toolpath.segments.last().expect("a move").cubic.end();
+    [e.x, e.y, e.z]
+}
+
+fn error(src: &str) -> (usize, usize, String) {
+    let d = parse_program("t.ngc", src, &options()).expect_err(src);
+    (d.location.line, d.location.col, d.message)
+}
+
+#[test]
+fn settings_on_a_line_apply_after_its_values() {
+    // Old #1 = 0, so #2 = 1 and X reads the old #1.
+    assert_eq!(
+        end("#1=5 #2=[#1+1] G1 X[#1+1] Y#2\nG1 Z#1"),
+        [1.0, 0.0, 5.0]
+    );
+    assert_eq!(end("#1=3\n#2=[#1+1] G1 X#2 Y#1\n"), [0.0, 3.0, 0.0]);
+}
+
+#[test]
+fn locals_belong_to_their_call_level() {
+    // #1 is restored after the call; a named local of the caller is invisible inside.
+    let src = "#1=7\n#<mine>=1\no<f> sub\nG1 X#1 Y[EXISTS[#<mine>]]\no<f> endsub\no<f> call [2]\nG1 Z#1\n";
+    assert_eq!(end(src), [2.0, 0.0, 7.0]);
+    let src = "#<mine>=1\no<f> sub\nG1 X#<mine>\no<f> endsub\no<f> call\nM2\n";
+    let (line, col, msg) = error(src);
+    assert_eq!((line, col), (3, 5), "{msg}");
+    assert!(msg.contains("#<mine> is not defined"), "{msg}");
+}
+
+#[test]
+fn recursion_returns_values() {
+    // 5! = 120 by recursion, within LinuxCNC's 10 levels.
+    let src = "o<fact> sub
+o1 if [#1 LE 1]
+  o<fact> return [1]
+o1 endif
+o<fact> call [#1 - 1]
+o<fact> return [#1 * #<_value>]
+o<fact> endsub
+o<fact> call [5]
+G1 X#<_value> Y#<_value_returned>
+";
+    assert_eq!(end(src), [120.0, 1.0, 0.0]);
+}
+
+#[test]
+fn loops_break_continue_and_count() {
+    // Sum of the odd numbers below 10 (continue skips the even ones), stopping at 7 (break).
+    let src = "#1=0 #2=0
+o1 do
+  #1=[#1+1]
+  o2 if [#1 MOD 2 EQ 0]
+    o1 continue
+  o2 endif
+  o3 if [#1 GT 7]
+    o1 break
+  o3 endif
+  #2=[#2+#1]
+o1 while [#1 LT 10]
+G1 X#2 Y#1
+";
+    // 1 + 3 + 5 + 7 = 16; the loop broke at #1 = 9.
+    assert_eq!(end(src), [16.0, 9.0, 0.0]);
+    // repeat [0] runs nothing; nested repeats multiply.
+    let src = "#1=0\no1 repeat [0]\n#1=99\no1 endrepeat\no2 repeat [3]\no3 repeat [4]\n#1=[#1+1]\no3 endrepeat\no2 endrepeat\nG1 X#1\n";
+    assert_eq!(end(src), [12.0, 0.0, 0.0]);
+}
+
+#[test]
+fn the_iteration_cap_is_exact() {
+    let capped = |cap: u64| ParseOptions {
+        max_loop_iterations: cap,
+        ..options()
+    };
+    // A repeat of 5 runs 4 more times after its first pass.
+    let src = "o1 repeat [5]\nG91 G1 X1 F1\no1 endrepeat\n";
+    assert!(parse_program("t.ngc", src, &capped(4)).is_ok());
+    let d = parse_program("t.ngc", src, &capped(3)).unwrap_err();
+    assert_eq!((d.location.line, d.location.col), (1, 1), "{d}");
+    assert!(d.message.contains("more than 3 iterations"), "{d}");
+}
+
+#[test]
+fn expressions_follow_linuxcnc() {
+    assert_eq!(
+        end("G1 X[2**3**2] Y[-7 MOD 3] Z[1 + 2 * 3 - 4 / 2]"),
+        [64.0, 2.0, 5.0]
+    );
+    assert_eq!(
+        end("G1 X[ATAN[1]/[-1]] Y[ROUND[-2.5]] Z[2 EQ 2.00001]"),
+        [135.0, -3.0, 1.0]
+    );
+    assert_eq!(end("G1 X--1 Y-[2] Z+#<_y>"), [1.0, -2.0, 0.0]);
+}
+
+#[test]
+fn offsets_compose() {
+    // G55 offset 10, X8 is machine 18; G92 X-1 makes that program X-1 (shift 18 − 10 + 1 = 9):
+    // program X2 is machine 2 + 10 + 9.
+    let src = "G10 L2 P2 X10\nG55 G0 X8\nG92 X-1\nG1 X2\n";
+    assert_eq!(end(src), [21.0, 0.0, 0.0]);
+    // #5221… read back in the current unit; G20 divides by 25.4.
+    let src = "G10 L2 P1 X25.4\nG20\nG1 X[#5221 + #5220]\n";
+    assert_eq!(end(src), [50.8, 0.0, 0.0]);
+}
