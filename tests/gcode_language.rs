@@ -118,7 +118,8 @@ fn offsets_compose() {
     // program X2 is machine 2 + 10 + 9.
     let src = "G10 L2 P2 X10\nG55 G0 X8\nG92 X-1\nG1 X2\n";
     assert_eq!(end(src), [21.0, 0.0, 0.0]);
-    // #5221… read back in the current unit; G20 divides by 25.4.
+    // #5221… read back in the current unit: 25.4 mm is 1 in, #5220 = 1 (G54), so program X2 in,
+    // machine 50.8 mm + the 25.4 mm offset.
     let src = "G10 L2 P1 X25.4\nG20\nG1 X[#5221 + #5220]\n";
-    assert_eq!(end(src), [50.8, 0.0, 0.0]);
+    assert!((end(src)[0] - 76.2).abs() < 1e-12, "{:?}", end(src));
 }
