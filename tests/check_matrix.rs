@@ -72,12 +72,14 @@ fn stage_at(peaks: [f64; 5], factor: f64) -> Stage {
         jounce: Some(peaks[3] * factor),
         crackle: Some(peaks[4] * factor),
         piezo: None,
+        control: None,
     };
     Stage {
         units: LengthUnit::Um,
         sample_rate_hz: RATE_HZ,
         feed: None,
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
+        extra_axes: None,
     }
 }
 
@@ -339,12 +341,14 @@ fn a_limit_below_the_rounding_at_high_rates_is_unverifiable() {
         jounce: None,
         crackle: None,
         piezo: None,
+        control: None,
     };
     let stage = Stage {
         units: LengthUnit::Um,
         sample_rate_hz: rate,
         feed: None,
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
+        extra_axes: None,
     };
     let report = check(&text, &stage).unwrap();
     assert!(!report.ok, "{}", report.table("um"));

@@ -28,7 +28,7 @@
 
 pub(crate) mod deviation;
 pub(crate) mod differences;
-pub(crate) mod input;
+pub mod input;
 pub(crate) mod report;
 
 use crate::emit::bin::BinError;
@@ -45,7 +45,7 @@ pub const LIMIT_REL_TOL: f64 = 1e-6;
 /// an excess of that size: the row is then unverifiable.
 pub const UNVERIFIABLE_SLACK_SHARE: f64 = 0.01;
 /// Largest allowed deviation of a sample time from t₀ + k·T, relative to T.
-pub(crate) const PERIOD_REL_TOL: f64 = 1e-9;
+pub const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference
 /// order to see the boundary.
 const PADDING: usize = 5;

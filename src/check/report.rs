@@ -64,7 +64,7 @@ pub enum Quantity {
 
 impl Quantity {
     /// The time-derivative orders 1…5 in order.
-    pub(crate) const DERIVATIVES: [Quantity; 5] = [
+    pub const DERIVATIVES: [Quantity; 5] = [
         Quantity::Velocity,
         Quantity::Acceleration,
         Quantity::Jerk,
@@ -94,7 +94,7 @@ impl Quantity {
 
     /// The time-derivative order that a uniform slow-down scales this quantity by (u̇ → u̇/λ
     /// scales it by λ⁻ⁿ); `None` for what slowing down cannot change (travel, period, …).
-    pub(crate) fn time_order(self) -> Option<usize> {
+    pub fn time_order(self) -> Option<usize> {
         match self {
             Quantity::Velocity | Quantity::Feed => Some(1),
             Quantity::Acceleration | Quantity::PiezoForce => Some(2),

@@ -7,7 +7,8 @@
 //! the servo controller `nanofeed simulate` models in `control.rs`.
 //!
 //! An axis absent from the stage (`axes[k] == None`) must not move: the travel check
-//! (`constraints::travel::check_travel`) rejects a toolpath that moves along it.
+//! (`constraints::travel::check_travel`) rejects a toolpath that moves along it; programs that
+//! move along it are read with the stage's `extra_axes` rule (or `--extra-axes`).
 
 pub mod control;
 mod default;
@@ -22,7 +23,7 @@ use crate::units::LengthUnit;
 use serde::Serialize;
 
 /// Axis names in index order.
-pub(crate) const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+pub const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
 /// A positioning stage: its length unit, servo rate, optional tangential speed cap and up to
 /// three axes (x, y, z).
@@ -36,6 +37,8 @@ pub struct Stage {
     pub feed: Option<f64>,
     /// x, y, z; an absent axis must not move.
     pub axes: [Option<Axis>; 3],
+    /// `extra_axes`: what programs' axes this stage lacks do (`--extra-axes` overrides it).
+    pub extra_axes: Option<crate::program::ExtraAxes>,
 }
 
 /// One axis: travel and limits on the time derivatives of its position.
@@ -102,7 +105,7 @@ impl Stage {
     }
 
     /// The present axes with their indices.
-    pub(crate) fn present_axes(&self) -> impl Iterator<Item = (usize, &Axis)> {
+    pub fn present_axes(&self) -> impl Iterator<Item = (usize, &Axis)> {
         self.axes
             .iter()
             .enumerate()
