@@ -25,7 +25,7 @@ const PRINT_ROUNDING: f64 = 0.5e-4;
 /// Moves shorter than this (mm) print as zero-length in an inch program; skipped on both sides.
 const ZERO_MOVE_MM: f64 = 4.0 * PRINT_ROUNDING * 25.4;
 
-pub fn rs274() -> Option<PathBuf> {
+pub(crate) fn rs274() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
     std::env::split_paths(&path)
         .map(|d| d.join("rs274"))
@@ -39,7 +39,7 @@ static RS274: Mutex<()> = Mutex::new(());
 const RS274_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
 
 /// Runs rs274 on `src` in a scratch directory; Ok(stdout) or Err(stderr, exit code).
-pub fn run(rs274: &Path, src: &str) -> Result<String, String> {
+pub(crate) fn run(rs274: &Path, src: &str) -> Result<String, String> {
     let _one = RS274.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("program.ngc");
@@ -268,7 +268,7 @@ fn compare(name: &str, src: &str, canon: &str, compared: &mut usize) -> Vec<Stri
 
 /// LinuxCNC insists on `%` or M2 at the end and rejects control characters; the programs
 /// are otherwise given as they are.
-pub fn for_linuxcnc(src: &str) -> String {
+pub(crate) fn for_linuxcnc(src: &str) -> String {
     let clean: String = src
         .chars()
         .filter(|c| !c.is_control() || "\n\r\t".contains(*c))

@@ -142,7 +142,7 @@ const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000;
 /// about 23 s); beyond 10⁶ the allocation alone can fail.
 const MAX_KNOTS: usize = 1_000_000;
 
-pub fn run(args: Args) -> Result<Outcome> {
+pub(super) fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
     let mut columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;

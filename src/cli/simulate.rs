@@ -17,7 +17,7 @@ const DEFAULT_BAND_UM: f64 = 1e-3;
 const DEFAULT_NEAR_RADIUS_UM: f64 = 1.0;
 
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub(crate) struct Args {
     /// Setpoint file (CSV or binary, detected), `-` reads stdin.
     pub setpoints: String,
     /// Stage description (TOML) with `[axes.*.piezo]` (the plant) and optionally
@@ -66,7 +66,7 @@ pub struct Args {
     pub quiet: bool,
 }
 
-pub fn run(args: Args) -> Result<Outcome> {
+pub(super) fn run(args: Args) -> Result<Outcome> {
     if let Some(path) = &args.rerun
         && !cfg!(feature = "rerun")
     {

@@ -53,7 +53,7 @@ pub enum Column {
 pub(crate) const BASE_COLUMNS: [Column; 4] = [Column::T, Column::X, Column::Y, Column::Z];
 
 /// Optional columns in their documented order.
-pub const OPTIONAL_COLUMNS: [Column; 13] = [
+pub(crate) const OPTIONAL_COLUMNS: [Column; 13] = [
     Column::Vx,
     Column::Vy,
     Column::Vz,

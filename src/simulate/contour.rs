@@ -12,7 +12,7 @@ use crate::check::deviation::PathDistance;
 use nalgebra::Vector3;
 
 /// The path the contour error is measured against.
-pub enum ContourReference<'a> {
+pub(super) enum ContourReference<'a> {
     Program(PathDistance<'a>),
     /// The polyline through the setpoints of the window the caller passes.
     Setpoints,
@@ -20,7 +20,7 @@ pub enum ContourReference<'a> {
 
 impl ContourReference<'_> {
     /// "program" or "setpoints" (the report's `contour.reference`).
-    pub fn name(&self) -> &'static str {
+    pub(super) fn name(&self) -> &'static str {
         match self {
             ContourReference::Program(_) => "program",
             ContourReference::Setpoints => "setpoints",
@@ -28,7 +28,7 @@ impl ContourReference<'_> {
     }
 
     /// Distance of `p` from the path; `rows` = the setpoints of the window (in order).
-    pub fn distance<'r>(
+    pub(super) fn distance<'r>(
         &mut self,
         p: Vector3<f64>,
         rows: impl IntoIterator<Item = &'r Vector3<f64>>,

@@ -252,14 +252,14 @@ impl Ctx<'_> {
 }
 
 /// Slowest servo rate accepted (Hz).
-pub const MIN_SAMPLE_RATE_HZ: f64 = 1.0;
+pub(super) const MIN_SAMPLE_RATE_HZ: f64 = 1.0;
 /// Fastest servo rate accepted (Hz): 100 MHz, ten times the fastest digital servo loops; above
 /// it every sampled derivative beyond the velocity drowns in float rounding.
-pub const MAX_SAMPLE_RATE_HZ: f64 = 1e8;
+pub(super) const MAX_SAMPLE_RATE_HZ: f64 = 1e8;
 /// Shortest time scale (travel/limit)^(1/n) of a limit (s).
-pub const MIN_TIME_SCALE_S: f64 = 1e-9;
+pub(super) const MIN_TIME_SCALE_S: f64 = 1e-9;
 /// Longest time scale of a limit (s): about 11.6 days.
-pub const MAX_TIME_SCALE_S: f64 = 1e6;
+pub(super) const MAX_TIME_SCALE_S: f64 = 1e6;
 
 impl Stage {
     /// Parses and validates a stage file; `name` is used in error locations.

@@ -29,7 +29,7 @@ const PECK_CLEARANCE_INCH: f64 = 0.010;
 const MM_PER_INCH: f64 = 25.4;
 
 #[derive(Debug, Clone, Copy)]
-pub struct CycleState {
+pub(super) struct CycleState {
     /// G98 (the default) true, G99 false.
     pub retract_old_z: bool,
     /// Sticky Z (bottom), R, P, Q as written (program units; Z, R already absolute if G90).

@@ -26,7 +26,7 @@ pub(crate) enum Motion {
 
 /// The canned cycles implemented (see `canned.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cycle {
+pub(crate) enum Cycle {
     /// G73: peck drilling with chip break.
     G73,
     /// G81: drilling.

@@ -17,7 +17,7 @@ use crate::diag::Diagnostic;
 /// LinuxCNC's TOLERANCE_EQUAL for `EQ` / `NE`.
 const EQ_TOLERANCE: f64 = 1e-4;
 /// How close to an integer a parameter number (or other integer value) must be.
-pub const INTEGER_TOLERANCE: f64 = 1e-4;
+pub(super) const INTEGER_TOLERANCE: f64 = 1e-4;
 
 type Value = Result<f64, Diagnostic>;
 
@@ -39,7 +39,7 @@ impl Interp<'_> {
     }
 
     /// The value of `e` with the parameters as they are now.
-    pub fn eval(&self, e: &Expr) -> Value {
+    pub(crate) fn eval(&self, e: &Expr) -> Value {
         match &e.kind {
             ExprKind::Number(v) => Ok(*v),
             ExprKind::Param(p) => self.read_param(p, e.text),
@@ -192,7 +192,7 @@ mod tests {
 
 /// Where a parameter setting goes.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Target {
+pub(super) enum Target {
     Numbered(usize),
     Named(String),
 }

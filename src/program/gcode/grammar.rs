@@ -87,7 +87,7 @@ pub(crate) fn eol_comment(input: &str) -> PResult<'_, &str> {
 }
 
 /// `word = letter , value ;  letter = ? "A".."Z" | "a".."z" ? ;`
-pub fn word(input: &str) -> PResult<'_, WordExpr<'_>> {
+pub(crate) fn word(input: &str) -> PResult<'_, WordExpr<'_>> {
     let (rest, letter) = satisfy(|c: char| c.is_ascii_alphabetic()).parse(input)?;
     let letter = letter.to_ascii_uppercase();
     match value(rest) {
@@ -109,7 +109,7 @@ pub fn word(input: &str) -> PResult<'_, WordExpr<'_>> {
 }
 
 /// `assignment = parameter , "=" , value ;` — e.g. `#1 = [#2 + 1]`, `#<depth> = -2`.
-pub fn assignment(input: &str) -> PResult<'_, Item<'_>> {
+pub(crate) fn assignment(input: &str) -> PResult<'_, Item<'_>> {
     let (rest, param) = parameter(input)?;
     let (rest, _) = blanks(rest)?;
     let Some(rest) = rest.strip_prefix('=') else {
@@ -138,7 +138,7 @@ pub fn assignment(input: &str) -> PResult<'_, Item<'_>> {
 }
 
 /// `line_number = "N" , real_value ;` (a non-negative number): its value and text.
-pub fn line_number(input: &str) -> PResult<'_, (f64, &str)> {
+pub(crate) fn line_number(input: &str) -> PResult<'_, (f64, &str)> {
     let (rest, _) = satisfy(|c: char| c == 'N' || c == 'n').parse(input)?;
     let (rest, v) = real_value(rest).map_err(|_| {
         nom::Err::Failure(SyntaxError::new(
@@ -160,7 +160,7 @@ pub fn line_number(input: &str) -> PResult<'_, (f64, &str)> {
 /// `o_word = "O" , o_name , o_keyword , { expression } ;  o_name = digits | name ;`
 /// `o_keyword = "sub" | "endsub" | "call" | "do" | "while" | "endwhile" | "if" | "elseif"
 ///            | "else" | "endif" | "break" | "continue" | "return" | "repeat" | "endrepeat" ;`
-pub fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
+pub(crate) fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
     let (rest, _) = satisfy(|c: char| c == 'O' || c == 'o').parse(input)?;
     let (rest, _) = blanks(rest)?;
     let (rest, o_name) = o_name(rest)?;
@@ -206,7 +206,7 @@ pub fn o_word(input: &str) -> PResult<'_, OWord<'_>> {
 }
 
 /// `o_name = digits | name ;` — `o100`, `o<Drill Hole>` (blanks removed, lower case).
-pub fn o_name(input: &str) -> PResult<'_, OName> {
+pub(crate) fn o_name(input: &str) -> PResult<'_, OName> {
     if input.starts_with('<') {
         let (r, n) = name(input)?;
         return Ok((r, OName::Named(n)));
@@ -234,7 +234,7 @@ fn o_keyword(word: &str) -> Option<OKind> {
 
 /// `segment = word | assignment | comment | eol_comment | control ;` (blanks between
 /// segments are skipped by `line`).
-pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
+pub(crate) fn segment(input: &str) -> PResult<'_, Segment<'_>> {
     let Some(c) = input.chars().next() else {
         return Err(nom::Err::Error(SyntaxError::new(input, "", "")));
     };
@@ -290,7 +290,7 @@ pub fn segment(input: &str) -> PResult<'_, Segment<'_>> {
 
 /// One item of a line.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Segment<'a> {
+pub(crate) enum Segment<'a> {
     Item(Item<'a>),
     Comment(&'a str),
     /// A control character (C0 other than tab, or DEL, or a byte-order mark): meaningless,
@@ -305,7 +305,7 @@ pub(crate) fn is_ignorable_control(c: char) -> bool {
 
 /// A line as read, before offsets are attached.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RawLine<'a> {
+pub(crate) struct RawLine<'a> {
     pub block_delete: bool,
     pub line_number: Option<(f64, &'a str)>,
     pub percent: bool,
@@ -372,7 +372,7 @@ pub(crate) fn line(input: &str) -> PResult<'_, RawLine<'_>> {
 }
 
 /// Byte offset of `part` (a subslice) within `whole`.
-pub fn offset_in(whole: &str, part: &str) -> usize {
+pub(crate) fn offset_in(whole: &str, part: &str) -> usize {
     (part.as_ptr() as usize).saturating_sub(whole.as_ptr() as usize)
 }
 
@@ -395,7 +395,7 @@ pub(crate) fn source_lines(source: &str) -> impl Iterator<Item = (usize, &str)> 
 }
 
 /// Reads one line of `source` (`text` must be a subslice of it) into the syntax tree.
-pub fn read_line<'s>(
+pub(crate) fn read_line<'s>(
     name: &str,
     source: &'s str,
     number: usize,

@@ -22,7 +22,7 @@ fn expr<'a>(kind: ExprKind<'a>, start: &'a str, rest: &'a str) -> Expr<'a> {
 
 /// `value = expression | parameter | unary_call | sign , value | real_value ;` — a sign
 /// followed by a digit or `.` belongs to the number.
-pub fn value(input: &str) -> PResult<'_, Expr<'_>> {
+pub(crate) fn value(input: &str) -> PResult<'_, Expr<'_>> {
     let (start, _) = blanks(input)?;
     let Some(c) = start.chars().next() else {
         return Err(nom::Err::Error(SyntaxError::new(
@@ -63,7 +63,7 @@ fn sign_starts_number(after_sign: &str) -> bool {
 
 /// `expression = "[" , value , { binary_operator , value } , "]" ;` — operators bind by
 /// [`BinOp::precedence`], equal levels left to right (LinuxCNC's operator-stack algorithm).
-pub fn expression(input: &str) -> PResult<'_, Expr<'_>> {
+pub(crate) fn expression(input: &str) -> PResult<'_, Expr<'_>> {
     let (rest, _) = tag("[").parse(input)?;
     let (mut rest, first) = first_operand(input, rest)?;
     let mut values = vec![first];
@@ -155,7 +155,7 @@ fn reduce_top<'a>(values: &mut Vec<Expr<'a>>, operators: &mut Vec<BinOp>, open: 
 
 /// `binary_operator = "**" | "*" | "/" | "MOD" | "+" | "-" | "EQ" | "NE" | "GT" | "GE" | "LT"
 /// | "LE" | "AND" | "OR" | "XOR" ;` (keywords in any case).
-pub fn binary_operator(input: &str) -> PResult<'_, BinOp> {
+pub(crate) fn binary_operator(input: &str) -> PResult<'_, BinOp> {
     let table: [(&str, BinOp); 15] = [
         ("**", BinOp::Pow),
         ("*", BinOp::Mul),
@@ -187,7 +187,7 @@ pub fn binary_operator(input: &str) -> PResult<'_, BinOp> {
 
 /// `parameter = "#" , ( "<" , name , ">" | value ) ;` — `#<name>` named, `#5`, `#[1+2]`,
 /// `##1` numbered.
-pub fn parameter(input: &str) -> PResult<'_, ParamRef<'_>> {
+pub(crate) fn parameter(input: &str) -> PResult<'_, ParamRef<'_>> {
     let (rest, _) = tag("#").parse(input)?;
     let (rest, _) = blanks(rest)?;
     if rest.starts_with('<') {
@@ -205,7 +205,7 @@ pub fn parameter(input: &str) -> PResult<'_, ParamRef<'_>> {
 }
 
 /// `name = "<" , name_char , { name_char } , ">" ;` — blanks removed, lower-cased (LinuxCNC).
-pub fn name(input: &str) -> PResult<'_, String> {
+pub(crate) fn name(input: &str) -> PResult<'_, String> {
     let (rest, _) = tag("<").parse(input)?;
     let Some(close) = rest.find('>') else {
         return fail(
@@ -229,7 +229,7 @@ pub fn name(input: &str) -> PResult<'_, String> {
 
 /// `unary_call = function , expression | "ATAN" , expression , "/" , expression
 ///             | "EXISTS" , "[" , "#" , name , "]" ;`
-pub fn unary_call(input: &str) -> PResult<'_, Expr<'_>> {
+pub(crate) fn unary_call(input: &str) -> PResult<'_, Expr<'_>> {
     let (after_name, word) =
         take_while1::<_, _, SyntaxError>(|c: char| c.is_ascii_alphabetic()).parse(input)?;
     let upper = word.to_ascii_uppercase();
@@ -304,7 +304,7 @@ pub fn unary_call(input: &str) -> PResult<'_, Expr<'_>> {
 
 /// `function = "ABS" | "ACOS" | "ASIN" | "COS" | "EXP" | "FIX" | "FUP" | "ROUND" | "LN" | "SIN"
 /// | "SQRT" | "TAN" ;`
-pub fn function(upper: &str) -> Option<UnaryFn> {
+pub(crate) fn function(upper: &str) -> Option<UnaryFn> {
     use UnaryFn::*;
     Some(match upper {
         "ABS" => Abs,

@@ -6,7 +6,7 @@ use super::syntax::{Line, LineBody, OKind, OName};
 use crate::diag::Diagnostic;
 use std::rc::Rc;
 
-pub struct Lines<'s> {
+pub(super) struct Lines<'s> {
     name: &'s str,
     source: &'s str,
     texts: Vec<&'s str>,
@@ -14,7 +14,7 @@ pub struct Lines<'s> {
 }
 
 impl<'s> Lines<'s> {
-    pub fn new(name: &'s str, source: &'s str) -> Self {
+    pub(super) fn new(name: &'s str, source: &'s str) -> Self {
         let texts: Vec<&str> = source_lines(source).map(|(_, t)| t).collect();
         let parsed = vec![None; texts.len()];
         Lines {
@@ -25,12 +25,12 @@ impl<'s> Lines<'s> {
         }
     }
 
-    pub fn len(&self) -> usize {
+    pub(super) fn len(&self) -> usize {
         self.texts.len()
     }
 
     /// Line `index` (0-based), parsed.
-    pub fn get(&mut self, index: usize) -> Result<Rc<Line<'s>>, Diagnostic> {
+    pub(super) fn get(&mut self, index: usize) -> Result<Rc<Line<'s>>, Diagnostic> {
         if let Some(line) = &self.parsed[index] {
             return Ok(Rc::clone(line));
         }
@@ -46,7 +46,7 @@ impl<'s> Lines<'s> {
 
     /// The O-word of line `index`, if it has one. Lines that cannot start with an O-word are
     /// not parsed (skipped branches and subroutine bodies are only searched, not read).
-    pub fn o_word(&mut self, index: usize) -> Result<Option<(OName, OKind)>, Diagnostic> {
+    pub(super) fn o_word(&mut self, index: usize) -> Result<Option<(OName, OKind)>, Diagnostic> {
         if !may_start_with_o(self.texts[index]) {
             return Ok(None);
         }

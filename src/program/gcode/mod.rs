@@ -13,23 +13,23 @@
 //! LinuxCNC with its block-delete switch off (its default), with one warning. M2 / M30 end the
 //! program: later lines are not read.
 
-pub mod arc;
-pub mod bezier;
+pub(crate) mod arc;
+pub(crate) mod bezier;
 mod canned;
-pub mod codes;
+pub(crate) mod codes;
 mod eval;
-pub mod grammar;
-pub mod grammar_expr;
-pub mod interp;
+pub(crate) mod grammar;
+pub(crate) mod grammar_expr;
+pub(crate) mod interp;
 mod lines;
-pub mod modal;
+pub(crate) mod modal;
 mod motion;
-pub mod number;
+pub(crate) mod number;
 mod offsets;
 mod oword;
-pub mod params;
-pub mod syntax;
-pub mod unsupported;
+pub(crate) mod params;
+pub(crate) mod syntax;
+pub(crate) mod unsupported;
 
 use crate::diag::Diagnostic;
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};

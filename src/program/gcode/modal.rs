@@ -24,11 +24,11 @@ impl Block {
     pub(crate) fn value(&self, letter: char) -> Option<f64> {
         self.word(letter).map(|w| w.value)
     }
-    pub fn has(&self, letter: char) -> bool {
+    pub(crate) fn has(&self, letter: char) -> bool {
         self.word(letter).is_some()
     }
     /// The first axis word given (X, Y, Z, then A B C U V W).
-    pub fn axis_word(&self) -> Option<Word> {
+    pub(crate) fn axis_word(&self) -> Option<Word> {
         ['X', 'Y', 'Z', 'A', 'B', 'C', 'U', 'V', 'W']
             .into_iter()
             .find_map(|c| self.word(c))
@@ -54,7 +54,7 @@ fn at(name: &str, source: &str, w: &Word, message: String, label: &str) -> Diagn
 
 /// Checks the words of line `number` (1-based) into a [`Block`]. Axis words A B C U V W are
 /// kept (to be dropped) unless `options.extra_axes` is [`ExtraAxes::Error`].
-pub fn block(
+pub(crate) fn block(
     name: &str,
     source: &str,
     number: usize,

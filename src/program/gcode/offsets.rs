@@ -26,10 +26,10 @@ use crate::path::RestKind;
 use nalgebra::Vector3;
 
 /// Coordinate systems G54 … G59.3.
-pub const COORDINATE_SYSTEMS: usize = 9;
+pub(super) const COORDINATE_SYSTEMS: usize = 9;
 
 #[derive(Debug, Clone)]
-pub struct Offsets {
+pub(super) struct Offsets {
     /// Stored offsets of G54 … G59.3 (#5221 …).
     pub g5x: [Vector3<f64>; COORDINATE_SYSTEMS],
     /// 0-based index of the active system (0 = G54).
@@ -61,7 +61,7 @@ impl Default for Offsets {
 
 impl Offsets {
     /// machine − program.
-    pub fn total(&self) -> Vector3<f64> {
+    pub(super) fn total(&self) -> Vector3<f64> {
         self.active
             + if self.g92_active {
                 self.g92

@@ -39,7 +39,7 @@ enum Frame {
 }
 
 #[derive(Default)]
-pub struct Flow {
+pub(super) struct Flow {
     frames: Vec<Frame>,
     subs: HashMap<OName, usize>,
     /// Subroutines found by searching ahead from a call (their definition must not be run
@@ -165,7 +165,13 @@ impl Flow {
     }
 
     /// Runs the O-line at `pc`; returns the next line to run.
-    pub fn step(&mut self, o: &OWord, pc: usize, lines: &mut Lines, interp: &mut Interp) -> Next {
+    pub(super) fn step(
+        &mut self,
+        o: &OWord,
+        pc: usize,
+        lines: &mut Lines,
+        interp: &mut Interp,
+    ) -> Next {
         use OKind::*;
         match o.kind {
             Sub => {

@@ -15,16 +15,16 @@
 use std::collections::HashMap;
 
 /// Highest numbered parameter (LinuxCNC's RS274NGC_MAX_PARAMETERS − 1).
-pub const MAX_PARAMETER: usize = 5602;
+pub(crate) const MAX_PARAMETER: usize = 5602;
 
 /// Numbered parameters local to a call.
-pub const LOCAL_PARAMETERS: usize = 30;
+pub(crate) const LOCAL_PARAMETERS: usize = 30;
 
 /// Deepest subroutine nesting (LinuxCNC's limit of 10 call levels).
-pub const MAX_CALL_DEPTH: usize = 10;
+pub(crate) const MAX_CALL_DEPTH: usize = 10;
 
 #[derive(Debug, Clone)]
-pub struct Params {
+pub(crate) struct Params {
     numbered: Vec<f64>,
     globals: HashMap<String, f64>,
     /// One map of local named parameters per call level (index 0: the main program).
@@ -46,20 +46,20 @@ impl Default for Params {
 
 impl Params {
     /// The current call level (0 in the main program).
-    pub fn call_level(&self) -> usize {
+    pub(crate) fn call_level(&self) -> usize {
         self.saved.len()
     }
 
-    pub fn numbered(&self, n: usize) -> f64 {
+    pub(crate) fn numbered(&self, n: usize) -> f64 {
         self.numbered[n]
     }
 
-    pub fn set_numbered(&mut self, n: usize, v: f64) {
+    pub(crate) fn set_numbered(&mut self, n: usize, v: f64) {
         self.numbered[n] = v;
     }
 
     /// A named parameter's value, if set (local names in the current level only).
-    pub fn named(&self, name: &str) -> Option<f64> {
+    pub(crate) fn named(&self, name: &str) -> Option<f64> {
         if name.starts_with('_') {
             self.globals.get(name).copied()
         } else {
@@ -67,7 +67,7 @@ impl Params {
         }
     }
 
-    pub fn set_named(&mut self, name: &str, v: f64) {
+    pub(crate) fn set_named(&mut self, name: &str, v: f64) {
         let map = if name.starts_with('_') {
             &mut self.globals
         } else {
@@ -82,7 +82,7 @@ impl Params {
     }
 
     /// Enters a subroutine: saves `#1`–`#30` and sets them to `args` (then zeros).
-    pub fn push_call(&mut self, args: &[f64]) {
+    pub(crate) fn push_call(&mut self, args: &[f64]) {
         let mut saved = [0.0; LOCAL_PARAMETERS];
         saved.copy_from_slice(&self.numbered[1..=LOCAL_PARAMETERS]);
         self.saved.push(saved);
@@ -93,7 +93,7 @@ impl Params {
     }
 
     /// Leaves a subroutine: restores the caller's `#1`–`#30` and local names.
-    pub fn pop_call(&mut self) {
+    pub(crate) fn pop_call(&mut self) {
         if let Some(saved) = self.saved.pop() {
             self.numbered[1..=LOCAL_PARAMETERS].copy_from_slice(&saved);
             self.locals.pop();

@@ -18,7 +18,7 @@ pub(crate) struct Word {
 /// A word as written: its value may be an expression (`X[#1 + 2]`), evaluated when the line
 /// runs.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WordExpr<'s> {
+pub(crate) struct WordExpr<'s> {
     pub letter: char,
     pub value: Expr<'s>,
     /// The whole word in the source.
@@ -27,13 +27,13 @@ pub struct WordExpr<'s> {
 
 /// An expression node and the source text it was read from.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Expr<'s> {
+pub(crate) struct Expr<'s> {
     pub kind: ExprKind<'s>,
     pub text: &'s str,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum ExprKind<'s> {
+pub(crate) enum ExprKind<'s> {
     Number(f64),
     /// `#…`: a parameter's value.
     Param(Box<ParamRef<'s>>),
@@ -51,7 +51,7 @@ pub enum ExprKind<'s> {
 /// A parameter: `#5`, `#[expr]`, `##1` (numbered) or `#<name>` (named; lower case, blanks
 /// removed, as LinuxCNC reads it).
 #[derive(Debug, Clone, PartialEq)]
-pub enum ParamRef<'s> {
+pub(crate) enum ParamRef<'s> {
     Numbered(Expr<'s>),
     Named(String),
 }
@@ -59,7 +59,7 @@ pub enum ParamRef<'s> {
 /// Binary operators in LinuxCNC's precedence levels (higher binds tighter; equal levels
 /// group left to right, `**` too).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BinOp {
+pub(crate) enum BinOp {
     Pow,
     Mul,
     Div,
@@ -79,7 +79,7 @@ pub enum BinOp {
 
 impl BinOp {
     /// LinuxCNC's `precedence()`: 6 `**`, 5 `* / MOD`, 4 `+ -`, 3 comparisons, 2 logic.
-    pub fn precedence(self) -> u8 {
+    pub(crate) fn precedence(self) -> u8 {
         use BinOp::*;
         match self {
             Pow => 6,
@@ -93,7 +93,7 @@ impl BinOp {
 
 /// The unary functions of the LinuxCNC manual (angles in degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum UnaryFn {
+pub(crate) enum UnaryFn {
     Abs,
     Acos,
     Asin,
@@ -110,7 +110,7 @@ pub enum UnaryFn {
 
 /// One item of a block line.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Item<'s> {
+pub(crate) enum Item<'s> {
     Word(WordExpr<'s>),
     /// `#p = value`: applied after every value on the line has been read.
     Assign {
@@ -122,7 +122,7 @@ pub enum Item<'s> {
 
 /// An O-word's name: `o100` or `o<name>` (normalised).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum OName {
+pub(crate) enum OName {
     Number(i64),
     Named(String),
 }
@@ -138,7 +138,7 @@ impl std::fmt::Display for OName {
 
 /// The O-word statements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OKind {
+pub(crate) enum OKind {
     Sub,
     EndSub,
     Call,
@@ -157,7 +157,7 @@ pub enum OKind {
 }
 
 impl OKind {
-    pub fn keyword(self) -> &'static str {
+    pub(crate) fn keyword(self) -> &'static str {
         use OKind::*;
         match self {
             Sub => "sub",
@@ -181,7 +181,7 @@ impl OKind {
 
 /// `o… keyword [expr]…`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct OWord<'s> {
+pub(crate) struct OWord<'s> {
     pub name: OName,
     pub kind: OKind,
     /// Bracketed arguments (call), the condition (while, if, elseif, do-while), the count
@@ -193,7 +193,7 @@ pub struct OWord<'s> {
 
 /// What a line holds.
 #[derive(Debug, Clone, PartialEq)]
-pub enum LineBody<'s> {
+pub(crate) enum LineBody<'s> {
     /// Words, parameter settings and comments (possibly none: a blank or comment-only line).
     Block(Vec<Item<'s>>),
     /// A `%` program delimiter.
@@ -211,7 +211,7 @@ pub(crate) struct Comment {
 
 /// One source line.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Line<'s> {
+pub(crate) struct Line<'s> {
     /// 1-based line number in the file.
     pub(crate) number: usize,
     /// Byte offset where the line starts.
@@ -228,7 +228,7 @@ pub struct Line<'s> {
 
 impl Line<'_> {
     /// True when the line has nothing to run (blank or comments only).
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         matches!(&self.body, LineBody::Block(items) if items.is_empty())
     }
 }

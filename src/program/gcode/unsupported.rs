@@ -25,7 +25,7 @@ pub(crate) fn unsupported_g(t: i64) -> String {
 }
 
 /// Axis letters of machines with more than X, Y, Z.
-pub fn unsupported_axis(letter: char) -> Option<String> {
+pub(crate) fn unsupported_axis(letter: char) -> Option<String> {
     "ABCUVW".contains(letter).then(|| {
         format!(
             "axis `{letter}` is not supported: the stage has only X, Y and Z \
