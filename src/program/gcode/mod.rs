@@ -14,6 +14,7 @@
 //! program: later lines are not read.
 
 pub mod arc;
+mod axes;
 pub mod bezier;
 mod canned;
 pub mod codes;
