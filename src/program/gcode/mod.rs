@@ -14,6 +14,7 @@
 //! program: later lines are not read.
 
 pub(crate) mod arc;
+mod axes;
 pub(crate) mod bezier;
 mod canned;
 pub(crate) mod codes;
