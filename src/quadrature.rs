@@ -1,5 +1,6 @@
-//! Gauss–Legendre and Gauss–Lobatto quadrature (8 points), shared by arc lengths and the time
-//! integral of the trajectory tables.
+//! The one source of Gauss–Legendre (and Gauss–Lobatto) rules: the tabulated 8-point rules for
+//! arc lengths and the time integral of the trajectory tables, and N-point Gauss–Legendre on
+//! [0, 1] ([`gauss_legendre_01`]) for the planner's per-span time.
 //!
 //! The 8-point rule is exact for polynomials of degree 15; the table builder (see
 //! [`crate::trajectory::table`]) splits pieces until the rule on a piece agrees with the rule on its two
@@ -54,8 +55,51 @@ pub fn gauss8(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
     rule(&GL8, f, a, b)
 }
 
+/// Gauss–Legendre nodes and weights mapped onto [0, 1], N points (exact for degree 2N − 1):
+/// the roots of P_N by Newton's method from Tricomi's initial guesses (no table, any N).
+pub fn gauss_legendre_01<const N: usize>() -> [(f64, f64); N] {
+    /// Newton stops when its step is below this (the roots are then exact to rounding).
+    const ROOT_STEP_TOL: f64 = 1e-16;
+    /// Newton iterations at most (it converges in about five from these guesses).
+    const MAX_NEWTON: usize = 100;
+    let n = N;
+    let mut out = [(0.0, 0.0); N];
+    for (k, slot) in out.iter_mut().enumerate() {
+        let mut x = (std::f64::consts::PI * (k as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..MAX_NEWTON {
+            let (mut p0, mut p1) = (1.0, x);
+            for j in 2..=n {
+                let p2 = ((2 * j - 1) as f64 * x * p1 - (j - 1) as f64 * p0) / j as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < ROOT_STEP_TOL {
+                break;
+            }
+        }
+        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+        *slot = (0.5 * (1.0 - x), 0.5 * w);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
+    /// The generated 8-point rule is the tabulated one.
+    #[test]
+    fn generated_rule_matches_the_table() {
+        let mut rule = gauss_legendre_01::<8>();
+        rule.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for ((x, w), (tx, tw)) in rule.iter().zip(GL8.iter()) {
+            assert_relative_eq!(*x, 0.5 * (1.0 + tx), epsilon = 1e-15);
+            assert_relative_eq!(*w, 0.5 * tw, epsilon = 1e-15);
+        }
+    }
+
     use super::*;
     use approx::assert_relative_eq;
 

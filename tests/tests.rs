@@ -25,6 +25,7 @@ mod planner_jerk;
 mod planner_joint;
 mod planner_property;
 mod planner_reference;
+mod planner_tiny;
 mod programs_golden;
 mod programs_parse;
 mod reference_circle;

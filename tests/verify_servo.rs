@@ -97,3 +97,41 @@ fn the_airfoil_on_the_built_in_stage_passes_the_servo_rate_check() {
     assert!(verified.warnings().is_empty(), "{:?}", verified.warnings());
     assert!(verified.duration_s() >= verified.plan().optimal_s);
 }
+
+/// Local repair: of two rest-to-rest sections, only the one whose samples exceed a limit is
+/// slowed (by √2 for twice the acceleration); the feasible one keeps its time exactly.
+#[test]
+fn only_the_offending_section_is_slowed() {
+    let (stage, toolpath) = line_on_va_stage();
+    let gentle = Trapezoid {
+        u0: 0.0,
+        u1: 40.0,
+        a: 1.0e5,
+        v: 2000.0,
+    };
+    let too_fast = Trapezoid {
+        u0: 40.0,
+        u1: 80.0,
+        a: 4.0e5,
+        v: 2000.0,
+    };
+    let sections = vec![
+        Section::Move(Box::new(gentle)),
+        Section::Move(Box::new(too_fast)),
+    ];
+    let verified = verify_sections(sections, toolpath, &stage).unwrap();
+    assert!(verified.check_report().ok);
+    let first = verified.trajectory().section_duration_s(0);
+    let second = verified.trajectory().section_duration_s(1);
+    assert_relative_eq!(first, gentle.duration_s(), max_relative = 1e-9);
+    assert_relative_eq!(
+        second / too_fast.duration_s(),
+        2f64.sqrt(),
+        max_relative = 2e-3
+    );
+    assert!(
+        verified.repairs().iter().all(|r| r.contains("(local)")),
+        "{:?}",
+        verified.repairs()
+    );
+}

@@ -3,7 +3,8 @@
 //! planner code (see [`for_stage`]).
 //!
 //! One file per constraint: [`travel`] (order 0), [`velocity`], [`feed`] (order 1),
-//! [`acceleration`], [`piezo`] (order 2), [`jerk`], [`jounce`], [`crackle`] (orders 3–5).
+//! [`acceleration`], [`piezo`] (order 2), [`higher_order`] (jerk, jounce, crackle: orders 3–5,
+//! one parameterised constraint per order).
 //! Axis derivatives come from the chain rule (`kinematics::axis_derivatives`); the order ≤ 2
 //! constraints use its first terms directly, v = P'u̇ and a = P''u̇² + P'ü (see
 //! [`axis_velocity`], [`axis_acceleration`]), which are cheaper and equal.
@@ -12,10 +13,8 @@
 //! along an absent axis is rejected before planning by [`travel::check_travel`].
 
 pub mod acceleration;
-pub mod crackle;
 pub mod feed;
-pub mod jerk;
-pub mod jounce;
+pub mod higher_order;
 pub mod piezo;
 pub mod travel;
 pub mod velocity;
@@ -35,6 +34,23 @@ pub trait Constraint: Send + Sync {
     /// Utilisation at the sample: the largest |quantity| / limit over what it limits
     /// (≤ 1 is feasible).
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64;
+
+    /// True when [`Self::utilisation_with`] reads the axis derivatives, so that a caller
+    /// checking many constraints at one sample computes them once for all.
+    fn uses_axis_derivatives(&self) -> bool {
+        false
+    }
+
+    /// The utilisation given `axis` = `kinematics::axis_derivatives(sample, motion)`, already
+    /// computed by the caller (equal to [`Self::utilisation`]; the default ignores `axis`).
+    fn utilisation_with(
+        &self,
+        sample: &PathSample,
+        motion: &UMotion,
+        _axis: &[Vector3<f64>; 6],
+    ) -> f64 {
+        self.utilisation(sample, motion)
+    }
 
     /// For constraints of order ≤ 2, the admissible interval of ü at speed u̇ (used by the
     /// time-optimal reference). `lo > hi` means u̇ itself is infeasible. `None` for order > 2.
@@ -111,14 +127,10 @@ pub fn for_stage(stage: &Stage) -> Vec<Box<dyn Constraint>> {
     if let Some(c) = piezo::PiezoForce::new(stage) {
         list.push(Box::new(c));
     }
-    if let Some(c) = jerk::Jerk::new(stage) {
-        list.push(Box::new(c));
-    }
-    if let Some(c) = jounce::Jounce::new(stage) {
-        list.push(Box::new(c));
-    }
-    if let Some(c) = crackle::Crackle::new(stage) {
-        list.push(Box::new(c));
+    for order in 3..=5 {
+        if let Some(c) = higher_order::AxisOrderLimit::new(stage, order) {
+            list.push(Box::new(c));
+        }
     }
     list
 }

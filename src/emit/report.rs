@@ -11,7 +11,9 @@
 //!             "util_c": …|null, "util_piezo": …|null}, …],
 //!   "max_utilisation": largest utilisation of any limit (every order, piezo, feed),
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
-//!   "planning_s": wall time of the planner, "warnings": [...], "repairs": [...] }
+//!   "planning_s": wall time of the planner,
+//!   "phases": {"reference_s": …, "search_s": …, "verification_s": …, "emission_s": …},
+//!   "warnings": [...], "repairs": [...] }
 //! ```
 //! Peaks and utilisations are measured exactly as `nanofeed check` measures them, on the
 //! emitted samples (backward differences Δⁿx/Tⁿ; the feed as |Δx|/T): the report and `check`
@@ -67,6 +69,8 @@ pub struct PlanReport {
     pub max_utilisation: f64,
     pub blocks: Vec<BlockStat>,
     pub planning_s: f64,
+    /// Wall time per phase: reference, search, servo-rate verification, emission.
+    pub phases: crate::planner::PlanningPhases,
     pub warnings: Vec<String>,
     pub repairs: Vec<String>,
 }
@@ -142,6 +146,10 @@ impl PlanReport {
             max_utilisation,
             blocks: emitted.blocks.clone(),
             planning_s: plan.planning_s,
+            phases: crate::planner::PlanningPhases {
+                emission_s: emitted.emission_s,
+                ..plan.phases
+            },
             warnings: verified.warnings().to_vec(),
             repairs: verified.repairs().to_vec(),
         }

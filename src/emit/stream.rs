@@ -40,6 +40,8 @@ pub struct EmitSummary {
     pub peak: [[f64; 3]; 5],
     /// In order of first execution.
     pub blocks: Vec<BlockStat>,
+    /// Wall time of the emission (sampling, formatting and writing), seconds.
+    pub emission_s: f64,
 }
 
 /// Emits every servo sample of a verified plan (t = k·T at the period it was verified at) into
@@ -52,6 +54,7 @@ pub fn emit(
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<EmitSummary, EmitError> {
+    let started = std::time::Instant::now();
     let (trajectory, toolpath, period_s) = (plan.trajectory(), plan.toolpath(), plan.period_s());
     let total = trajectory.sample_count(period_s);
     sink.header(columns, period_s, total)?;
@@ -71,7 +74,7 @@ pub fn emit(
     }
     sink.finish()?;
     progress(total, total);
-    Ok(stats.finish(trajectory.duration_s()))
+    Ok(stats.finish(trajectory.duration_s(), started.elapsed().as_secs_f64()))
 }
 
 struct Stats {
@@ -130,8 +133,9 @@ impl Stats {
         self.blocks.len() - 1
     }
 
-    fn finish(self, duration_s: f64) -> EmitSummary {
+    fn finish(self, duration_s: f64, emission_s: f64) -> EmitSummary {
         EmitSummary {
+            emission_s,
             samples: self.samples,
             period_s: self.period_s,
             duration_s,

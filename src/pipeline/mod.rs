@@ -180,6 +180,7 @@ fn plan_checked(
     };
     let sections = std::mem::take(&mut plan.sections);
     let verified = servo_check::verify(sections, &toolpath, stage, max_order)?;
+    plan.phases.verification_s = verified.elapsed_s;
     let planned_s = plan.duration_s * verified.slowdown;
     warnings.extend(duration_disagreement(
         verified.trajectory.duration_s(),

@@ -8,8 +8,13 @@ pub const DEFAULT_RETRACT: f64 = 0.63;
 pub const DEFAULT_TOLERANCE: f64 = 1e-4;
 /// Default cap on scans per coarse-to-fine level.
 pub const DEFAULT_MAX_SCANS: usize = 200;
-/// Default knot spans per section: eight per toolpath segment in it, within these bounds.
+/// Default knot spans per section (see `run::spans_for`): this many per toolpath segment…
+pub const SPANS_PER_SEGMENT: usize = 8;
+/// …at least this many where the reference optimum has a plateau…
 pub const DEFAULT_MIN_SPANS: usize = 256;
+/// …and this many where it is a single start–stop bump (a short move)…
+pub const DEFAULT_SHORT_SPANS: usize = 64;
+/// …and at most this many.
 pub const DEFAULT_MAX_SPANS: usize = 4096;
 
 /// Which profile to emit.
@@ -23,7 +28,7 @@ pub enum PlannerKind {
 }
 
 /// Planner settings. `knots` wins over `knot_spacing`; with neither, each section gets
-/// 8 spans per toolpath segment, clamped to [256, 4096].
+/// 8 spans per toolpath segment, clamped to [256 (64 for a short move whose optimum is one bump), 4096].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerOptions {
     /// Mean knot spacing in u (stage units).
@@ -93,6 +98,21 @@ pub struct SectionStats {
     pub peak_excess: f64,
 }
 
+/// Wall time (seconds) of each phase of a job. The planner fills `reference_s` and
+/// `search_s` (its own dense verification and local repair included); the pipeline adds the
+/// servo-rate check (`verification_s`) and the emitter `emission_s`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct PlanningPhases {
+    /// The time-optimal reference of every section.
+    pub reference_s: f64,
+    /// The knot search of every section, with its dense check and local repairs.
+    pub search_s: f64,
+    /// Sampling at the servo rate, the independent check, and its repairs.
+    pub verification_s: f64,
+    /// Writing the setpoints.
+    pub emission_s: f64,
+}
+
 /// The planned program.
 #[derive(Default)]
 pub struct Plan {
@@ -108,7 +128,10 @@ pub struct Plan {
     /// (u, u̇) of the optimum.
     pub reference: Vec<(f64, f64)>,
     pub repairs: Vec<String>,
+    /// Wall time of the planner (reference and search), seconds.
     pub planning_s: f64,
+    /// Where the time went, phase by phase.
+    pub phases: PlanningPhases,
     pub section_stats: Vec<SectionStats>,
     /// Rest exponent m of the profiles.
     pub rest_exponent: f64,

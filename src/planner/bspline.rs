@@ -40,6 +40,14 @@ impl KnotVector {
         Self::clamped(a, b, &interior)
     }
 
+    /// The same knot vector with every knot moved by −`origin` (for evaluations close to a
+    /// knot far from 0, where u − t would lose the distance to rounding).
+    pub fn shifted(&self, origin: f64) -> KnotVector {
+        KnotVector {
+            t: self.t.iter().map(|t| t - origin).collect(),
+        }
+    }
+
     pub fn a(&self) -> f64 {
         self.t[0]
     }

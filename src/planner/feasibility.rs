@@ -14,7 +14,7 @@ use super::joint::JointLimits;
 use super::motion::ChainRule;
 use super::samples::SampleSet;
 use crate::constraints::Constraint;
-use crate::kinematics::{PathSample, UMotion};
+use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
 /// Everything needed to judge a motion at a path sample.
 pub struct Checker<'a> {
@@ -24,6 +24,11 @@ pub struct Checker<'a> {
     /// Number of motion orders computed (u̇ … u⁽ⁿ⁾), = number of g derivatives needed.
     pub orders: usize,
     pub m: f64,
+    /// Indices of the constraints that scale with speed (order ≥ 1). Position-only limits
+    /// (travel) are checked before the search and by the dense verification, not per trial.
+    speed_dependent: Vec<usize>,
+    /// Some speed-dependent constraint reads the axis derivatives (computed once per sample).
+    needs_axis: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -33,12 +38,20 @@ impl<'a> Checker<'a> {
             // the joint check also needs the next order (its window term)
             orders = orders.max(3).max(joint.highest_order() + 1);
         }
+        let speed_dependent: Vec<usize> = (0..constraints.len())
+            .filter(|&i| constraints[i].order() > 0)
+            .collect();
+        let needs_axis = speed_dependent
+            .iter()
+            .any(|&i| constraints[i].uses_axis_derivatives());
         Checker {
             constraints,
             joint,
             chain: ChainRule::new(m),
             orders: orders.clamp(1, 5),
             m,
+            speed_dependent,
+            needs_axis,
         }
     }
 
@@ -46,36 +59,42 @@ impl<'a> Checker<'a> {
         UMotion(self.chain.motion(gd, self.orders))
     }
 
-    /// Excess max_c U_c^(1/o_c) of all constraints at one sample.
-    pub fn excess(&self, path: &PathSample, m: &UMotion) -> f64 {
+    /// Largest utilisation per order (index 1 … 5) of the speed-dependent constraints at one
+    /// sample; NaN anywhere gives an infinite entry.
+    fn by_order(&self, path: &PathSample, m: &UMotion) -> [f64; 6] {
+        let axis = if self.needs_axis {
+            axis_derivatives(path, m)
+        } else {
+            [path.d[0]; 6]
+        };
         let mut by_order = [0.0f64; 6];
-        for c in self.constraints {
-            let u = c.utilisation(path, m);
-            if u.is_nan() {
-                return f64::INFINITY;
-            }
-            let o = c.order();
-            if o == 0 {
-                // Position-only limits (travel) do not scale with speed: pass or fail.
-                if u > 1.0 {
-                    return f64::INFINITY;
-                }
-                continue;
-            }
-            let o = o.min(5);
-            by_order[o] = by_order[o].max(u);
+        for &i in &self.speed_dependent {
+            let c = &self.constraints[i];
+            let u = c.utilisation_with(path, m, &axis);
+            let o = c.order().min(5);
+            by_order[o] = if u.is_nan() {
+                f64::INFINITY
+            } else {
+                by_order[o].max(u)
+            };
         }
-        order_excess(&by_order)
+        by_order
+    }
+
+    /// Excess max_c U_c^(1/o_c) of the speed-dependent constraints at one sample.
+    pub fn excess(&self, path: &PathSample, m: &UMotion) -> f64 {
+        order_excess(&self.by_order(path, m))
     }
 
     /// Excess of the sampled-joint check at joint pair (l, r).
     pub fn joint_excess(&self, set: &SampleSet, c: &[f64], j: usize) -> f64 {
+        self.joint_utilisation(set, c, j).max(0.0).sqrt()
+    }
+
+    fn joint_utilisation(&self, set: &SampleSet, c: &[f64], j: usize) -> f64 {
         let (l, r) = set.joints[j];
         let m = self.motion(&set.g_ders(l, c));
-        self.joint
-            .utilisation(&set.path[l], &set.path[r], &m)
-            .max(0.0)
-            .sqrt()
+        self.joint.utilisation(&set.path[l], &set.path[r], &m)
     }
 
     /// Largest excess over spans lo..=hi (samples and joints); stops early once it
@@ -98,6 +117,34 @@ impl<'a> Checker<'a> {
             }
         }
         worst
+    }
+
+    /// Is the excess over spans lo..=hi at most `cutoff`? Equal to
+    /// `max_util(…) <= cutoff` but compares each order's utilisation with cutoff^o (no roots)
+    /// and stops at the first sample over.
+    pub fn within(&self, set: &SampleSet, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> bool {
+        let mut bound = [0.0f64; 6];
+        let mut p = 1.0;
+        for b in bound.iter_mut().skip(1) {
+            p *= cutoff;
+            *b = p;
+        }
+        for i in set.range(lo, hi) {
+            let m = self.motion(&set.g_ders(i, c));
+            let u = self.by_order(&set.path[i], &m);
+            if (1..6).any(|o| u[o] > bound[o]) {
+                return false;
+            }
+        }
+        if self.joint.active() {
+            for j in set.joint_range(lo, hi) {
+                let u = self.joint_utilisation(set, c, j);
+                if u.is_nan() || u > bound[2] {
+                    return false;
+                }
+            }
+        }
+        true
     }
 }
 

@@ -10,7 +10,7 @@
 //! is verified at the servo rate and repaired locally, never emitted infeasible.
 //!
 //! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …),
-//! [`quadrature`] (time), [`samples`] (where to check), [`joint`] (the sampled-joint term),
+//! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
 //! [`feasibility`], [`state`], [`search`] (scan and window moves), [`knots`] (placement),
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
@@ -22,16 +22,18 @@ pub mod joint;
 pub mod knots;
 pub mod motion;
 pub mod profile;
-pub mod quadrature;
 pub mod repair;
 pub mod run;
 pub mod samples;
 pub mod search;
 pub mod section;
+pub mod span_time;
 pub mod state;
 pub mod verify;
 
-pub use api::{Plan, PlanError, PlannerKind, PlannerOptions, ScanRecord, SectionStats};
+pub use api::{
+    Plan, PlanError, PlannerKind, PlannerOptions, PlanningPhases, ScanRecord, SectionStats,
+};
 pub use joint::JointLimits;
 pub use profile::SplineProfile;
 pub use run::{PlanContext, plan, plan_with};

@@ -13,7 +13,7 @@
 //! they are not limited, and at g = 0 exactly a term with a negative exponent is reported
 //! as 0 (documented limit: unbounded, unlimited orders are not meaningful at the rest itself).
 //!
-//! Powers are evaluated as (g^r)^j · g^(−i) with one `powf` per sample.
+//! Powers are evaluated as (g^r)^j · g^(−i) with one `powf` per sample and power tables.
 
 /// Two exponents closer than this are equal (j·r − i is a rational with small denominators).
 const EXPONENT_EPS: f64 = 1e-12;
@@ -69,14 +69,38 @@ impl ChainRule {
         }
         let w = g.powf(self.r);
         let inv_g = 1.0 / g;
+        // Power tables instead of `powi` per term: u̇^j (j ≤ 5), g^(−i) (i ≤ 4), (g⁽ᵏ⁾)^p (p ≤ 5).
+        let w_pow = powers(w);
+        let inv_pow = powers(inv_g);
+        let d_pow: [[f64; MAX_POWER + 1]; 4] =
+            std::array::from_fn(|k| powers(gd.get(k + 1).copied().unwrap_or(0.0)));
         for (o, terms) in self.orders.iter().enumerate().take(n) {
-            out[o] = terms
-                .iter()
-                .map(|t| t.coeff * w.powi(t.j) * inv_g.powi(t.i) * dprod(t, gd))
-                .sum();
+            let mut sum = 0.0;
+            for t in terms {
+                let mut v = t.coeff * w_pow[t.j as usize] * inv_pow[t.i as usize];
+                for (k, &p) in t.p.iter().enumerate() {
+                    if p > 0 {
+                        v *= d_pow[k][p as usize];
+                    }
+                }
+                sum += v;
+            }
+            out[o] = sum;
         }
         out
     }
+}
+
+/// Highest power any chain-rule term of order ≤ 5 takes of u̇, 1/g or a derivative of g.
+const MAX_POWER: usize = 5;
+
+/// [1, x, x², …, x⁵].
+fn powers(x: f64) -> [f64; MAX_POWER + 1] {
+    let mut out = [1.0; MAX_POWER + 1];
+    for k in 1..=MAX_POWER {
+        out[k] = out[k - 1] * x;
+    }
+    out
 }
 
 fn dprod(t: &Term, gd: &[f64]) -> f64 {

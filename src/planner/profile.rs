@@ -48,6 +48,11 @@ impl Profile for SplineProfile {
         UMotion(self.chain.motion(&gd, 5))
     }
 
+    fn speed(&self, u: f64) -> f64 {
+        let u = u.clamp(self.kv.a(), self.kv.b());
+        self.kv.eval(&self.c, u, 1)[0].max(0.0).powf(1.0 / self.m)
+    }
+
     fn rest_exponent(&self) -> f64 {
         self.m
     }

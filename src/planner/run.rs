@@ -29,6 +29,10 @@ pub struct PlanContext {
     pub order_k: usize,
     pub period_s: f64,
     pub reference: Option<Box<ReferenceFn>>,
+    /// The stage's ramp length min over axes of v²/a (stage units): twice the distance of a
+    /// full acceleration ramp. Sections much shorter than it never reach full speed; it scales
+    /// the reference grid's step floor and the knot count of short sections.
+    pub ramp_length: f64,
 }
 
 impl PlanContext {
@@ -42,7 +46,13 @@ impl PlanContext {
                 limits[axis][o] = per_axis[axis];
             }
         }
+        let ramp_length = stage
+            .present_axes()
+            .map(|(_, a)| a.velocity * a.velocity / a.acceleration)
+            .filter(|l| l.is_finite() && *l > 0.0)
+            .fold(f64::INFINITY, f64::min);
         PlanContext {
+            ramp_length,
             constraints: for_stage(stage),
             joint: JointLimits::new(stage.period_s(), limits),
             order_k: stage.highest_limited_order(),
@@ -62,6 +72,26 @@ impl PlanContext {
 /// ü), and on a sharp airfoil the default 4000 intervals are still 0.9 % high; 40000 are within
 /// 0.01 % (about 30 ms for a 160 µm section).
 const REFERENCE_REFINE: f64 = 10.0;
+
+/// The reference grid step never falls below this fraction of the stage's ramp length
+/// ([`PlanContext::ramp_length`]; 2.25 nm on the built-in stage): a 1 µm move needs no
+/// 40,000 intervals, and `optimal_s` is unchanged to six digits with this floor.
+const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
+/// …but every section keeps at least this many reference intervals.
+const MIN_REFERENCE_INTERVALS: f64 = 256.0;
+
+/// Grid step of the reference for a section of length `len`: the default refined
+/// [`REFERENCE_REFINE`] times, floored by the ramp length, at least
+/// [`MIN_REFERENCE_INTERVALS`] intervals.
+pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
+    let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
+    let floor = if ramp_length.is_finite() {
+        REFERENCE_STEP_FLOOR_REL * ramp_length
+    } else {
+        0.0
+    };
+    fine.max(floor.min((b - a) / MIN_REFERENCE_INTERVALS))
+}
 
 /// The bi-directional time-optimal reference (`reference::optimal`) as a [`ReferenceFn`].
 fn optimal_reference(
@@ -99,7 +129,21 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
     Ok(())
 }
 
-fn spans_for(toolpath: &Toolpath, (a, b): (f64, f64), o: &PlannerOptions) -> usize {
+/// Knot spans of a section: `--knots`, `--knot-spacing`, or by default from the work the
+/// section holds: [`SPANS_PER_SEGMENT`] per toolpath segment (each joint and each piece's
+/// curvature is a feature of the speed limit), at least [`DEFAULT_MIN_SPANS`] where the
+/// reference optimum has a plateau (a cruise between ramps, whose ends need fine knots) and
+/// [`DEFAULT_SHORT_SPANS`] (at most twice that) where it is a single start–stop bump (a move
+/// shorter than the stage's `ramp_length` whose optimum never reaches a plateau: one smooth
+/// hump, however many pieces it has),
+/// at most [`DEFAULT_MAX_SPANS`].
+pub fn spans_for(
+    toolpath: &Toolpath,
+    (a, b): (f64, f64),
+    o: &PlannerOptions,
+    reference: Option<&[(f64, f64)]>,
+    ramp_length: f64,
+) -> usize {
     if let Some(k) = o.knots {
         return k;
     }
@@ -107,7 +151,42 @@ fn spans_for(toolpath: &Toolpath, (a, b): (f64, f64), o: &PlannerOptions) -> usi
         return ((b - a) / h).ceil().max(super::section::MIN_SPANS as f64) as usize;
     }
     let segs = toolpath.joints_between(a, b).count() + 1;
-    (8 * segs).clamp(DEFAULT_MIN_SPANS, DEFAULT_MAX_SPANS)
+    let bump = b - a < ramp_length
+        && reference.is_some_and(|r| plateau_fraction(r) < PLATEAU_MIN_FRACTION);
+    if bump {
+        (SPANS_PER_SEGMENT * segs).clamp(DEFAULT_SHORT_SPANS, 2 * DEFAULT_SHORT_SPANS)
+    } else {
+        (SPANS_PER_SEGMENT * segs).clamp(DEFAULT_MIN_SPANS, DEFAULT_MAX_SPANS)
+    }
+}
+
+/// A reference whose speed is within this fraction of its peak is on its plateau…
+const PLATEAU_SPEED_REL: f64 = 0.995;
+/// …and a section with less than this fraction of its length there is a single bump.
+const PLATEAU_MIN_FRACTION: f64 = 0.1;
+
+/// Share of the section's length where the reference curve (u, u̇) stays near its peak.
+fn plateau_fraction(curve: &[(f64, f64)]) -> f64 {
+    let peak = peak_speed(curve);
+    let (Some(first), Some(last)) = (curve.first(), curve.last()) else {
+        return 0.0;
+    };
+    let len = last.0 - first.0;
+    if !(peak > 0.0 && len > 0.0) {
+        return 0.0;
+    }
+    let near = |p: &(f64, f64)| p.1 >= PLATEAU_SPEED_REL * peak;
+    let on: f64 = curve
+        .windows(2)
+        .filter(|w| near(&w[0]) && near(&w[1]))
+        .map(|w| w[1].0 - w[0].0)
+        .sum();
+    on / len
+}
+
+/// The largest u̇ of a reference curve (the section's speed scale: no plan is faster).
+fn peak_speed(curve: &[(f64, f64)]) -> f64 {
+    curve.iter().map(|p| p.1).fold(0.0, f64::max)
 }
 
 fn to_error(e: SectionError) -> PlanError {
@@ -171,13 +250,14 @@ pub fn plan_with(
         .par_iter()
         .map(|&(a, b)| {
             ctx.reference.as_ref().map(|f| {
-                let step = options.reference_step_u.unwrap_or_else(|| {
-                    reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE
-                });
+                let step = options
+                    .reference_step_u
+                    .unwrap_or_else(|| reference_step(toolpath, (a, b), ctx.ramp_length));
                 f(toolpath, (a, b), &ctx.constraints, step)
             })
         })
         .collect();
+    let reference_s = started.elapsed().as_secs_f64();
     if options.kind == PlannerKind::Optimal && ctx.reference.is_none() {
         return Err(PlanError::InvalidOption {
             name: "kind",
@@ -190,7 +270,14 @@ pub fn plan_with(
             .zip(&reference)
             .map(|(&sec, r)| {
                 let cfg = SectionConfig {
-                    spans: spans_for(toolpath, sec, options),
+                    spans: spans_for(
+                        toolpath,
+                        sec,
+                        options,
+                        r.as_ref().map(|r| r.1.as_slice()),
+                        ctx.ramp_length,
+                    ),
+                    speed_hint: r.as_ref().map(|r| peak_speed(&r.1)),
                     retract: options.retract,
                     tolerance: options.tolerance,
                     max_scans: options.max_scans,
@@ -210,7 +297,10 @@ pub fn plan_with(
     } else {
         Vec::new()
     };
-    assemble(toolpath, &sections, outcomes, reference, m, started)
+    let mut plan = assemble(toolpath, &sections, outcomes, reference, m, started)?;
+    plan.phases.reference_s = reference_s;
+    plan.phases.search_s = plan.planning_s - reference_s;
+    Ok(plan)
 }
 
 fn assemble(
@@ -279,6 +369,7 @@ fn assemble(
         reference: ref_curve,
         repairs,
         planning_s: started.elapsed().as_secs_f64(),
+        phases: PlanningPhases::default(),
         section_stats: stats,
         rest_exponent: m,
     })

@@ -136,7 +136,7 @@ pub fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: usize) -
         let dmax = largest_feasible(0.0, WINDOW_STEP0, tol, |d| {
             trials += 1;
             st.c[lo..=hi].copy_from_slice(&values(d));
-            let ok = st.util_of(lo, hi, SEARCH_FEASIBLE) <= SEARCH_FEASIBLE;
+            let ok = st.within(lo, hi, SEARCH_FEASIBLE);
             st.c[lo..=hi].copy_from_slice(&saved);
             ok
         });

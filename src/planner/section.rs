@@ -27,6 +27,8 @@ pub const MIN_SPANS: usize = 3;
 const WARM_REPAIR_ROUNDS: usize = 8;
 /// Fraction of the reference speed used for the warm start.
 const REFERENCE_WARM_FRACTION: f64 = 0.97;
+/// Scans of a level whose time stays infinite before it gives up.
+const MAX_INFINITE_SCANS: usize = 3;
 /// Window half-widths (in knots) of the window moves, narrow to wide.
 const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 
@@ -42,6 +44,10 @@ pub struct SectionConfig {
     pub window_moves: bool,
     pub period_s: f64,
     pub order_k: usize,
+    /// The reference's peak u̇ on this section, when known: the scale of a cold knot's first
+    /// step (a few-nm move is thousands of times slower than the stage's velocity limit, and a
+    /// step at that scale would never find a feasible value above 0).
+    pub speed_hint: Option<f64>,
 }
 
 /// One scan's record.
@@ -180,14 +186,19 @@ pub fn plan_section(
             let factor = vec![f; st.controls()];
             super::repair::lower(&mut st, &factor);
         }
-        let params = |forward: bool, st: &State| ScanParams {
+        let scale = match cfg.speed_hint {
+            Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
+            _ => speed_scale(&st),
+        };
+        let params = |forward: bool| ScanParams {
             retract: cfg.retract,
-            g_scale: speed_scale(st).powf(chk.m),
+            g_scale: scale.powf(chk.m),
             forward,
         };
         let mut last = st.time();
+        let mut infinite_scans = 0;
         for _ in 0..cfg.max_scans.max(1) {
-            let p = params(global_scan.is_multiple_of(2), &st);
+            let p = params(global_scan.is_multiple_of(2));
             global_scan += 1;
             trials += search::scan(&mut st, &p);
             if cfg.window_moves {
@@ -203,7 +214,11 @@ pub fn plan_section(
                 duration_s: t,
                 knot_ud: st.knot_ud(),
             });
-            let done = last.is_finite() && last - t <= cfg.tolerance * last;
+            // A level whose time stays infinite (some knot cannot leave 0) stops after a few
+            // scans instead of running to `max_scans`: the next level or the caller decides.
+            infinite_scans = if t.is_finite() { 0 } else { infinite_scans + 1 };
+            let done = (last.is_finite() && last - t <= cfg.tolerance * last)
+                || infinite_scans >= MAX_INFINITE_SCANS;
             last = t;
             if done {
                 break;

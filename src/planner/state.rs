@@ -7,8 +7,8 @@
 
 use super::bspline::KnotVector;
 use super::feasibility::Checker;
-use super::quadrature::TimeQuadrature;
 use super::samples::SampleSet;
+use super::span_time::TimeQuadrature;
 use crate::path::Toolpath;
 
 /// A profile is feasible when every utilisation is at most this (1 = at the limit).
@@ -72,10 +72,16 @@ impl<'a> State<'a> {
         self.chk.max_util(&self.set, &self.c, a, b, cutoff)
     }
 
+    /// Is the excess over the spans touched by controls lo..=hi at most `cutoff`?
+    pub fn within(&self, lo: usize, hi: usize, cutoff: f64) -> bool {
+        let (a, b) = self.spans_of(lo, hi);
+        self.chk.within(&self.set, &self.c, a, b, cutoff)
+    }
+
     /// Would control i at value x be feasible?
     pub fn feasible_single(&mut self, i: usize, x: f64) -> bool {
         let old = std::mem::replace(&mut self.c[i], x);
-        let ok = self.util_of(i, i, SEARCH_FEASIBLE) <= SEARCH_FEASIBLE;
+        let ok = self.within(i, i, SEARCH_FEASIBLE);
         self.c[i] = old;
         ok
     }

@@ -18,6 +18,9 @@ use crate::path::Toolpath;
 pub const OVERSAMPLE: f64 = 8.0;
 /// Smallest verification step, relative to the section length (ends the march near rest).
 const MIN_STEP_REL: f64 = 1e-7;
+/// The march never steps by less than this many ulps of u (a section of a few float spacings
+/// would otherwise never end: u + step == u).
+const MIN_STEP_ULPS: f64 = 16.0;
 /// Local repair rounds before the uniform slow-down.
 const LOCAL_ROUNDS: usize = 5;
 /// Uniform slow-down rounds before giving up.
@@ -42,7 +45,8 @@ pub fn violations(toolpath: &Toolpath, st: &State, period_s: f64, limit: usize) 
     let chk = st.chk;
     let mut out = Vec::new();
     let mut u = a;
-    let step_min = (b - a) * MIN_STEP_REL;
+    let step_min =
+        ((b - a) * MIN_STEP_REL).max(MIN_STEP_ULPS * f64::EPSILON * a.abs().max(b.abs()));
     let check = |u: f64, path: &crate::kinematics::PathSample, out: &mut Vec<Violation>| {
         let gd = st.kv.eval(&st.c, u, chk.orders);
         let m = chk.motion(&gd);

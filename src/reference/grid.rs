@@ -27,7 +27,13 @@ impl Grid {
             samples: Vec::new(),
             first: vec![0],
         };
-        for (idx, seg) in toolpath.segments.iter().enumerate() {
+        // Only the segments that overlap the section (a program of many sections would
+        // otherwise pay for every segment in every section).
+        let first = toolpath.locate(u0).saturating_sub(1);
+        for (idx, seg) in toolpath.segments.iter().enumerate().skip(first) {
+            if seg.u_start > u1 {
+                break;
+            }
             let a = seg.u_start.max(u0);
             let b = seg.u_end().min(u1);
             if b - a <= MIN_PIECE_FRACTION * step_u {

@@ -25,6 +25,12 @@ pub trait Profile: Send + Sync {
     /// `[u̇, ü, u⃛, u⁗, u⁽⁵⁾]` at u ∈ [u₀, u₁].
     fn motion(&self, u: f64) -> UMotion;
 
+    /// u̇ at u alone (= `motion(u).ud()`): the time tables need only this, so profiles whose
+    /// full motion is expensive override it.
+    fn speed(&self, u: f64) -> f64 {
+        self.motion(u).ud()
+    }
+
     /// Exponent m such that g = u̇^m is linear in u at the rest ends (u̇ ∝ (u − u₀)^(1/m));
     /// lets time integration treat the singular ends of ∫du/u̇ exactly.
     fn rest_exponent(&self) -> f64;

@@ -30,6 +30,10 @@ pub const PIECE_ABS_TOL_S: f64 = 1e-15;
 /// Halvings of an initial piece stop here (2⁻⁴⁰ of the piece): kinks in u̇ (the time-optimal
 /// reference's switching points) converge only algebraically.
 const MAX_DEPTH: u32 = 40;
+/// A piece narrower than this many ulps of its coordinates is not halved further: rounding of
+/// u then dominates the rule's error, so refining cannot reach [`PIECE_REL_TOL`] (without this
+/// floor the pieces near a rest end refine to [`MAX_DEPTH`] on every short section).
+const MIN_PIECE_ULPS: f64 = 1024.0;
 /// Distances from a rest end below this many ulps of the coordinates are not resolved; the
 /// time integrand is evaluated at that distance instead (see `Piece::rate`).
 const REST_RESOLUTION_ULPS: f64 = 64.0;
@@ -85,8 +89,12 @@ impl Piece {
     /// distance (the integrand is smooth, so the constant extension costs O(τ_floor²)).
     fn rate(&self, profile: &dyn Profile, tau: f64) -> f64 {
         let h = self.h();
+        if h <= 0.0 {
+            // A piece of zero width (a move of a few ulps) takes no time.
+            return 0.0;
+        }
         let (q, tau) = match self.map {
-            PieceMap::Linear => return h / profile.motion(self.u_of(tau)).ud(),
+            PieceMap::Linear => return h / profile.speed(self.u_of(tau)),
             PieceMap::RestAtStart { q } | PieceMap::RestAtEnd { q } => {
                 (q, tau.max(self.tau_floor(q)))
             }
@@ -97,7 +105,7 @@ impl Piece {
             _ => u - self.u_a,
         };
         let tau_eff = (dist / h).powf(1.0 / q);
-        q * h * tau_eff.powf(q - 1.0) / profile.motion(u).ud()
+        q * h * tau_eff.powf(q - 1.0) / profile.speed(u)
     }
 
     /// Smallest τ whose distance from the rest end is resolved by floats near the piece.
@@ -259,12 +267,16 @@ fn initial_pieces(u0: f64, u1: f64, q: f64) -> Vec<(f64, f64, PieceMap)> {
     };
     let w = at(1) - u0;
     let grade = |k: i32| w * 2f64.powi(-k);
-    let mut out = vec![(
-        u0,
-        u0 + grade(REST_GRADING_LEVELS),
-        PieceMap::RestAtStart { q },
-    )];
-    for k in (1..=REST_GRADING_LEVELS).rev() {
+    // No graded piece narrower than the float spacing near the move resolves (a move of a few
+    // thousand ulps would otherwise get pieces of zero width).
+    let resolution = REST_RESOLUTION_ULPS * f64::EPSILON * u0.abs().max(u1.abs());
+    let levels = if w > resolution {
+        ((w / resolution).log2().floor() as i32).clamp(0, REST_GRADING_LEVELS)
+    } else {
+        0
+    };
+    let mut out = vec![(u0, u0 + grade(levels), PieceMap::RestAtStart { q })];
+    for k in (1..=levels).rev() {
         out.push((u0 + grade(k), u0 + grade(k - 1), PieceMap::Linear));
     }
     let last = out.len() - 1;
@@ -274,15 +286,13 @@ fn initial_pieces(u0: f64, u1: f64, q: f64) -> Vec<(f64, f64, PieceMap)> {
     }
     let w_end = u1 - at(n - 1);
     let grade_end = |k: i32| w_end * 2f64.powi(-k);
-    for k in 0..REST_GRADING_LEVELS {
+    for k in 0..levels {
         out.push((u1 - grade_end(k), u1 - grade_end(k + 1), PieceMap::Linear));
     }
-    out[n - 1 + REST_GRADING_LEVELS as usize].0 = at(n - 1);
-    out.push((
-        u1 - grade_end(REST_GRADING_LEVELS),
-        u1,
-        PieceMap::RestAtEnd { q },
-    ));
+    if levels > 0 {
+        out[n - 1 + levels as usize].0 = at(n - 1);
+    }
+    out.push((u1 - grade_end(levels), u1, PieceMap::RestAtEnd { q }));
     out
 }
 
@@ -322,7 +332,8 @@ fn refine(
     let lobatto = lobatto8(&mut f, 0.0, 1.0);
     let err = (whole - halves).abs().max((lobatto - halves).abs());
     let accepted = err <= PIECE_REL_TOL * halves.abs() || err <= PIECE_ABS_TOL_S;
-    if accepted || depth >= MAX_DEPTH || !err.is_finite() {
+    let resolution = MIN_PIECE_ULPS * f64::EPSILON * u_a.abs().max(u_b.abs());
+    if accepted || depth >= MAX_DEPTH || !err.is_finite() || u_b - u_a <= resolution {
         out.push((u_a, u_b, map, whole));
         return;
     }

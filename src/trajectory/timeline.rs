@@ -138,6 +138,19 @@ impl Trajectory {
         }
     }
 
+    /// Index of the section (move or hold, in the order given) playing at time t (clamped).
+    pub fn section_at(&self, t: f64) -> usize {
+        if self.parts.is_empty() {
+            return 0;
+        }
+        self.part_at(t.clamp(0.0, self.duration_s))
+    }
+
+    /// Duration of section `index` (seconds).
+    pub fn section_duration_s(&self, index: usize) -> f64 {
+        self.starts[index + 1] - self.starts[index]
+    }
+
     fn part_at(&self, t: f64) -> usize {
         let i = self.starts[1..].partition_point(|&s| s <= t);
         i.min(self.parts.len() - 1)

@@ -11,36 +11,10 @@
 //! basis values at the quadrature nodes and a trial re-evaluates six spans in O(1).
 
 use super::bspline::{KnotVector, ORDER};
+use crate::quadrature::gauss_legendre_01;
 
 /// Gauss–Legendre points per span (exact for polynomials of degree 2·NODES − 1).
 pub const NODES: usize = 10;
-
-/// Gauss–Legendre nodes/weights on [0, 1] for `NODES` points (Golub–Welsch free: Newton on P_n).
-fn gauss_legendre_01() -> [(f64, f64); NODES] {
-    let n = NODES;
-    let mut out = [(0.0, 0.0); NODES];
-    for (k, slot) in out.iter_mut().enumerate() {
-        let mut x = (std::f64::consts::PI * (k as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 0.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for j in 2..=n {
-                let p2 = ((2 * j - 1) as f64 * x * p1 - (j - 1) as f64 * p0) / j as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-            let dx = p1 / dp;
-            x -= dx;
-            if dx.abs() < 1e-16 {
-                break;
-            }
-        }
-        let w = 2.0 / ((1.0 - x * x) * dp * dp);
-        *slot = (0.5 * (1.0 - x), 0.5 * w);
-    }
-    out
-}
 
 /// Quadrature nodes of one span: basis values and weights (Jacobian included).
 #[derive(Debug, Clone)]
@@ -60,9 +34,14 @@ pub struct TimeQuadrature {
 impl TimeQuadrature {
     /// Nodes for every span; `m` is the rest exponent (q = m/(m−1) on the end spans).
     pub fn new(kv: &KnotVector, m: f64) -> Self {
-        let gl = gauss_legendre_01();
+        let gl = gauss_legendre_01::<NODES>();
         let q = m / (m - 1.0);
         let last = kv.spans() - 1;
+        // The end spans' nodes sit at distances h·τ^q from the rest, far below the float
+        // spacing of u on a short section far from u = 0: their basis is evaluated on knot
+        // vectors shifted to put the rest at 0, where those distances are exact.
+        let from_start = kv.shifted(kv.a());
+        let from_end = kv.shifted(kv.b());
         let spans = (0..kv.spans())
             .map(|s| {
                 let (u0, u1) = kv.span_range(s);
@@ -70,14 +49,14 @@ impl TimeQuadrature {
                 let mut basis = [[0.0; ORDER]; NODES];
                 let mut weight = [0.0; NODES];
                 for (k, &(tau, w)) in gl.iter().enumerate() {
-                    let (u, jac) = if s == 0 {
-                        (u0 + h * tau.powf(q), h * q * tau.powf(q - 1.0))
+                    let (local, u, jac) = if s == 0 {
+                        (&from_start, h * tau.powf(q), h * q * tau.powf(q - 1.0))
                     } else if s == last {
-                        (u1 - h * tau.powf(q), h * q * tau.powf(q - 1.0))
+                        (&from_end, -h * tau.powf(q), h * q * tau.powf(q - 1.0))
                     } else {
-                        (u0 + h * tau, h)
+                        (kv, u0 + h * tau, h)
                     };
-                    basis[k] = kv.basis_ders(s, u, 1)[0];
+                    basis[k] = local.basis_ders(s, u, 1)[0];
                     weight[k] = w * jac;
                 }
                 SpanNodes { basis, weight }
