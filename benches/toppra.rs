@@ -25,9 +25,9 @@ use std::time::Instant;
 /// 2026-12-15 on the shared 2-core machine with `benches/toppra_path.py`): grid → (time
 /// relative to the converged optimum − 1, CPU s). Printed when toppra is not installed.
 const STORED_TOPPRA: [(usize, f64, f64); 3] = [
-    (1_000, 3.5e-4, 0.031),
-    (10_000, 3.6e-6, 0.22),
-    (100_000, 4e-8, 2.2),
+    (1_000, 3.08e-4, 0.0184),
+    (10_000, 3.72e-6, 0.177),
+    (100_000, 7.0e-8, 1.84),
 ];
 
 fn root() -> PathBuf {

@@ -134,7 +134,7 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
 /// curvature is a feature of the speed limit), at least [`DEFAULT_MIN_SPANS`] where the
 /// reference optimum has a plateau (a cruise between ramps, whose ends need fine knots) and
 /// [`DEFAULT_SHORT_SPANS`] (at most twice that) where it is a single start–stop bump (a move
-/// shorter than the stage's `ramp_length` whose optimum never reaches a plateau: one smooth
+/// shorter than a quarter of the stage's `ramp_length` whose optimum never reaches a plateau: one smooth
 /// hump, however many pieces it has),
 /// at most [`DEFAULT_MAX_SPANS`].
 pub fn spans_for(
@@ -151,7 +151,7 @@ pub fn spans_for(
         return ((b - a) / h).ceil().max(super::section::MIN_SPANS as f64) as usize;
     }
     let segs = toolpath.joints_between(a, b).count() + 1;
-    let bump = b - a < ramp_length
+    let bump = b - a < BUMP_MAX_RAMP_FRACTION * ramp_length
         && reference.is_some_and(|r| plateau_fraction(r) < PLATEAU_MIN_FRACTION);
     if bump {
         (SPANS_PER_SEGMENT * segs).clamp(DEFAULT_SHORT_SPANS, 2 * DEFAULT_SHORT_SPANS)
@@ -160,6 +160,10 @@ pub fn spans_for(
     }
 }
 
+/// Only sections shorter than this fraction of the ramp length can be single bumps (longer
+/// ones, e.g. a 40 µm side on the built-in stage, keep the plateau count: measured 5·10⁻⁴
+/// slower with 64 spans on stage-full).
+const BUMP_MAX_RAMP_FRACTION: f64 = 0.25;
 /// A reference whose speed is within this fraction of its peak is on its plateau…
 const PLATEAU_SPEED_REL: f64 = 0.995;
 /// …and a section with less than this fraction of its length there is a single bump.
