@@ -31,6 +31,7 @@ mod planner_jerk;
 mod planner_joint;
 mod planner_property;
 mod planner_reference;
+mod planner_tiny;
 mod programs_golden;
 mod programs_parse;
 mod random_paths;
