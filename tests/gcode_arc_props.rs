@@ -47,7 +47,7 @@ proptest! {
             prop_assert!(radial <= tol + WRITE_ROUNDING, "radial error {radial} > {tol}\n{src}");
             prop_assert!(q.z >= dz.min(0.0) - tol && q.z <= dz.max(0.0) + tol);
         }
-        let end = tp.segments.last().unwrap().cubic.end();
+        let end = tp.segments.last().unwrap().curve.end();
         prop_assert!((end.x - x1).abs() < 1e-8 && (end.y - y1).abs() < 1e-8 && (end.z - dz).abs() < 1e-8);
     }
 }

@@ -84,7 +84,9 @@ fn options_change_units_and_tolerance() {
     let coarse = v["segments_by_kind"]["arc"].as_u64().unwrap();
     let out = nanofeed(&["parse", "-", "--json", "--program-in-stage-units"], src);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["segments_by_kind"]["arc"].as_u64().unwrap() > coarse);
+    // Arcs are exact: one piece each, whatever the tolerance.
+    assert_eq!(coarse, 1);
+    assert_eq!(v["segments_by_kind"]["arc"].as_u64().unwrap(), coarse);
 }
 
 #[test]

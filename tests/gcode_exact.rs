@@ -26,7 +26,7 @@ fn path(src: &str, opts: &ParseOptions) -> Toolpath {
 }
 
 fn end(tp: &Toolpath) -> Vector3<f64> {
-    tp.segments.last().unwrap().cubic.end()
+    tp.segments.last().unwrap().curve.end()
 }
 
 /// Largest |distance to `center` in the XY plane − r| over `n` samples of the whole path.
@@ -50,31 +50,29 @@ fn arc_endpoints_are_exact() {
         epsilon = ENDPOINT_EPS
     );
     for w in tp.segments.windows(2) {
-        assert_relative_eq!(w[0].cubic.end(), w[1].cubic.start(), epsilon = ENDPOINT_EPS);
+        assert_relative_eq!(w[0].curve.end(), w[1].curve.start(), epsilon = ENDPOINT_EPS);
     }
 }
 
 #[test]
-fn radial_error_below_tolerance_at_many_points() {
+fn arcs_are_exact_whatever_the_arc_tolerance() {
+    // Arcs are exact pieces (crate::path::exact_arc): the radial error is rounding only, and
+    // --arc-tolerance (kept for the cubic approximation, gcode::arc::Arc::pieces) does not
+    // change the toolpath.
     for tol in [1e-4, 1e-6, 1e-2] {
         let opts = ParseOptions {
             arc_tolerance: tol,
             ..stage_units()
         };
         let tp = path("G0 X50 Y0\nG2 X50 Y0 I-50 J0 F60\n", &opts);
+        assert_eq!(tp.segments.len(), 2, "one piece for the whole circle");
         let circle: Vec<_> = tp.segments[1..].to_vec();
         let arc_only = Toolpath {
             segments: circle,
             ..tp.clone()
         };
         let err = max_radial_error(&arc_only, [0.0, 0.0], 50.0, 20_000);
-        assert!(err <= tol, "tol {tol}: error {err}");
-        // And not absurdly many pieces: the closed form keeps the error within a factor of
-        // ~100 of the tolerance.
-        assert!(
-            err > tol / 200.0,
-            "tol {tol}: error {err} (too many pieces?)"
-        );
+        assert!(err <= 1e-12, "tol {tol}: error {err}");
     }
 }
 
@@ -197,7 +195,7 @@ fn g5_is_the_bezier_closed_form() {
     for i in 0..=20 {
         let t = i as f64 / 20.0;
         // The cubic is the Bézier on t = s / len.
-        let got = seg.cubic.position(t * seg.cubic.len);
+        let got = seg.curve.position(t * seg.curve.len);
         assert_relative_eq!(got, bezier(b, t), epsilon = 1e-12);
     }
 }
@@ -217,7 +215,7 @@ fn chained_g5_continues_the_tangent() {
     );
     let seg = &tp.segments[1];
     let b = [[10.0, 0.0], [13.0, -4.0], [17.0, -4.0], [20.0, 0.0]];
-    let got = seg.cubic.position(0.5 * seg.cubic.len);
+    let got = seg.curve.position(0.5 * seg.curve.len);
     assert_relative_eq!(got, bezier(b, 0.5), epsilon = 1e-12);
 }
 
@@ -229,7 +227,7 @@ fn g5_1_is_the_quadratic_exactly() {
         let t = i as f64 / 20.0;
         let s = 1.0 - t;
         let want = Vector3::new(2.0 * s * t * 4.0 + t * t * 10.0, 2.0 * s * t * 6.0, 0.0);
-        assert_relative_eq!(seg.cubic.position(t * seg.cubic.len), want, epsilon = 1e-12);
+        assert_relative_eq!(seg.curve.position(t * seg.curve.len), want, epsilon = 1e-12);
     }
 }
 

@@ -138,13 +138,13 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
     let p = parse_program(name, src, &opts).unwrap_or_else(|d| panic!("{d}"));
     let mut out: Vec<(usize, [f64; 3], f64)> = Vec::new();
     for s in &p.toolpath.segments {
-        let e = s.cubic.end();
+        let e = s.curve.end();
         match out.last_mut() {
             Some((line, end, len)) if *line == s.meta.line => {
                 *end = [e.x, e.y, e.z];
-                *len += s.cubic.arc_length();
+                *len += s.curve.arc_length();
             }
-            _ => out.push((s.meta.line, [e.x, e.y, e.z], s.cubic.arc_length())),
+            _ => out.push((s.meta.line, [e.x, e.y, e.z], s.curve.arc_length())),
         }
     }
     out.into_iter().map(|(_, e, l)| (e, l)).collect()

@@ -226,9 +226,9 @@ fn clamped_ends_set_the_end_tangents() {
     let src = "@ends clamped 0 1 1 0\n0 0\n10 10\n20 10\n";
     let p = parse("c.txt", src, &ParseOptions::default()).unwrap();
     let segs = &p.toolpath.segments;
-    let start = segs[0].cubic.tangent(0.0);
+    let start = segs[0].curve.tangent(0.0);
     let last = segs.last().unwrap();
-    let end = last.cubic.tangent(last.cubic.len);
+    let end = last.curve.tangent(last.curve.len);
     approx::assert_relative_eq!(
         start,
         nalgebra::Vector3::new(0.0, 1.0, 0.0),

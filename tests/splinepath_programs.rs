@@ -86,14 +86,14 @@ fn airfoil_points_are_the_naca_2412_formula() {
     let mut want: Vec<Vector3<f64>> = (0..=n).rev().map(|k| naca2412(x(k)).0).collect();
     want.extend((1..n).map(|k| naca2412(x(k)).1));
     for (seg, w) in txt.toolpath.segments.iter().zip(&want) {
-        assert_relative_eq!(seg.cubic.start(), *w, epsilon = 1e-8);
+        assert_relative_eq!(seg.curve.start(), *w, epsilon = 1e-8);
     }
     // Sharp trailing edge: a rest point at the seam (start = end), no corners elsewhere.
     assert_eq!(txt.toolpath.rest_points.len(), 2);
     let tp = &txt.toolpath;
-    let start = tp.segments[0].cubic.tangent(0.0);
+    let start = tp.segments[0].curve.tangent(0.0);
     let last = tp.segments.last().unwrap();
-    let end = last.cubic.tangent(last.cubic.len);
+    let end = last.curve.tangent(last.curve.len);
     assert!(start.dot(&end) < 0.9, "the trailing edge is a wedge");
 }
 
@@ -166,11 +166,11 @@ fn periodic_lissajous_has_no_seam() {
     assert_eq!(tp.rest_points.len(), 2, "only Start and End");
     let first = &tp.segments[0];
     let last = tp.segments.last().unwrap();
-    assert_relative_eq!(last.cubic.end(), first.cubic.start(), epsilon = 1e-9);
+    assert_relative_eq!(last.curve.end(), first.curve.start(), epsilon = 1e-9);
     let angle = first
-        .cubic
+        .curve
         .tangent(0.0)
-        .dot(&last.cubic.tangent(last.cubic.len))
+        .dot(&last.curve.tangent(last.curve.len))
         .clamp(-1.0, 1.0)
         .acos();
     assert!(angle < CORNER_ANGLE_RAD, "{angle}");
@@ -181,18 +181,18 @@ fn sine_in_millimetres_is_offset_scaled_and_feed_capped() {
     let (_, p) = load("sine_mm.txt");
     let tp = &p.toolpath;
     assert_relative_eq!(
-        tp.segments[0].cubic.start(),
+        tp.segments[0].curve.start(),
         Vector3::new(10.0, 50.0, 0.0),
         epsilon = 1e-9
     );
     assert_relative_eq!(
-        tp.segments.last().unwrap().cubic.end(),
+        tp.segments.last().unwrap().curve.end(),
         Vector3::new(90.0, 50.0, 0.0),
         epsilon = 1e-9
     );
     // x = 0.010 mm → 10 µm: the first quarter period peaks at (20, 75) µm (a data point).
     assert_relative_eq!(
-        tp.segments[5].cubic.start(),
+        tp.segments[5].curve.start(),
         Vector3::new(20.0, 75.0, 0.0),
         epsilon = 1e-9
     );
@@ -205,7 +205,7 @@ fn sine_in_millimetres_is_offset_scaled_and_feed_capped() {
     };
     let q = parse("sine_mm.txt", &src, &raw).unwrap();
     assert_relative_eq!(
-        q.toolpath.segments[0].cubic.start(),
+        q.toolpath.segments[0].curve.start(),
         Vector3::new(0.010, 0.050, 0.0),
         epsilon = 1e-15
     );
@@ -218,7 +218,7 @@ fn airfoil_beziers() -> Vec<[Vector3<f64>; 4]> {
         .toolpath
         .segments
         .iter()
-        .map(|s| s.cubic.start())
+        .map(|s| s.curve.start())
         .collect();
     pts.push(pts[0]);
     let s = CubicSpline::interpolate(&pts, Parametrisation::ChordLength, EndCondition::NotAKnot)

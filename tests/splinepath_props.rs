@@ -99,9 +99,9 @@ proptest! {
         let pieces = if closed { pts.len() } else { pts.len() - 1 };
         prop_assert_eq!(segs.len(), pieces);
         for (i, s) in segs.iter().enumerate() {
-            assert_relative_eq!(s.cubic.start(), pts[i], epsilon = POSITION_TOL_UM);
+            assert_relative_eq!(s.curve.start(), pts[i], epsilon = POSITION_TOL_UM);
             let next = pts[(i + 1) % pts.len()];
-            assert_relative_eq!(s.cubic.end(), next, epsilon = POSITION_TOL_UM);
+            assert_relative_eq!(s.curve.end(), next, epsilon = POSITION_TOL_UM);
         }
         // A spline with unit speed pieces: total length at least the polygon's.
         let polygon: f64 = (0..pieces).map(|i| (pts[(i + 1) % pts.len()] - pts[i]).norm()).sum();

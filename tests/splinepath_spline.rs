@@ -360,8 +360,8 @@ fn toolpath_pieces_join_without_corners() {
     assert_eq!(tp.segments.len(), 8);
     assert_eq!(tp.rest_points.len(), 2, "only Start and End");
     for (i, seg) in tp.segments.iter().enumerate() {
-        assert_relative_eq!(seg.cubic.start(), pts[i], epsilon = TOL);
-        assert_relative_eq!(seg.cubic.end(), pts[i + 1], epsilon = 1e-9);
+        assert_relative_eq!(seg.curve.start(), pts[i], epsilon = TOL);
+        assert_relative_eq!(seg.curve.end(), pts[i + 1], epsilon = 1e-9);
         assert_eq!(seg.meta.line, i + 1);
         assert_eq!(seg.meta.kind, MotionKind::Spline);
     }

@@ -1,5 +1,4 @@
-//! Distance of a sample from the programmed path: the nearest point on the toolpath's cubic
-//! pieces.
+//! Distance of a sample from the programmed path: the nearest point on the toolpath's pieces.
 //!
 //! Fast path: samples move along the path, so the nearest point of the previous sample (piece
 //! and parameter) is refined by safeguarded Newton for the new one, moving on to the next or
@@ -10,14 +9,20 @@
 //! extremal where f(s) = (C(s) − p)·C'(s) = 0, a polynomial of degree 5; its real roots in
 //! [0, len] are isolated between the roots of f' (recursively down to degree 1) and found by
 //! bisection, so no local minimum is missed however the piece bends (near-cusps included).
+//! Pieces that are not cubics (exact arcs, quintic and blend polynomials) bend by at most a
+//! quarter turn per [`Curve::derivative_zeros`] grid cell scale: f is sampled on a grid of
+//! [`SEARCH_GRID_PER_PIECE`] points (more on long arcs), each sign change from − to + (a
+//! minimum of the distance) refined by bisection.
 
-use crate::path::{Cubic, Toolpath};
+use crate::path::{Cubic, Curve, Toolpath};
 use nalgebra::Vector3;
 
 /// Distances below this fraction of the path's extent are accepted from the fast path.
 const ACCEPT_REL: f64 = 1e-12;
 /// Newton/bisection steps per root (bisection alone reaches rounding in ~60).
 const MAX_STEPS: usize = 80;
+/// Grid points per non-cubic piece (per quarter turn for arcs) in the exact search.
+const SEARCH_GRID_PER_PIECE: usize = 64;
 
 pub struct PathDistance<'a> {
     toolpath: &'a Toolpath,
@@ -48,7 +53,7 @@ impl<'a> PathDistance<'a> {
         }
         let mut best = (f64::INFINITY, 0, 0.0);
         for (i, seg) in segs.iter().enumerate() {
-            let (d, s) = exact_on_piece(&seg.cubic, p);
+            let (d, s) = exact_on_piece(&seg.curve, p);
             if d < best.0 {
                 best = (d, i, s);
             }
@@ -64,7 +69,7 @@ impl<'a> PathDistance<'a> {
         let segs = &self.toolpath.segments;
         const MAX_HOPS: usize = 4;
         for _ in 0..MAX_HOPS {
-            let c = &segs[self.piece].cubic;
+            let c = &segs[self.piece].curve;
             let s = newton(c, p, self.s);
             self.s = s;
             if s >= c.len && self.piece + 1 < segs.len() {
@@ -74,7 +79,7 @@ impl<'a> PathDistance<'a> {
             }
             if s <= 0.0 && self.piece > 0 {
                 // Back onto the previous piece, unless that is where the last hop came from.
-                let prev = &segs[self.piece - 1].cubic;
+                let prev = &segs[self.piece - 1].curve;
                 let back = newton(prev, p, prev.len);
                 if back < prev.len {
                     self.piece -= 1;
@@ -91,7 +96,7 @@ impl<'a> PathDistance<'a> {
 
 /// Local minimum of |C(s) − p| near s₀: Newton on f = (C − p)·C' (f' = |C'|² + (C − p)·C''),
 /// clamped to the piece; stops where f' ≤ 0 (not near a minimum).
-fn newton(c: &Cubic, p: Vector3<f64>, mut s: f64) -> f64 {
+fn newton(c: &Curve, p: Vector3<f64>, mut s: f64) -> f64 {
     for _ in 0..MAX_STEPS {
         let d = c.derivatives(s);
         let r = d[0] - p;
@@ -109,17 +114,53 @@ fn newton(c: &Cubic, p: Vector3<f64>, mut s: f64) -> f64 {
 }
 
 /// Nearest point on one piece: (distance, parameter), from the ends and every root of f.
-fn exact_on_piece(c: &Cubic, p: Vector3<f64>) -> (f64, f64) {
-    let f = gradient_polynomial(c, p);
+fn exact_on_piece(curve: &Curve, p: Vector3<f64>) -> (f64, f64) {
+    let candidates = match curve.as_cubic() {
+        Some(c) => roots(&gradient_polynomial(&c, p), 0.0, c.len),
+        None => grid_minima(curve, p),
+    };
+    let c = curve;
     let mut best = (f64::INFINITY, 0.0);
-    let candidates = roots(&f, 0.0, c.len).into_iter().chain([0.0, c.len]);
-    for s in candidates {
+    for s in candidates.into_iter().chain([0.0, c.len]) {
         let d = (c.position(s) - p).norm();
         if d < best.0 {
             best = (d, s);
         }
     }
     best
+}
+
+/// Parameters where f = (C − p)·C' crosses from − to + on a grid (minima of |C − p|),
+/// refined by bisection.
+fn grid_minima(c: &Curve, p: Vector3<f64>) -> Vec<f64> {
+    let f = |s: f64| {
+        let d = c.derivatives(s);
+        (d[0] - p).dot(&d[1])
+    };
+    let quarters = match &c.shape {
+        crate::path::Shape::Arc(a) => (a.sweep.abs() / std::f64::consts::FRAC_PI_2).ceil() as usize,
+        crate::path::Shape::Poly(_) => 1,
+    };
+    let n = SEARCH_GRID_PER_PIECE * quarters.max(1);
+    let mut out = Vec::new();
+    let mut prev = (0.0, f(0.0));
+    for i in 1..=n {
+        let s = c.len * i as f64 / n as f64;
+        let v = f(s);
+        if prev.1 < 0.0 && v >= 0.0 {
+            let (mut a, mut b) = (prev.0, s);
+            for _ in 0..MAX_STEPS {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if f(m) < 0.0 { a = m } else { b = m }
+            }
+            out.push(0.5 * (a + b));
+        }
+        prev = (s, v);
+    }
+    out
 }
 
 /// Coefficients (ascending powers) of f(s) = (C(s) − p)·C'(s), degree 5.

@@ -41,8 +41,9 @@ pub struct Args {
     /// then ignored), for programs written for the stage itself.
     #[arg(long)]
     pub program_in_stage_units: bool,
-    /// Largest distance between an arc (G2/G3) and its cubic approximation, in stage units.
-    /// The default 1e-4 is 0.1 nm on a micrometre stage.
+    /// Largest distance between an arc (G2/G3) and a cubic approximation, in stage units.
+    /// Arcs are exact pieces now, so this only has to be a positive number (kept so that
+    /// existing scripts keep working). The default 1e-4 is 0.1 nm on a micrometre stage.
     #[arg(long, default_value_t = ParseOptions::default().arc_tolerance)]
     pub arc_tolerance: f64,
 }

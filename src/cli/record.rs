@@ -116,8 +116,8 @@ fn toolpath_data(tp: &Toolpath, peak_feed: &[f64]) -> viz::ToolpathData {
         .map(|(seg, &feed)| viz::Piece {
             points: (0..=POINTS_PER_PIECE)
                 .map(|k| {
-                    let s = seg.cubic.len * k as f64 / POINTS_PER_PIECE as f64;
-                    seg.cubic.position(s).into()
+                    let s = seg.curve.len * k as f64 / POINTS_PER_PIECE as f64;
+                    seg.curve.position(s).into()
                 })
                 .collect(),
             feed,

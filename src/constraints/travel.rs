@@ -124,7 +124,7 @@ pub fn check_travel(toolpath: &Toolpath, stage: &Stage) -> Result<(), TravelErro
             .max(toolpath.bounding_box().0.abs().max());
     let boxes = std::iter::once((toolpath.origin, toolpath.origin, start_line)).chain(
         toolpath.segments.iter().map(|s| {
-            let (lo, hi) = s.cubic.bounds();
+            let (lo, hi) = s.curve.bounds();
             (lo, hi, s.meta.line)
         }),
     );

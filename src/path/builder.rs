@@ -1,6 +1,7 @@
 //! Assembles a [`Toolpath`] from pieces in program order, placing rest points.
 
-use super::cubic::Cubic;
+use super::curve::Curve;
+use super::exact_arc::ArcShape;
 use super::toolpath::{RestKind, RestPoint, Segment, SegmentMeta, Toolpath};
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -51,15 +52,17 @@ impl ToolpathBuilder {
     /// piece becomes a `Corner` rest point. At a smooth joint the piece's parameter length is
     /// chosen so that the parametric speed |P'| is continuous: with u̇ continuous, the axis
     /// velocity P'u̇ then has no jump, and pieces of a C2 spline come out C2 in u again (their
-    /// knot-interval ratios are recovered), leaving only the P''' jumps of any cubic chain.
+    /// knot-interval ratios are recovered), leaving only the P''' jumps of a cubic chain.
     /// [`finish`](Self::finish) then scales each smooth run as a whole so that its parameter
     /// length equals its arc length.
-    pub fn push(&mut self, cubic: Option<Cubic>, meta: SegmentMeta) {
-        let Some(mut cubic) = cubic else { return };
+    pub fn push<C: Into<Curve>>(&mut self, piece: Option<C>, meta: SegmentMeta) {
+        let Some(mut piece) = piece.map(Into::into) else {
+            return;
+        };
         let mut matched = false;
         if let Some(prev) = self.segments.last() {
-            let t0 = prev.cubic.tangent(prev.cubic.len);
-            let t1 = cubic.tangent(0.0);
+            let t0 = prev.curve.tangent(prev.curve.len);
+            let t1 = piece.tangent(0.0);
             let angle = t0.dot(&t1).clamp(-1.0, 1.0).acos();
             if angle > self.corner_angle_rad {
                 self.rest(
@@ -68,8 +71,8 @@ impl ToolpathBuilder {
                     },
                     meta.line,
                 );
-            } else if let Some(c) = speed_matched(cubic, prev.cubic.speed(prev.cubic.len)) {
-                cubic = c;
+            } else if let Some(c) = speed_matched(piece, prev.curve.speed(prev.curve.len)) {
+                piece = c;
                 matched = true;
             }
         }
@@ -79,17 +82,22 @@ impl ToolpathBuilder {
         let u_start = self.u();
         self.segments.push(Segment {
             u_start,
-            cubic,
+            curve: piece,
             meta,
         });
     }
 
     pub fn push_line(&mut self, p0: Vector3<f64>, p1: Vector3<f64>, meta: SegmentMeta) {
-        self.push(Cubic::line(p0, p1), meta);
+        self.push(Curve::line(p0, p1), meta);
     }
 
     pub fn push_bezier(&mut self, control: [Vector3<f64>; 4], meta: SegmentMeta) {
-        self.push(Cubic::from_bezier(control), meta);
+        self.push(Curve::bezier(control), meta);
+    }
+
+    /// An exact arc (one piece however many turns it sweeps).
+    pub fn push_arc(&mut self, shape: ArcShape, meta: SegmentMeta) {
+        self.push(Curve::arc(shape), meta);
     }
 
     /// A rest point at the current end of the path.
@@ -137,19 +145,19 @@ impl ToolpathBuilder {
         bounds.push(self.segments.len());
         for run in bounds.windows(2) {
             let pieces = &mut self.segments[run[0]..run[1]];
-            let param: f64 = pieces.iter().map(|s| s.cubic.len).sum();
-            let arc: f64 = pieces.iter().map(|s| s.cubic.arc_length()).sum();
+            let param: f64 = pieces.iter().map(|s| s.curve.len).sum();
+            let arc: f64 = pieces.iter().map(|s| s.curve.arc_length()).sum();
             let factor = arc / param;
             if factor.is_finite() && factor > 0.0 {
                 for s in pieces {
-                    s.cubic = s.cubic.rescaled(s.cubic.len * factor);
+                    s.curve = s.curve.rescaled(s.curve.len * factor);
                 }
             }
         }
         let mut u = 0.0;
         for s in &mut self.segments {
             s.u_start = u;
-            u += s.cubic.len;
+            u += s.curve.len;
         }
         for (r, &k) in self.rest_points.iter_mut().zip(&self.rest_before_segment) {
             r.u = self.segments.get(k).map_or(u, |s| s.u_start);
@@ -157,12 +165,12 @@ impl ToolpathBuilder {
     }
 }
 
-/// `cubic` reparametrised so that its start speed equals `incoming_speed` (`None` where either
+/// `piece` reparametrised so that its start speed equals `incoming_speed` (`None` where either
 /// speed vanishes: a cusp, where no scaling can match).
-fn speed_matched(cubic: Cubic, incoming_speed: f64) -> Option<Cubic> {
-    let start_speed = cubic.speed(0.0);
+fn speed_matched(piece: Curve, incoming_speed: f64) -> Option<Curve> {
+    let start_speed = piece.speed(0.0);
     (incoming_speed > 0.0 && start_speed > 0.0)
-        .then(|| cubic.rescaled(cubic.len * start_speed / incoming_speed))
+        .then(|| piece.rescaled(piece.len * start_speed / incoming_speed))
 }
 
 #[cfg(test)]
@@ -233,7 +241,7 @@ mod tests {
         b.rest(RestKind::Dwell { seconds: 1.0 }, 3);
         b.push_line(p(20.0, 10.0), p(0.0, 10.0), meta(4));
         let tp = b.finish(4);
-        let run1: f64 = tp.segments[..2].iter().map(|s| s.cubic.arc_length()).sum();
+        let run1: f64 = tp.segments[..2].iter().map(|s| s.curve.arc_length()).sum();
         assert_relative_eq!(tp.segments[2].u_start, run1, max_relative = 1e-12);
         assert_relative_eq!(tp.length(), tp.arc_length(), max_relative = 1e-12);
         // The dwell and the corner after it sit at the end of run 1, laid out again.

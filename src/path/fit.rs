@@ -24,9 +24,7 @@ pub fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpath {
     let mut out = toolpath.clone();
     out.origin = toolpath.origin * k + b;
     for seg in &mut out.segments {
-        let [c0, c1, c2, c3] = seg.cubic.c;
-        seg.cubic.c = [c0 * k + b, c1, c2 / k, c3 / (k * k)];
-        seg.cubic.len *= k;
+        seg.curve = seg.curve.transformed(k, b);
         seg.u_start *= k;
     }
     for rest in &mut out.rest_points {

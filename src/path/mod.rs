@@ -1,12 +1,18 @@
-//! The parametric toolpath: a chain of cubic segments in 3-D over one global parameter u,
-//! approximately arc length, with explicit rest points.
+//! The parametric toolpath: a chain of pieces in 3-D (polynomials up to degree 9 and exact
+//! arcs, see [`curve`]) over one global parameter u, approximately arc length, with explicit
+//! rest points.
 
 pub mod builder;
 pub mod cubic;
+pub mod curve;
+pub mod exact_arc;
 pub mod fit;
+pub mod poly;
+pub mod quintic;
 pub mod spline;
 pub mod toolpath;
 
 pub use builder::ToolpathBuilder;
 pub use cubic::Cubic;
+pub use curve::{Curve, Shape};
 pub use toolpath::{BlendMode, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath};

@@ -76,6 +76,8 @@ pub enum SplineError {
     CoincidentPoints { index: usize, next: usize },
     #[error("point {index} is not finite")]
     NotFinite { index: usize },
+    #[error("the quintic spline's system is singular for these points")]
+    Singular,
 }
 
 /// A solved spline: knots, interpolated points and moments (S'' at the knots), n + 1 of each

@@ -1,6 +1,6 @@
 //! The toolpath type: segments on one global parameter u, rest points, evaluation.
 
-use super::cubic::Cubic;
+use super::curve::Curve;
 use crate::kinematics::PathSample;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -14,11 +14,11 @@ pub enum MotionKind {
     Rapid,
     /// G1.
     Linear,
-    /// G2/G3, approximated by cubic pieces.
+    /// G2/G3: exact arcs, helices and spirals.
     Arc,
     /// G5 / G5.1, exact.
     Bezier,
-    /// A spline-path program's interpolating C2 spline.
+    /// A spline-path program's interpolating spline (C2 cubic or C4 quintic).
     Spline,
 }
 
@@ -51,15 +51,15 @@ pub struct SegmentMeta {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
-    /// Global parameter at the segment's start; it spans [u_start, u_start + cubic.len].
+    /// Global parameter at the segment's start; it spans [u_start, u_start + curve.len].
     pub u_start: f64,
-    pub cubic: Cubic,
+    pub curve: Curve,
     pub meta: SegmentMeta,
 }
 
 impl Segment {
     pub fn u_end(&self) -> f64 {
-        self.u_start + self.cubic.len
+        self.u_start + self.curve.len
     }
 }
 
@@ -126,7 +126,7 @@ impl Toolpath {
     /// True arc length of the path (u is only approximately arc length: smooth joints are
     /// speed-matched, see [`crate::path::ToolpathBuilder::push`]).
     pub fn arc_length(&self) -> f64 {
-        self.segments.iter().map(|s| s.cubic.arc_length()).sum()
+        self.segments.iter().map(|s| s.curve.arc_length()).sum()
     }
 
     /// Index of the segment holding u: u_start ≤ u < u_end, the last one for u ≥ length.
@@ -144,10 +144,10 @@ impl Toolpath {
     /// Geometry at u evaluated on segment `index` (one-sided evaluation at joints).
     pub fn sample_in(&self, index: usize, u: f64) -> PathSample {
         let seg = &self.segments[index];
-        let s = (u - seg.u_start).clamp(0.0, seg.cubic.len);
+        let s = (u - seg.u_start).clamp(0.0, seg.curve.len);
         PathSample {
             u,
-            d: seg.cubic.derivatives(s),
+            d: seg.curve.derivatives(s),
             feed_cap: seg.meta.feed_cap,
         }
     }
@@ -157,15 +157,15 @@ impl Toolpath {
             return self.origin;
         }
         let seg = &self.segments[self.locate(u)];
-        seg.cubic
-            .position((u - seg.u_start).clamp(0.0, seg.cubic.len))
+        seg.curve
+            .position((u - seg.u_start).clamp(0.0, seg.curve.len))
     }
 
     /// Axis-aligned bounding box of the whole path (the origin included).
     pub fn bounding_box(&self) -> (Vector3<f64>, Vector3<f64>) {
         self.segments
             .iter()
-            .map(|s| s.cubic.bounds())
+            .map(|s| s.curve.bounds())
             .fold((self.origin, self.origin), |(lo, hi), (a, b)| {
                 (lo.inf(&a), hi.sup(&b))
             })

@@ -69,7 +69,7 @@ impl SampleSet {
                 pts.push((sg.u_start, seg - 1, false));
                 pts.push((sg.u_start, seg, true));
             }
-            for s in geometry_points(&sg.cubic) {
+            for s in geometry_points(&sg.curve) {
                 let u = sg.u_start + s;
                 if u > a && u < b {
                     pts.push((u, seg, false));
@@ -162,19 +162,9 @@ pub(super) fn segment_before(toolpath: &Toolpath, b: f64) -> usize {
     }
 }
 
-/// Local parameters of axis-velocity extrema (P''ᵢ = 0) and curvature maxima on one cubic.
-fn geometry_points(c: &crate::path::Cubic) -> Vec<f64> {
-    let mut out = Vec::new();
-    for axis in 0..3 {
-        // P''ᵢ(s) = 2c₂ + 6c₃s
-        let (c2, c3) = (c.c[2][axis], c.c[3][axis]);
-        if c3 != 0.0 {
-            let s = -c2 / (3.0 * c3);
-            if s > 0.0 && s < c.len {
-                out.push(s);
-            }
-        }
-    }
+/// Local parameters of axis-velocity extrema (P''ᵢ = 0) and curvature maxima on one piece.
+fn geometry_points(c: &crate::path::Curve) -> Vec<f64> {
+    let mut out = c.axis_acceleration_zeros();
     let kappa = |s: f64| {
         let d = c.derivatives(s);
         let n = d[1].norm();

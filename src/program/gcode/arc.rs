@@ -1,5 +1,8 @@
-//! G2/G3 arcs: centre (IJK or R form, LinuxCNC's rules and tolerances) and their approximation
-//! by cubic Bézier pieces within a stated tolerance.
+//! G2/G3 arcs: centre (IJK or R form, LinuxCNC's rules and tolerances), the exact arc piece
+//! the toolpath uses ([`Arc::shape`], see [`crate::path::exact_arc`]: every derivative analytic
+//! and continuous along the whole arc, arc length exact), and, kept for comparison and for
+//! consumers that need polynomials, an approximation by cubic Bézier pieces within a stated
+//! tolerance ([`Arc::pieces`]; their P'' and P''' jump at the internal joints).
 //!
 //! The curve. In the arc plane (axes a, b; normal n) with centre c, start angle θ₀ and signed
 //! sweep Σ (CCW > 0), at fraction f ∈ [0, 1] of the sweep:
@@ -24,6 +27,7 @@
 //! bound of the distance to the curve) is measured, and N grows until the largest is within
 //! the tolerance. First and last control points are the programmed start and end exactly.
 
+use crate::path::exact_arc::ArcShape;
 use nalgebra::Vector3;
 use std::f64::consts::{FRAC_PI_2, TAU};
 
@@ -108,6 +112,30 @@ impl Arc {
         d[b] = dr * s + r * c;
         d[n] = (n1 - n0) / self.sweep;
         (p, d)
+    }
+
+    /// The exact piece: centre, plane axes, start angle, sweep, start radius and the rates of
+    /// radius and normal coordinate per radian.
+    pub fn shape(&self) -> ArcShape {
+        let [a, b, n] = self.axes;
+        let unit = |i: usize| {
+            let mut v = Vector3::zeros();
+            v[i] = 1.0;
+            v
+        };
+        let mut center = Vector3::zeros();
+        center[a] = self.center[0];
+        center[b] = self.center[1];
+        center[n] = self.start[n];
+        ArcShape {
+            center,
+            axes: [unit(a), unit(b), unit(n)],
+            theta0: self.theta0(),
+            sweep: self.sweep,
+            r0: self.r_start(),
+            rho: (self.r_end() - self.r_start()) / self.sweep,
+            nu: (self.end[n] - self.start[n]) / self.sweep,
+        }
     }
 
     /// Distance from `q` to the true curve point at `q`'s own angle, `guess` being the angle

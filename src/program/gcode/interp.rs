@@ -372,12 +372,7 @@ impl<'s> Interp<'s> {
             Motion::Rapid | Motion::Linear => self.builder.push_line(self.pos, end, meta),
             Motion::ArcCw | Motion::ArcCcw => {
                 let arc = self.arc(b, m == Motion::ArcCw, end, at)?;
-                let pieces = arc
-                    .pieces(self.opts.arc_tolerance)
-                    .map_err(|msg| self.error(at, msg, "this arc"))?;
-                for p in pieces {
-                    self.builder.push_bezier(p, meta);
-                }
+                self.builder.push_arc(arc.shape(), meta);
             }
             Motion::Cubic | Motion::Quadratic => {
                 let control = self.spline(b, m, end, at)?;

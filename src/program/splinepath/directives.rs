@@ -9,6 +9,7 @@
 //! | `@feed` | speed > 0, program units per second | none (∞) |
 //! | `@scale` | factor ≠ 0 | 1 |
 //! | `@offset` | x y [z], program units | 0 0 0 |
+//! | `@degree` | `3` (C2 cubic) \| `5` (C4 quintic) | `5` |
 //!
 //! Coordinates map as p ↦ (scale·p + offset)·(unit → stage factor); the feed is converted by
 //! the unit factor only. `clamped` takes the start and end tangent directions (4 numbers in
@@ -24,7 +25,25 @@ use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
 /// Every directive keyword, for "unknown directive" messages.
-pub const KEYWORDS: [&str; 7] = ["units", "curve", "param", "ends", "feed", "scale", "offset"];
+pub const KEYWORDS: [&str; 8] = [
+    "units", "curve", "param", "ends", "feed", "scale", "offset", "degree",
+];
+
+/// The spline's degree without `@degree`: the C4 quintic, whose first discontinuous derivative
+/// (the fifth) no stage limits, so jounce- and crackle-limited stages need not slow down at
+/// knots (measured in notes/smooth.md: NACA 2412 on the built-in stage 1.43 → 1.0x of the
+/// optimum; ringing between points below 1 nm on the example programs).
+pub const DEFAULT_DEGREE: SplineDegree = SplineDegree::Quintic;
+
+/// Which interpolating spline the points make.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SplineDegree {
+    /// C2 cubic (the paper's): S''' jumps at every knot.
+    Cubic,
+    /// C4 quintic: S''' and S'''' continuous.
+    Quintic,
+}
 
 /// What the directives said.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +58,7 @@ pub struct Settings {
     pub feed: Option<f64>,
     pub scale: f64,
     pub offset: Vector3<f64>,
+    pub degree: SplineDegree,
 }
 
 impl Default for Settings {
@@ -51,6 +71,7 @@ impl Default for Settings {
             feed: None,
             scale: 1.0,
             offset: Vector3::zeros(),
+            degree: DEFAULT_DEGREE,
         }
     }
 }
@@ -101,6 +122,7 @@ pub fn apply<'a>(
         "ends" => settings.ends = Some(choice(d, &ENDS)?),
         "feed" => settings.feed = Some(numbers(d, 1, 1, |v| v > 0.0, "a speed > 0")?[0]),
         "scale" => settings.scale = numbers(d, 1, 1, |v| v != 0.0, "a factor ≠ 0")?[0],
+        "degree" => settings.degree = choice(d, &DEGREES)?,
         _ => {
             let v = numbers(d, 2, 3, |_| true, "an offset `x y [z]`")?;
             settings.offset = Vector3::new(v[0], v[1], v.get(2).copied().unwrap_or(0.0));
@@ -120,6 +142,8 @@ const PARAMS: [(&str, Parametrisation); 3] = [
     ("centripetal", Parametrisation::Centripetal),
     ("uniform", Parametrisation::Uniform),
 ];
+const DEGREES: [(&str, SplineDegree); 2] =
+    [("3", SplineDegree::Cubic), ("5", SplineDegree::Quintic)];
 const ENDS: [(&str, EndCondition); 3] = [
     ("natural", EndCondition::Natural),
     ("not-a-knot", EndCondition::NotAKnot),

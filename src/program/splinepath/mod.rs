@@ -23,9 +23,10 @@ pub mod table;
 
 use crate::diag::Diagnostic;
 use crate::path::ToolpathBuilder;
+use crate::path::quintic::QuinticSpline;
 use crate::path::spline::{CubicSpline, EndCondition, SplineError, unit_speed_tangent};
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};
-use directives::Settings;
+use directives::{Settings, SplineDegree};
 use nalgebra::Vector3;
 use syntax::{Statement, offset_in};
 use table::{SourcePoint, TableReader};
@@ -153,11 +154,18 @@ fn read<'a>(
         lines.push(lines[lines.len() - 1]);
     }
     let ends = stage_tangents(ends, &stage_points, &settings);
-    let spline = CubicSpline::interpolate(&stage_points, settings.parametrisation, ends)
-        .map_err(|e| spline_problem(e, &points, source))?;
     let feed_cap = settings.feed.map_or(f64::INFINITY, |f| f * factor);
     let mut builder = ToolpathBuilder::new(options.stage_unit, stage_points[0]);
-    spline.push_to(&mut builder, &lines, feed_cap);
+    let param = settings.parametrisation;
+    let problem = |e| spline_problem(e, &points, source);
+    match settings.degree {
+        SplineDegree::Cubic => CubicSpline::interpolate(&stage_points, param, ends)
+            .map_err(problem)?
+            .push_to(&mut builder, &lines, feed_cap),
+        SplineDegree::Quintic => QuinticSpline::interpolate(&stage_points, param, ends)
+            .map_err(problem)?
+            .push_to(&mut builder, &lines, feed_cap),
+    }
     let last_line = points.last().map_or(1, |p| p.line);
     Ok((builder.finish(last_line), points.len()))
 }
@@ -227,6 +235,11 @@ fn spline_problem<'a>(e: SplineError, points: &[SourcePoint<'a>], source: &'a st
             "point is not finite after scaling",
             "coordinate out of range",
         ),
+        SplineError::Singular => Problem::new(
+            at(0),
+            "the quintic spline cannot be solved for these points",
+            "try `@degree 3`",
+        ),
         SplineError::TooFewPoints { need, got } => Problem::new(
             at(got.saturating_sub(1)),
             format!("a spline path needs at least {need} distinct points, found {got}"),
@@ -295,9 +308,9 @@ mod tests {
         let p = parse("u.txt", src, &nm).unwrap();
         let seg = &p.toolpath.segments[0];
         // (2·0 + 0.001) mm = 1000 nm; (2·0.01 + 0.001) mm = 21000 nm; 0.1 mm/s = 1e5 nm/s.
-        approx::assert_relative_eq!(seg.cubic.start().x, 1000.0, max_relative = 1e-12);
-        approx::assert_relative_eq!(seg.cubic.end().x, 21000.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(seg.curve.start().x, 1000.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(seg.curve.end().x, 21000.0, max_relative = 1e-12);
         approx::assert_relative_eq!(seg.meta.feed_cap, 1e5, max_relative = 1e-12);
-        assert_eq!(p.toolpath.origin, seg.cubic.start());
+        assert_eq!(p.toolpath.origin, seg.curve.start());
     }
 }

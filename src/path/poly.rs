@@ -1,0 +1,173 @@
+//! A polynomial piece of degree ≤ [`MAX_DEGREE`] in 3-D, in power basis over the normalised
+//! parameter t = s/len ∈ [0, 1]:
+//!   P(t) = a₀ + a₁t + … + a_d t^d,   dᵏP/dsᵏ = len⁻ᵏ · Σ_{j≥k} j!/(j−k)! · a_j t^(j−k).
+//! Coefficients in t (not in s) keep the terms of comparable size whatever the piece's length,
+//! and a linear reparametrisation (a new len) changes nothing but len.
+//!
+//! Lines (d = 1), cubic Béziers and C2 spline pieces (d = 3), C4 quintic spline pieces (d = 5)
+//! and the blend curves (d = 9: position and four derivatives prescribed at each end) are all
+//! of this kind.
+
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Highest degree held (a degree-9 Hermite piece fixes P … P'''' at both ends).
+pub const MAX_DEGREE: usize = 9;
+
+/// Coefficients of one polynomial piece in t ∈ [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Poly {
+    /// a₀ … a_d (entries beyond the degree are zero).
+    pub a: [V3; MAX_DEGREE + 1],
+    pub degree: usize,
+}
+
+impl Poly {
+    /// The polynomial with these coefficients (ascending powers of t); trailing exact zeros are
+    /// dropped from the degree. Panics if more than `MAX_DEGREE + 1` are given (a programming
+    /// error, not an input error).
+    pub fn new(coefficients: &[V3]) -> Self {
+        assert!(
+            coefficients.len() <= MAX_DEGREE + 1,
+            "degree above {MAX_DEGREE}"
+        );
+        let mut a = [V3::zeros(); MAX_DEGREE + 1];
+        a[..coefficients.len()].copy_from_slice(coefficients);
+        let degree = (0..coefficients.len())
+            .rev()
+            .find(|&k| a[k] != V3::zeros())
+            .unwrap_or(0);
+        Poly { a, degree }
+    }
+
+    /// A cubic Bézier b₀…b₃ on t ∈ [0, 1].
+    pub fn bezier3(b: [V3; 4]) -> Self {
+        Poly::new(&[
+            b[0],
+            3.0 * (b[1] - b[0]),
+            3.0 * (b[2] - 2.0 * b[1] + b[0]),
+            b[3] - 3.0 * b[2] + 3.0 * b[1] - b[0],
+        ])
+    }
+
+    /// `[P, dP/dt, …, d⁵P/dt⁵]` at t.
+    pub fn derivatives_t(&self, t: f64) -> [V3; 6] {
+        let mut out = [V3::zeros(); 6];
+        for (k, o) in out.iter_mut().enumerate() {
+            if k > self.degree {
+                break;
+            }
+            // Horner on the k-th derivative's coefficients j!/(j−k)!·a_j.
+            let mut acc = V3::zeros();
+            for j in (k..=self.degree).rev() {
+                acc = acc * t + self.a[j] * falling(j, k);
+            }
+            *o = acc;
+        }
+        out
+    }
+
+    pub fn position_t(&self, t: f64) -> V3 {
+        let mut acc = V3::zeros();
+        for j in (0..=self.degree).rev() {
+            acc = acc * t + self.a[j];
+        }
+        acc
+    }
+}
+
+/// j·(j−1)·…·(j−k+1).
+fn falling(j: usize, k: usize) -> f64 {
+    ((j + 1 - k)..=j).map(|x| x as f64).product()
+}
+
+/// The degree-9 polynomial on t ∈ [0, 1] with dᵏP/dtᵏ(0) = start[k] and dᵏP/dtᵏ(1) = end[k],
+/// k = 0…4 (two-point Hermite interpolation; the unique solution of a 10 × 10 system, solved
+/// here in closed form by writing P = Σₖ start[k]·H₀ₖ(t) + end[k]·H₁ₖ(t)).
+pub fn hermite9(start: &[V3; 5], end: &[V3; 5]) -> Poly {
+    // Coefficients of q(t) with the start data: P(t) = T(t) + t⁵·R(t), T the order-4 Taylor
+    // polynomial at 0, R of degree 4 fitted to the end data.
+    let fact = [1.0, 1.0, 2.0, 6.0, 24.0];
+    let mut a = [V3::zeros(); MAX_DEGREE + 1];
+    for k in 0..5 {
+        a[k] = start[k] / fact[k];
+    }
+    let taylor = Poly::new(&a[..5]);
+    let tv = taylor.derivatives_t(1.0);
+    // Residual derivatives at t = 1 that t⁵·R(t) must supply.
+    let e: Vec<V3> = (0..5).map(|k| end[k] - tv[k]).collect();
+    // dᵏ/dtᵏ [t⁵ R(t)] at t = 1 = Σ_{i≤k} C(k,i)·(5)_(k−i)·R⁽ⁱ⁾(1), (5)_m falling factorial.
+    // Solve for R⁽ⁱ⁾(1) in order (lower triangular, diagonal 1).
+    let mut r = [V3::zeros(); 5];
+    for k in 0..5 {
+        let mut acc = e[k];
+        for (i, ri) in r.iter().enumerate().take(k) {
+            acc -= *ri * (binomial(k, i) * falling(5, k - i));
+        }
+        r[k] = acc;
+    }
+    // R(t) = Σᵢ R⁽ⁱ⁾(1)/i!·(t − 1)ⁱ, expanded into powers of t and shifted by t⁵.
+    for (i, ri) in r.iter().enumerate() {
+        let c = *ri / fact[i];
+        for j in 0..=i {
+            let sign = if (i - j) % 2 == 0 { 1.0 } else { -1.0 };
+            a[5 + j] += c * (binomial(i, j) * sign);
+        }
+    }
+    Poly::new(&a)
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    falling(n, k) / falling(k, k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn hermite9_meets_its_end_data() {
+        let v = |x: f64, y: f64| V3::new(x, y, 0.5 * x - y);
+        let start = [
+            v(1.0, 2.0),
+            v(3.0, -1.0),
+            v(0.5, 0.25),
+            v(-2.0, 1.0),
+            v(4.0, 0.0),
+        ];
+        let end = [
+            v(-1.0, 0.0),
+            v(0.0, 2.0),
+            v(1.0, 1.0),
+            v(3.0, -3.0),
+            v(0.0, 7.0),
+        ];
+        let p = hermite9(&start, &end);
+        let d0 = p.derivatives_t(0.0);
+        let d1 = p.derivatives_t(1.0);
+        for k in 0..5 {
+            assert_relative_eq!(d0[k], start[k], epsilon = 1e-9);
+            assert_relative_eq!(d1[k], end[k], epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let p = Poly::new(&[
+            V3::new(1.0, 0.0, 0.0),
+            V3::new(0.0, 2.0, 0.0),
+            V3::new(0.0, 0.0, 3.0),
+            V3::new(1.0, 1.0, 1.0),
+            V3::new(-1.0, 0.5, 0.0),
+            V3::new(0.3, 0.0, -0.2),
+        ]);
+        let h = 1e-5;
+        let t = 0.37;
+        let d = p.derivatives_t(t);
+        let fd = (p.derivatives_t(t + h)[3] - p.derivatives_t(t - h)[3]) / (2.0 * h);
+        assert_relative_eq!(d[4], fd, epsilon = 1e-7);
+        assert_relative_eq!(d[0], p.position_t(t), epsilon = 1e-15);
+    }
+}
