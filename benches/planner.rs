@@ -71,6 +71,7 @@ fn stage(jerk: Option<f64>) -> Stage {
         units: LengthUnit::Um,
         sample_rate_hz: 20_000.0,
         feed: None,
+        blend_tolerance: None,
         axes: [Some(axis.clone()), Some(axis), None],
     }
 }

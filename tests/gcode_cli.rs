@@ -25,7 +25,7 @@ const SQUARE: &str = "G21 G90 F600 S1000\nG1 X0.01\nY0.01\nX0\nY0\nM2\n";
 
 #[test]
 fn text_summary_from_stdin() {
-    let out = nanofeed(&["parse", "-"], SQUARE);
+    let out = nanofeed(&["parse", "-", "--exact"], SQUARE);
     assert_eq!(out.status.code(), Some(0));
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(stdout.contains("program: <stdin> (G-code)"), "{stdout}");
@@ -42,7 +42,10 @@ fn text_summary_from_stdin() {
 
 #[test]
 fn json_summary_has_stable_fields() {
-    let out = nanofeed(&["parse", "-", "--json", "--stage-unit", "nm"], SQUARE);
+    let out = nanofeed(
+        &["parse", "-", "--json", "--exact", "--stage-unit", "nm"],
+        SQUARE,
+    );
     assert_eq!(out.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["kind"], "g_code");

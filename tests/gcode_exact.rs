@@ -15,6 +15,7 @@ const ENDPOINT_EPS: f64 = 1e-12;
 fn stage_units() -> ParseOptions {
     ParseOptions {
         program_in_stage_units: true,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     }
 }

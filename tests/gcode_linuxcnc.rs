@@ -133,6 +133,7 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
     let opts = ParseOptions {
         stage_unit: LengthUnit::Mm,
         arc_tolerance: 1e-7,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     };
     let p = parse_program(name, src, &opts).unwrap_or_else(|d| panic!("{d}"));

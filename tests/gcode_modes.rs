@@ -13,7 +13,12 @@ fn parse_with(src: &str, opts: &ParseOptions) -> ParsedProgram {
 }
 
 fn parse(src: &str) -> ParsedProgram {
-    parse_with(src, &ParseOptions::default())
+    // The geometry as programmed (no G64 blending).
+    let exact = ParseOptions {
+        exact: true,
+        ..ParseOptions::default()
+    };
+    parse_with(src, &exact)
 }
 
 fn end(p: &ParsedProgram) -> Vector3<f64> {
@@ -36,6 +41,7 @@ fn units_convert_to_the_stage_unit() {
     for (src, unit, x, feed) in table {
         let opts = ParseOptions {
             stage_unit: unit,
+            exact: true, // the geometry as programmed (no G64 blending)
             ..ParseOptions::default()
         };
         let p = parse_with(src, &opts);
@@ -56,6 +62,7 @@ fn units_convert_to_the_stage_unit() {
 fn program_in_stage_units_ignores_g20_g21() {
     let opts = ParseOptions {
         program_in_stage_units: true,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     };
     let p = parse_with("G20 G1 X7 F60\nG21 Y3\n", &opts);
@@ -67,6 +74,7 @@ fn program_in_stage_units_ignores_g20_g21() {
 fn incremental_mode_adds_up() {
     let opts = ParseOptions {
         program_in_stage_units: true,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     };
     let p = parse_with("G1 X1 F60\nG91 X2 Y1\nX-1\nG90 Z5\n", &opts);
@@ -94,6 +102,7 @@ fn axis_words_alone_repeat_the_motion_mode() {
 fn path_control_is_recorded() {
     let opts = ParseOptions {
         program_in_stage_units: true,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     };
     let p = parse_with("G1 X1 F60\nG64 P0.5 Q0.25 X2 Y1\nG64 X3\nG61 X4\n", &opts);
@@ -101,7 +110,11 @@ fn path_control_is_recorded() {
     assert_eq!(
         blends,
         vec![
-            BlendMode::ExactPath,
+            // Before any G61/G64: LinuxCNC's default continuous mode.
+            BlendMode::Blend {
+                p_tolerance: None,
+                q_tolerance: None
+            },
             BlendMode::Blend {
                 p_tolerance: Some(0.5),
                 q_tolerance: Some(0.25)
@@ -209,6 +222,7 @@ fn program_structure() {
         "G0X +0. 12 34Y 7",
         &ParseOptions {
             program_in_stage_units: true,
+            exact: true, // the geometry as programmed (no G64 blending)
             ..ParseOptions::default()
         },
     );
@@ -234,6 +248,7 @@ fn bad_options_are_an_error() {
     for tol in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let opts = ParseOptions {
             arc_tolerance: tol,
+            exact: true, // the geometry as programmed (no G64 blending)
             ..ParseOptions::default()
         };
         assert!(gcode::parse("t", "G1 X1", &opts).is_err());

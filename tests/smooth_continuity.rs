@@ -36,7 +36,8 @@ fn worst_joint_jump(tp: &Toolpath, order: usize, floor: f64) -> f64 {
 
 #[test]
 fn a_circle_of_quarter_arcs_has_no_derivative_jumps() {
-    let src = "G0 X80 Y50\nG2 X50 Y20 I-30 F210\nG2 X20 Y50 J30\nG2 X50 Y80 I30\nG2 X80 Y50 J-30\n";
+    let src =
+        "G61\nG0 X80 Y50\nG2 X50 Y20 I-30 F210\nG2 X20 Y50 J30\nG2 X50 Y80 I30\nG2 X80 Y50 J-30\n";
     let tp = parse("c.ngc", src);
     assert_eq!(tp.segments.len(), 5, "one piece per arc");
     // Joints 2..4 are arc–arc; the first is the line–arc corner (a rest point).
@@ -57,7 +58,7 @@ fn a_circle_of_quarter_arcs_has_no_derivative_jumps() {
 #[test]
 fn helix_and_spiral_derivatives_match_finite_differences() {
     // A helix of 2 turns plus a spiral (end radius 0.1 % off, LinuxCNC's tolerance).
-    let src = "G0 X80 Y50\nG3 X80 Y50 Z5 I-30 P2 F60\nG3 X50 Y80.03 I-30\n";
+    let src = "G61\nG0 X80 Y50\nG3 X80 Y50 Z5 I-30 P2 F60\nG3 X50 Y80.03 I-30\n";
     let tp = parse("h.ngc", src);
     let helix = &tp.segments[1];
     let pitch = 5.0 / (2.0 * TAU);

@@ -32,6 +32,7 @@ mod reference_line;
 mod reference_piezo;
 mod reference_random;
 mod rerun_cli;
+mod smooth_blend;
 mod smooth_continuity;
 mod splinepath_errors;
 mod splinepath_programs;

@@ -14,7 +14,8 @@ pub struct Args {
     /// Stage description (TOML); the built-in stage when absent.
     #[arg(long)]
     pub stage: Option<PathBuf>,
-    /// Also report the largest distance of any sample from this program's path.
+    /// Also report the largest distance of any sample from this program's path as programmed
+    /// (the polyline and arcs as written: blends and smoothing are not applied to it).
     #[arg(long)]
     pub program: Option<String>,
     #[command(flatten)]
@@ -29,7 +30,11 @@ pub fn run(args: Args) -> Result<Outcome> {
     let toolpath = match &args.program {
         Some(p) => {
             let options = nanofeed::pipeline::JobOptions {
-                parse: parse_options(&stage, &args.program_args),
+                // The programmed geometry as written: no blends, no smoothing.
+                parse: nanofeed::program::ParseOptions {
+                    exact: true,
+                    ..parse_options(&stage, &args.program_args)
+                },
                 scaling: scaling(&args.program_args),
                 ..Default::default()
             };

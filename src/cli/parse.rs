@@ -8,7 +8,10 @@
 //! cubic pieces), `length` (arc length, stage units), `parameter_length` (the range of u, which
 //! rest points are given in; within about 1 % of the arc length), `bounding_box`
 //! ({min: [x, y, z], max: [x, y, z]}, origin included), `rest_points` ([{u, line, kind, and
-//! angle_deg for "corner" / seconds for "dwell"}]), `warnings` ([{line, col, message}]).
+//! angle_deg for "corner" / seconds for "dwell"}]), `warnings` ([{line, col, message}]),
+//! `max_deviation` (largest measured distance of the toolpath from the programmed path, stage
+//! units: blends and smoothed runs; 0 on the exact path) and `deviations` ([{line, deviation}],
+//! one per blend or smoothed run).
 
 use super::Outcome;
 use anyhow::Context;
@@ -46,6 +49,13 @@ pub struct Args {
     /// existing scripts keep working). The default 1e-4 is 0.1 nm on a micrometre stage.
     #[arg(long, default_value_t = ParseOptions::default().arc_tolerance)]
     pub arc_tolerance: f64,
+    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
+    /// mode (default 100 nm).
+    #[arg(long)]
+    pub blend_tolerance: Option<f64>,
+    /// Exact path: no corner blending or smoothing anywhere (every corner stops).
+    #[arg(long)]
+    pub exact: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -109,6 +119,8 @@ struct Summary<'a> {
     bounding_box: BoundingBox,
     rest_points: Vec<RestJson>,
     warnings: Vec<WarningJson>,
+    max_deviation: f64,
+    deviations: &'a [nanofeed::path::BlockDeviation],
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -190,6 +202,8 @@ fn summary<'a>(name: &'a str, p: &'a ParsedProgram) -> Summary<'a> {
                 message: d.message.clone(),
             })
             .collect(),
+        max_deviation: tp.max_deviation(),
+        deviations: &tp.deviations,
     }
 }
 
@@ -222,6 +236,14 @@ fn write_text(out: &mut impl Write, s: &Summary) -> std::io::Result<()> {
         "bounding box: x [{:.6}, {:.6}]  y [{:.6}, {:.6}]  z [{:.6}, {:.6}] {u}",
         a[0], b[0], a[1], b[1], a[2], b[2]
     )?;
+    if !s.deviations.is_empty() {
+        writeln!(
+            out,
+            "deviation from the programmed path: {:.6} {u} at most ({} blends)",
+            s.max_deviation,
+            s.deviations.len()
+        )?;
+    }
     writeln!(out, "rest points: {}", s.rest_points.len())?;
     for r in s.rest_points.iter().take(TEXT_REST_POINTS) {
         writeln!(
@@ -247,6 +269,8 @@ pub fn run(args: Args) -> anyhow::Result<Outcome> {
         stage_unit: args.stage_unit.into(),
         program_in_stage_units: args.program_in_stage_units,
         arc_tolerance: args.arc_tolerance,
+        blend_tolerance: args.blend_tolerance,
+        exact: args.exact,
     };
     let (name, text) = read_program(&args.program)?;
     let parsed = parse_program(&name, &text, &options)?;

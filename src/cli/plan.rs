@@ -48,6 +48,13 @@ pub struct ProgramArgs {
     /// Scale the program to fill 90 % of the stage travel and centre it there.
     #[arg(long)]
     pub fit: bool,
+    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
+    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
+    #[arg(long)]
+    pub blend_tolerance: Option<f64>,
+    /// Exact path: no corner blending or smoothing anywhere (every corner stops).
+    #[arg(long)]
+    pub exact: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -240,6 +247,8 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
     ParseOptions {
         stage_unit: stage.units,
         program_in_stage_units: args.program_in_stage_units,
+        blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
+        exact: args.exact,
         ..ParseOptions::default()
     }
 }

@@ -11,7 +11,10 @@
 //!             "util_c": …|null, "util_piezo": …|null}, …],
 //!   "max_utilisation": largest utilisation of any limit (every order, piezo, feed),
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
-//!   "planning_s": wall time of the planner, "warnings": [...], "repairs": [...] }
+//!   "planning_s": wall time of the planner, "warnings": [...], "repairs": [...],
+//!   "max_path_deviation": largest measured distance of the planned toolpath from the
+//!     programmed one (blends, smoothed runs; 0 on the exact path), stage units,
+//!   "deviations": [{"line": 12, "deviation": …}, …] (one per blend or smoothed run) }
 //! ```
 //! Peaks and utilisations are measured exactly as `nanofeed check` measures them, on the
 //! emitted samples (backward differences Δⁿx/Tⁿ; the feed as |Δx|/T): the report and `check`
@@ -69,6 +72,8 @@ pub struct PlanReport {
     pub planning_s: f64,
     pub warnings: Vec<String>,
     pub repairs: Vec<String>,
+    pub max_path_deviation: f64,
+    pub deviations: Vec<crate::path::BlockDeviation>,
 }
 
 impl PlanReport {
@@ -144,6 +149,8 @@ impl PlanReport {
             planning_s: plan.planning_s,
             warnings: verified.warnings().to_vec(),
             repairs: verified.repairs().to_vec(),
+            max_path_deviation: verified.toolpath().max_deviation(),
+            deviations: verified.toolpath().deviations.clone(),
         }
     }
 

@@ -1,8 +1,11 @@
 //! Assembles a [`Toolpath`] from pieces in program order, placing rest points.
 
+use super::blend::{self, MAX_BLEND_TURN_RAD};
 use super::curve::Curve;
 use super::exact_arc::ArcShape;
-use super::toolpath::{RestKind, RestPoint, Segment, SegmentMeta, Toolpath};
+use super::toolpath::{
+    BlendMode, BlockDeviation, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+};
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
@@ -23,6 +26,10 @@ pub struct ToolpathBuilder {
     /// Indices of the segments that start a smooth run (after a corner or at the start).
     run_starts: Vec<usize>,
     corner_angle_rad: f64,
+    /// Tolerance for G64 without P (and for programs with no path-control mode); `None`:
+    /// no blending at all (`--exact`).
+    blend_default: Option<f64>,
+    deviations: Vec<BlockDeviation>,
 }
 
 impl ToolpathBuilder {
@@ -35,7 +42,16 @@ impl ToolpathBuilder {
             rest_before_segment: Vec::new(),
             run_starts: Vec::new(),
             corner_angle_rad: CORNER_ANGLE_RAD,
+            blend_default: None,
+            deviations: Vec::new(),
         }
+    }
+
+    /// Blends joints of G64 pieces ([`super::blend`]) on [`finish`](Self::finish), with
+    /// `default_tolerance` where G64 gave no P. Without this call nothing is blended.
+    pub fn with_blending(mut self, default_tolerance: f64) -> Self {
+        self.blend_default = Some(default_tolerance);
+        self
     }
 
     pub fn with_corner_angle(mut self, radians: f64) -> Self {
@@ -109,6 +125,9 @@ impl ToolpathBuilder {
 
     /// Closes the path: `Start` at 0 and `End` at the length are added.
     pub fn finish(mut self, last_line: usize) -> Toolpath {
+        if let Some(default) = self.blend_default {
+            self.blend_joints(default);
+        }
         self.normalise_runs();
         let end = self.u();
         self.rest_points.insert(
@@ -131,7 +150,101 @@ impl ToolpathBuilder {
             segments: self.segments,
             rest_points: self.rest_points,
             origin: self.origin,
+            deviations: self.deviations,
         }
+    }
+}
+
+impl ToolpathBuilder {
+    /// The tolerance that applies at the joint before segment k, if it may be blended.
+    fn joint_tolerance(&self, k: usize, default: f64) -> Option<f64> {
+        let (a, b) = (&self.segments[k - 1], &self.segments[k]);
+        let BlendMode::Blend { p_tolerance, .. } = a.meta.blend else {
+            return None;
+        };
+        let tol = p_tolerance.unwrap_or(default);
+        let rests_here = self
+            .rest_before_segment
+            .iter()
+            .zip(&self.rest_points)
+            .filter(|(i, _)| **i == k);
+        let only_corners = rests_here
+            .into_iter()
+            .all(|(_, r)| matches!(r.kind, RestKind::Corner { .. }));
+        (tol > 0.0
+            && only_corners
+            && blend::turn(a, b) < MAX_BLEND_TURN_RAD
+            && blend::needs_blend(a, b))
+        .then_some(tol)
+    }
+
+    /// Replaces every blendable joint by a blend piece; corners there stop being rests and the
+    /// two runs they separated become one.
+    fn blend_joints(&mut self, default: f64) {
+        let n = self.segments.len();
+        let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
+        for (k, slot) in blends.iter_mut().enumerate().take(n).skip(1) {
+            let Some(tol) = self.joint_tolerance(k, default) else {
+                continue;
+            };
+            let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
+            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol);
+        }
+        if blends.iter().all(Option::is_none) {
+            return;
+        }
+        let run_start: Vec<bool> = (0..n).map(|i| self.run_starts.contains(&i)).collect();
+        let mut segments = Vec::with_capacity(n * 2);
+        let mut new_index = Vec::with_capacity(n + 1);
+        let mut run_starts = Vec::new();
+        for (i, seg) in self.segments.iter().enumerate() {
+            if let Some(bl) = &blends[i] {
+                let prev = &self.segments[i - 1];
+                let meta = SegmentMeta {
+                    feed_cap: prev.meta.feed_cap.min(seg.meta.feed_cap),
+                    ..prev.meta
+                };
+                segments.push(Segment {
+                    u_start: 0.0,
+                    curve: bl.curve,
+                    meta,
+                });
+                self.deviations.push(BlockDeviation {
+                    line: prev.meta.line,
+                    deviation: bl.deviation,
+                });
+            } else if run_start[i] {
+                run_starts.push(segments.len());
+            }
+            new_index.push(segments.len());
+            let s0 = blends[i].as_ref().map_or(0.0, |b| b.cut_out);
+            let s1 = seg.curve.len - blends[i + 1].as_ref().map_or(0.0, |b| b.cut_in);
+            if s1 - s0 <= SAME_POINT_U * seg.curve.len.max(1.0) {
+                // Two blends took half each: nothing of the piece is left.
+                continue;
+            }
+            let curve = if s0 > 0.0 || s1 < seg.curve.len {
+                seg.curve.sub(s0, s1)
+            } else {
+                seg.curve
+            };
+            segments.push(Segment { curve, ..*seg });
+        }
+        new_index.push(segments.len());
+        let mut rests = Vec::with_capacity(self.rest_points.len());
+        let mut before = Vec::with_capacity(self.rest_points.len());
+        for (r, &k) in self.rest_points.iter().zip(&self.rest_before_segment) {
+            let blended = blends.get(k).is_some_and(Option::is_some);
+            if blended && matches!(r.kind, RestKind::Corner { .. }) {
+                continue;
+            }
+            rests.push(*r);
+            before.push(new_index[k]);
+        }
+        self.segments = segments;
+        self.rest_points = rests;
+        self.rest_before_segment = before;
+        self.run_starts = run_starts;
     }
 }
 

@@ -140,6 +140,28 @@ impl Curve {
         }
     }
 
+    /// The part over s ∈ [s0, s1] as a piece over [0, s1 − s0] (the same parametric speed).
+    pub fn sub(&self, s0: f64, s1: f64) -> Self {
+        let shape = match self.shape {
+            Shape::Poly(p) => Shape::Poly(p.sub(s0 / self.len, s1 / self.len)),
+            Shape::Arc(a) => {
+                let phi0 = a.sweep * s0 / self.len;
+                let phi1 = a.sweep * s1 / self.len;
+                Shape::Arc(ArcShape {
+                    center: a.center + a.axes[2] * (a.nu * phi0),
+                    theta0: a.theta0 + phi0,
+                    sweep: phi1 - phi0,
+                    r0: a.r0 + a.rho * phi0,
+                    ..a
+                })
+            }
+        };
+        Curve {
+            len: s1 - s0,
+            shape,
+        }
+    }
+
     /// `[P, P', P'', P''', P'''', P⁽⁵⁾]` at local parameter s.
     pub fn derivatives(&self, s: f64) -> [V3; 6] {
         let (mut d, k) = match &self.shape {
@@ -323,6 +345,54 @@ mod tests {
         let ((a, b), (c, d)) = (curve.bounds(), cubic.bounds());
         assert_relative_eq!(a, c, epsilon = 1e-12);
         assert_relative_eq!(b, d, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn sub_pieces_are_the_same_curve() {
+        let p = Curve::poly(hermite_sample()).unwrap();
+        let arc = Curve::arc(ArcShape {
+            center: V3::new(1.0, 2.0, 3.0),
+            axes: [V3::y(), V3::z(), V3::x()],
+            theta0: 0.5,
+            sweep: 2.0,
+            r0: 4.0,
+            rho: 0.002,
+            nu: 0.3,
+        })
+        .unwrap();
+        for c in [p, arc] {
+            let (s0, s1) = (0.2 * c.len, 0.7 * c.len);
+            let sub = c.sub(s0, s1);
+            for f in [0.0, 0.3, 1.0] {
+                let (a, b) = (
+                    sub.derivatives(f * sub.len),
+                    c.derivatives(s0 + f * (s1 - s0)),
+                );
+                for k in 0..6 {
+                    assert_relative_eq!(a[k], b[k], epsilon = 1e-9 * b[k].norm().max(1.0));
+                }
+            }
+        }
+    }
+
+    fn hermite_sample() -> Poly {
+        let v = |x: f64, y: f64| V3::new(x, y, x * y);
+        crate::path::poly::hermite9(
+            &[
+                v(0.0, 0.0),
+                v(1.0, 0.2),
+                v(0.0, 1.0),
+                v(0.3, 0.0),
+                v(0.0, 0.0),
+            ],
+            &[
+                v(1.0, 1.0),
+                v(0.0, 1.0),
+                v(-1.0, 0.0),
+                v(0.0, 0.0),
+                v(0.1, 0.0),
+            ],
+        )
     }
 
     #[test]

@@ -30,6 +30,9 @@ pub fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpath {
     for rest in &mut out.rest_points {
         rest.u *= k;
     }
+    for d in &mut out.deviations {
+        d.deviation *= k;
+    }
     out
 }
 

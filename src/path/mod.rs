@@ -2,6 +2,7 @@
 //! arcs, see [`curve`]) over one global parameter u, approximately arc length, with explicit
 //! rest points.
 
+pub mod blend;
 pub mod builder;
 pub mod cubic;
 pub mod curve;
@@ -15,4 +16,6 @@ pub mod toolpath;
 pub use builder::ToolpathBuilder;
 pub use cubic::Cubic;
 pub use curve::{Curve, Shape};
-pub use toolpath::{BlendMode, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath};
+pub use toolpath::{
+    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+};

@@ -68,6 +68,25 @@ impl Poly {
         out
     }
 
+    /// The same curve on [t0, t1] reparametrised to [0, 1]: a'ₖ = (t1 − t0)ᵏ·Σ_{j≥k} C(j, k)·a_j·t0^(j−k).
+    pub fn sub(&self, t0: f64, t1: f64) -> Self {
+        let dt = t1 - t0;
+        let mut a = [V3::zeros(); MAX_DEGREE + 1];
+        let mut step = 1.0;
+        for (k, ak) in a.iter_mut().enumerate().take(self.degree + 1) {
+            let mut acc = V3::zeros();
+            for j in (k..=self.degree).rev() {
+                acc = acc * t0 + self.a[j] * binomial(j, k);
+            }
+            *ak = acc * step;
+            step *= dt;
+        }
+        Poly {
+            a,
+            degree: self.degree,
+        }
+    }
+
     pub fn position_t(&self, t: f64) -> V3 {
         let mut acc = V3::zeros();
         for j in (0..=self.degree).rev() {

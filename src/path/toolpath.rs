@@ -115,9 +115,28 @@ pub struct Toolpath {
     pub rest_points: Vec<RestPoint>,
     /// Where the tool is before the first move (and all the time if there is none).
     pub origin: Vector3<f64>,
+    /// Measured distances of blends and smoothed runs from the programmed path, per block.
+    pub deviations: Vec<BlockDeviation>,
+}
+
+/// How far the toolpath leaves the programmed path because of one blend or smoothed run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BlockDeviation {
+    /// 1-based source line of the block whose end was blended (or the run's first line).
+    pub line: usize,
+    /// Largest measured distance from the programmed geometry (stage units).
+    pub deviation: f64,
 }
 
 impl Toolpath {
+    /// Largest recorded deviation from the programmed path (0 when nothing was blended).
+    pub fn max_deviation(&self) -> f64 {
+        self.deviations
+            .iter()
+            .map(|d| d.deviation)
+            .fold(0.0, f64::max)
+    }
+
     /// Total parameter length (≈ arc length).
     pub fn length(&self) -> f64 {
         self.segments.last().map_or(0.0, Segment::u_end)

@@ -18,6 +18,28 @@ pub struct ParseOptions {
     /// units. Arcs are exact pieces ([`crate::path::exact_arc`]); the value is checked but
     /// only [`crate::program::gcode::arc::Arc::pieces`] uses it.
     pub arc_tolerance: f64,
+    /// Path tolerance of G64 without P and of programs that set no path-control mode
+    /// (LinuxCNC's default is continuous mode), in stage units; `None`:
+    /// [`DEFAULT_BLEND_TOLERANCE_NM`] in the stage unit.
+    pub blend_tolerance: Option<f64>,
+    /// No blending or smoothing anywhere: every corner stops (`--exact`).
+    pub exact: bool,
+}
+
+/// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
+/// of a piezo stage at mm/s. Measured (notes/smooth.md): tighter blends of a 90° corner are
+/// so sharp that passing them is slower than stopping (a 60 µm square at 3.5 mm/s: exact stops
+/// 0.196 s; blended within 10 nm 0.255 s, 30 nm 0.206 s, 100 nm 0.180 s, 1 µm 0.148 s), while
+/// gentle corners (dense G1 curves) gain at any tolerance.
+pub const DEFAULT_BLEND_TOLERANCE_NM: f64 = 100.0;
+
+impl ParseOptions {
+    /// The default blend tolerance in stage units.
+    pub fn blend_tolerance_stage(&self) -> f64 {
+        self.blend_tolerance.unwrap_or_else(|| {
+            DEFAULT_BLEND_TOLERANCE_NM * LengthUnit::Nm.factor_to(self.stage_unit)
+        })
+    }
 }
 
 impl Default for ParseOptions {
@@ -27,6 +49,8 @@ impl Default for ParseOptions {
             program_in_stage_units: false,
             // 0.1 nm on a micrometre stage.
             arc_tolerance: 1e-4,
+            blend_tolerance: None,
+            exact: false,
         }
     }
 }

@@ -30,6 +30,9 @@ pub struct Stage {
     pub sample_rate_hz: f64,
     /// Optional cap on the tangential speed |v| (units/s), on top of programmed F words.
     pub feed: Option<f64>,
+    /// Path tolerance for G64 without P and for programs with no path-control mode (stage
+    /// units); `None`: [`crate::program::DEFAULT_BLEND_TOLERANCE_NM`].
+    pub blend_tolerance: Option<f64>,
     /// x, y, z; an absent axis must not move.
     pub axes: [Option<Axis>; 3],
 }

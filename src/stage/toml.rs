@@ -5,6 +5,7 @@
 //! units = "um"              # "nm" | "um" | "mm"
 //! sample_rate_hz = 20000    # servo rate, > 0
 //! feed = 4000.0             # optional cap on the tangential speed, > 0
+//! blend_tolerance = 0.01    # optional G64 default path tolerance (stage units), > 0
 //! [axes.x]                  # x, y, z; at least one; an absent axis must not move
 //! travel = [0.0, 100.0]     # min < max
 //! velocity = 3000.0         # > 0
@@ -61,6 +62,7 @@ struct RawStage {
     units: Spanned<String>,
     sample_rate_hz: Spanned<f64>,
     feed: Option<Spanned<f64>>,
+    blend_tolerance: Option<Spanned<f64>>,
     axes: Spanned<RawAxes>,
 }
 
@@ -178,6 +180,7 @@ impl Stage {
         let units = parse_units(&ctx, &raw.units)?;
         let sample_rate_hz = ctx.positive("sample_rate_hz", &raw.sample_rate_hz)?;
         let feed = ctx.optional_positive("feed", &raw.feed)?;
+        let blend_tolerance = ctx.optional_positive("blend_tolerance", &raw.blend_tolerance)?;
         let axes_span = raw.axes.span();
         let raw_axes = raw.axes.into_inner();
         let mut axes = [None, None, None];
@@ -198,6 +201,7 @@ impl Stage {
             units,
             sample_rate_hz,
             feed,
+            blend_tolerance,
             axes,
         })
     }

@@ -136,6 +136,7 @@ pub fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
         units: LengthUnit::Um,
         sample_rate_hz: rate_hz,
         feed: None,
+        blend_tolerance: None,
         axes: [Some(axis.clone()), Some(axis), None],
     }
 }

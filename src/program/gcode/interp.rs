@@ -5,7 +5,8 @@
 //! State at the start: position (0, 0, 0) in program coordinates (there are no work offsets,
 //! so program and machine coordinates agree; whether that is inside the stage's travel is
 //! checked later, against the stage), G21 millimetres, G90, G91.1, G17, G94, no motion mode,
-//! no feed, G61 exact path. Coordinates are converted to the stage unit as they are read,
+//! no feed, G64 continuous mode with the default blend tolerance (LinuxCNC's default mode;
+//! `ParseOptions::exact` turns blending off). Coordinates are converted to the stage unit as they are read,
 //! so G20/G21 may change anywhere.
 
 use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane};
@@ -50,6 +51,15 @@ pub struct Interp<'s> {
 
 type Res = Result<(), Diagnostic>;
 
+/// The builder blends G64 joints unless the options ask for the exact path.
+fn blending(opts: &ParseOptions, b: ToolpathBuilder) -> ToolpathBuilder {
+    if opts.exact {
+        b
+    } else {
+        b.with_blending(opts.blend_tolerance_stage())
+    }
+}
+
 impl<'s> Interp<'s> {
     pub fn new(name: &'s str, source: &'s str, opts: &ParseOptions) -> Self {
         Interp {
@@ -63,11 +73,14 @@ impl<'s> Interp<'s> {
             plane: Plane::Xy,
             motion: None,
             feed: None,
-            path: PathControl::ExactPath,
+            path: PathControl::Blend,
             blend_p: None,
             blend_q: None,
             prev_pq: None,
-            builder: ToolpathBuilder::new(opts.stage_unit, Vector3::zeros()),
+            builder: blending(
+                opts,
+                ToolpathBuilder::new(opts.stage_unit, Vector3::zeros()),
+            ),
             warnings: Vec::new(),
             warned: HashSet::new(),
             blocks: 0,
