@@ -162,7 +162,8 @@ proptest! {
         // As written with 6 decimals.
         let round = |v: f64| (v * 1e6).round() / 1e6;
         let pts: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (round(x), round(y))).collect();
-        let mut src = format!("G64 P{tol}\nG0 X{:.6} Y{:.6}\n", pts[0].0, pts[0].1);
+        // Q0: blends only (no smoothing of nearly straight runs).
+        let mut src = format!("G64 P{tol} Q0\nG0 X{:.6} Y{:.6}\n", pts[0].0, pts[0].1);
         for (x, y) in &pts[1..] {
             src += &format!("G1 X{x:.6} Y{y:.6} F120\n");
         }
@@ -226,4 +227,78 @@ fn the_planned_square_passes_check_against_the_programmed_square() {
     // Against the programmed square (not the blended path): the blends' 0.1 µm shows.
     assert!(dev <= 0.1 && dev > 0.05, "{dev}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A smooth closed curve (an ellipse with a ripple) sampled by `n` G1 moves, G64 P Q = `tol`.
+fn dense_curve(n: usize, tol: f64, ripple: f64) -> String {
+    let p = |k: usize| {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        let r = 1.0 + ripple * (3.0 * a).cos();
+        (50.0 + 35.0 * r * a.cos(), 50.0 + 25.0 * r * a.sin())
+    };
+    let (x0, y0) = p(0);
+    let mut src = format!("G61\nG0 X{x0:.6} Y{y0:.6}\nG64 P{tol} Q{tol}\n");
+    for k in 1..=n {
+        let (x, y) = p(k % n);
+        src += &format!("G1 X{x:.6} Y{y:.6} F210\n");
+    }
+    src
+}
+
+proptest! {
+    #![proptest_config(crate::util::proptest_config(24))]
+
+    #[test]
+    fn smoothed_g1_runs_stay_within_q_and_are_c4(
+        n in 60usize..240,
+        tol_exp in -2.0..-0.5f64,
+        ripple in 0.0..0.15f64,
+    ) {
+        let tol = 10f64.powf(tol_exp);
+        let src = dense_curve(n, tol, ripple);
+        let tp = parse(&src, false);
+        let exact = parse(&src, true);
+        let dev = distance_from(&tp, &exact, 60);
+        prop_assert!(dev <= tol * (1.0 + 1e-9), "measured {} > {}", dev, tol);
+        prop_assert!(tp.max_deviation() <= tol);
+        prop_assert!(worst_joint_jump(&tp, 4) < 1e-6);
+        // Every move's corner became smooth motion: start, the G0's stop, end.
+        prop_assert_eq!(tp.rest_points.len(), 3);
+    }
+}
+
+#[test]
+fn real_corners_inside_a_run_are_kept_and_blended_by_p() {
+    // Dense moves along y = 10 up to x = 50, then a 90° turn, dense moves up: the turn is
+    // not smoothed away (the run ends there) but blended within P.
+    let mut src = String::from("G61\nG0 X0 Y10\nG64 P0.05 Q0.05\n");
+    for k in 1..=25 {
+        src += &format!(
+            "G1 X{} Y{:.6} F120\n",
+            2 * k,
+            10.0 + 0.02 * (k as f64 * 0.7).sin()
+        );
+    }
+    let corner_y = 10.0 + 0.02 * (25.0f64 * 0.7).sin();
+    for k in 1..=25 {
+        src += &format!(
+            "G1 X{:.6} Y{:.6}\n",
+            50.0 + 0.02 * (k as f64).cos(),
+            corner_y + 2.0 * k as f64
+        );
+    }
+    let tp = parse(&src, false);
+    let exact = parse(&src, true);
+    assert!(distance_from(&tp, &exact, 60) <= 0.05);
+    let corner = Vector3::new(50.0, corner_y, 0.0);
+    let d = PathDistance::new(&tp).distance(corner);
+    assert!(
+        d <= 0.05 && d > 0.01,
+        "the corner is blended within P, not smoothed away: {d}"
+    );
+    assert!(
+        tp.deviations.len() >= 3,
+        "two smoothed runs and the corner blend"
+    );
+    assert!(worst_joint_jump(&tp, 4) < 1e-6);
 }

@@ -3,6 +3,7 @@
 use super::blend::{self, MAX_BLEND_TURN_RAD};
 use super::curve::Curve;
 use super::exact_arc::ArcShape;
+use super::smooth;
 use super::toolpath::{
     BlendMode, BlockDeviation, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
 };
@@ -126,6 +127,8 @@ impl ToolpathBuilder {
     /// Closes the path: `Start` at 0 and `End` at the length are added.
     pub fn finish(mut self, last_line: usize) -> Toolpath {
         if let Some(default) = self.blend_default {
+            self.smooth_runs(default);
+            self.rematch_speeds();
             self.blend_joints(default);
         }
         self.normalise_runs();
@@ -156,6 +159,64 @@ impl ToolpathBuilder {
 }
 
 impl ToolpathBuilder {
+    /// True when only corner rests (or none) sit at the joint before segment k.
+    fn only_corners_at(&self, k: usize) -> bool {
+        self.rest_before_segment
+            .iter()
+            .zip(&self.rest_points)
+            .filter(|(i, _)| **i == k)
+            .all(|(_, r)| matches!(r.kind, RestKind::Corner { .. }))
+    }
+
+    /// G64 Q: runs of G1 moves sampling a smooth shape become C4 quintic pieces
+    /// ([`super::smooth`]); the corners inside a run stop being rests.
+    fn smooth_runs(&mut self, default: f64) {
+        let runs = smooth::candidate_runs(&self.segments, default, |k| self.only_corners_at(k));
+        let mut done = Vec::new();
+        for (start, end, q) in runs {
+            smooth::smooth_run(&self.segments, start, end, q, &mut done);
+        }
+        let mut interior = vec![false; self.segments.len() + 1];
+        for run in done {
+            for (j, piece) in run.pieces.iter().enumerate() {
+                self.segments[run.first + j].curve = *piece;
+                if j > 0 {
+                    interior[run.first + j] = true;
+                }
+            }
+            self.deviations.push(BlockDeviation {
+                line: self.segments[run.first].meta.line,
+                deviation: run.deviation,
+            });
+        }
+        let keep: Vec<bool> = self
+            .rest_before_segment
+            .iter()
+            .zip(&self.rest_points)
+            .map(|(&k, r)| !(interior[k] && matches!(r.kind, RestKind::Corner { .. })))
+            .collect();
+        let mut it = keep.iter();
+        self.rest_points.retain(|_| *it.next().unwrap());
+        let mut it = keep.iter();
+        self.rest_before_segment.retain(|_| *it.next().unwrap());
+        self.run_starts.retain(|&k| !interior[k]);
+    }
+
+    /// Restores |P'| continuity at every joint that is not a corner after pieces were
+    /// replaced: each such piece is rescaled to start at the speed the previous one ends with
+    /// (a factor of exactly 1 where it already does, so C4 chains stay C4).
+    fn rematch_speeds(&mut self) {
+        for k in 1..self.segments.len() {
+            let (prev, cur) = (self.segments[k - 1].curve, self.segments[k].curve);
+            if blend::turn(&self.segments[k - 1], &self.segments[k]) > self.corner_angle_rad {
+                continue;
+            }
+            if let Some(c) = speed_matched(cur, prev.speed(prev.len)) {
+                self.segments[k].curve = c;
+            }
+        }
+    }
+
     /// The tolerance that applies at the joint before segment k, if it may be blended.
     fn joint_tolerance(&self, k: usize, default: f64) -> Option<f64> {
         let (a, b) = (&self.segments[k - 1], &self.segments[k]);
@@ -163,16 +224,8 @@ impl ToolpathBuilder {
             return None;
         };
         let tol = p_tolerance.unwrap_or(default);
-        let rests_here = self
-            .rest_before_segment
-            .iter()
-            .zip(&self.rest_points)
-            .filter(|(i, _)| **i == k);
-        let only_corners = rests_here
-            .into_iter()
-            .all(|(_, r)| matches!(r.kind, RestKind::Corner { .. }));
         (tol > 0.0
-            && only_corners
+            && self.only_corners_at(k)
             && blend::turn(a, b) < MAX_BLEND_TURN_RAD
             && blend::needs_blend(a, b))
         .then_some(tol)

@@ -10,6 +10,7 @@ pub mod exact_arc;
 pub mod fit;
 pub mod poly;
 pub mod quintic;
+pub mod smooth;
 pub mod spline;
 pub mod toolpath;
 
