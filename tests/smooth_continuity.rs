@@ -166,3 +166,56 @@ fn quintic_interpolates_every_point() {
         "closed periodic: no rest at the seam"
     );
 }
+
+/// Measurement for notes/smooth.md (`cargo test --test tests spline_degree_measurements --
+/// --ignored --nocapture`): for every point-list program, the largest distance between the
+/// quintic and the cubic spline, and each one's largest distance from the polyline through
+/// the points (ringing shows as the quintic exceeding the cubic there).
+#[test]
+#[ignore = "measurement, prints a table"]
+fn spline_degree_measurements() {
+    use nanofeed::check::deviation::PathDistance;
+    use nanofeed::path::ToolpathBuilder;
+    let mut names: Vec<_> = std::fs::read_dir("programs")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "txt" || e == "csv"))
+        .collect();
+    names.sort();
+    println!(
+        "| program | max quintic–cubic distance | cubic from polyline | quintic from polyline |"
+    );
+    for path in names {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let with = |d: u32| {
+            let src = format!("@degree {d}\n{text}");
+            let opts = ParseOptions::default();
+            parse_program(path.to_str().unwrap(), &src, &opts)
+                .unwrap()
+                .toolpath
+        };
+        let (q, c) = (with(5), with(3));
+        let mut poly = ToolpathBuilder::new(q.unit, q.origin);
+        for s in &c.segments {
+            poly.push_line(s.curve.start(), s.curve.end(), s.meta);
+        }
+        let poly = poly.finish(1);
+        let far = |a: &Toolpath, b: &Toolpath| {
+            let mut d = PathDistance::new(b);
+            let mut worst: f64 = 0.0;
+            for s in &a.segments {
+                for i in 0..=32 {
+                    worst = worst.max(d.distance(s.curve.position(s.curve.len * i as f64 / 32.0)));
+                }
+            }
+            worst
+        };
+        println!(
+            "| {} | {:.3e} | {:.3e} | {:.3e} |",
+            path.file_name().unwrap().to_string_lossy(),
+            far(&q, &c),
+            far(&c, &poly),
+            far(&q, &poly)
+        );
+    }
+}
