@@ -90,6 +90,18 @@ pub fn parse_program(
     source: &str,
     options: &ParseOptions,
 ) -> Result<ParsedProgram, Diagnostic> {
+    if let Some(t) = options.blend_tolerance
+        && !(t >= 0.0 && t.is_finite())
+    {
+        return Err(Diagnostic::at_offset(
+            name,
+            source,
+            0,
+            0,
+            format!("the blend tolerance must be a number ≥ 0, not {t}"),
+            "before the program",
+        ));
+    }
     match detect_kind(name, source) {
         ProgramKind::GCode => crate::program::gcode::parse(name, source, options),
         ProgramKind::SplinePath => crate::program::splinepath::parse(name, source, options),
