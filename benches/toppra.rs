@@ -37,7 +37,9 @@ fn root() -> PathBuf {
 fn setup() -> (Toolpath, Stage) {
     let stage_src = std::fs::read_to_string(root().join("programs/stage-va.toml")).unwrap();
     let stage = Stage::from_toml("stage-va.toml", &stage_src).unwrap();
+    // The paper's C2 cubic (the stored TOPP-RA measurement and toppra_path.py use its pieces).
     let src = std::fs::read_to_string(root().join("programs/lissajous.txt")).unwrap();
+    let src = format!("@degree 3\n{src}");
     let (tp, _) = program_toolpath("lissajous.txt", &src, &stage, &JobOptions::default()).unwrap();
     (tp, stage)
 }
@@ -52,8 +54,11 @@ fn path_json(tp: &Toolpath, stage: &Stage) -> String {
         .segments
         .iter()
         .map(|s| {
-            let c: Vec<String> = s
-                .cubic
+            let cubic = s
+                .curve
+                .as_cubic()
+                .expect("a cubic spline's pieces are cubic");
+            let c: Vec<String> = cubic
                 .c
                 .iter()
                 .map(|v| format!("[{},{},{}]", v[0], v[1], v[2]))
@@ -61,7 +66,7 @@ fn path_json(tp: &Toolpath, stage: &Stage) -> String {
             format!(
                 "{{\"u0\":{},\"len\":{},\"c\":[{}]}}",
                 s.u_start,
-                s.cubic.len,
+                s.curve.len,
                 c.join(",")
             )
         })

@@ -37,15 +37,16 @@ fn ignore_mode_projects_and_z_alone_takes_no_path() {
     let p = parse_program("p.ngc", src, &xy_stage(ExtraAxes::Ignore)).unwrap();
     let tp = &p.toolpath;
     for s in &tp.segments {
-        for c in s.cubic.c {
-            assert_eq!(c.z, 0.0, "z coefficient of line {}", s.meta.line);
+        for k in 0..=8 {
+            let p = s.curve.position(s.curve.len * k as f64 / 8.0);
+            assert_eq!(p.z, 0.0, "z of line {} at {k}/8", s.meta.line);
         }
     }
     // Only the X line and the half circle remain, at their projected lengths.
     let lines: Vec<usize> = tp.segments.iter().map(|s| s.meta.line).collect();
     assert_eq!(lines.first(), Some(&3));
     assert!(lines.iter().all(|&l| l == 3 || l == 5), "{lines:?}");
-    let length: f64 = tp.segments.iter().map(|s| s.cubic.arc_length()).sum();
+    let length: f64 = tp.segments.iter().map(|s| s.curve.arc_length()).sum();
     assert!(
         (length - (1.0 + std::f64::consts::PI)).abs() < 1e-6,
         "{length}"
@@ -216,9 +217,11 @@ fn canned_cycle_holes_are_rest_points_on_an_xy_stage() {
             assert!(stops >= 1, "{mode:?}: no rest point at hole x = {x}");
         }
         assert!(
-            tp.segments
-                .iter()
-                .all(|s| s.cubic.c.iter().all(|c| c.z == 0.0))
+            tp.segments.iter().all(|s| (0..=8).all(|k| s
+                .curve
+                .position(s.curve.len * k as f64 / 8.0)
+                .z
+                == 0.0))
         );
     }
 }

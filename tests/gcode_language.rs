@@ -16,7 +16,7 @@ fn options() -> ParseOptions {
 fn end(src: &str) -> [f64; 3] {
     let p = parse_program("t.ngc", &format!("G21 F100\n{src}"), &options())
         .unwrap_or_else(|d| panic!("{d}"));
-    let e = p.toolpath.segments.last().expect("a move").cubic.end();
+    let e = p.toolpath.segments.last().expect("a move").curve.end();
     [e.x, e.y, e.z]
 }
 

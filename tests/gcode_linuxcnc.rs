@@ -181,13 +181,14 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
     let opts = ParseOptions {
         stage_unit: LengthUnit::Mm,
         arc_tolerance: 1e-7,
+        exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
     };
     let p = parse_program(name, src, &opts).unwrap_or_else(|d| panic!("{d}"));
     let mut out: Vec<(usize, [f64; 3], f64)> = Vec::new();
     let mut previous_arc = false;
     for s in &p.toolpath.segments {
-        let e = s.cubic.end();
+        let e = s.curve.end();
         // An arc's cubic pieces are one canonical move; lines (canned cycles, G28) are one each.
         let arc = s.meta.kind == MotionKind::Arc;
         let continues = arc && previous_arc;
@@ -195,9 +196,9 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
         match out.last_mut() {
             Some((line, end, len)) if continues && *line == s.meta.line => {
                 *end = [e.x, e.y, e.z];
-                *len += s.cubic.arc_length();
+                *len += s.curve.arc_length();
             }
-            _ => out.push((s.meta.line, [e.x, e.y, e.z], s.cubic.arc_length())),
+            _ => out.push((s.meta.line, [e.x, e.y, e.z], s.curve.arc_length())),
         }
     }
     out.into_iter().map(|(_, e, l)| (e, l)).collect()

@@ -43,6 +43,8 @@ mod rerun_cli;
 mod simulate_cli;
 mod simulate_closed_form;
 mod simulate_stage;
+mod smooth_blend;
+mod smooth_continuity;
 mod splinepath_errors;
 mod splinepath_programs;
 mod splinepath_props;

@@ -26,7 +26,7 @@
 //! Non-finite samples (NaN, ±inf in t, x, y or z) and a binary header whose period is not a
 //! finite number > 0 are errors (the file cannot be checked), as in CSV.
 
-pub(crate) mod deviation;
+pub mod deviation;
 pub(crate) mod differences;
 pub mod input;
 pub(crate) mod report;

@@ -50,6 +50,13 @@ pub(crate) struct ProgramArgs {
     /// Scale the program to fill 90 % of the stage travel and centre it there.
     #[arg(long)]
     pub fit: bool,
+    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
+    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
+    #[arg(long)]
+    pub blend_tolerance: Option<f64>,
+    /// Exact path: no corner blending or smoothing anywhere (every corner stops).
+    #[arg(long)]
+    pub exact: bool,
     /// Program axes the stage lacks (Z on an XY stage, A B C U V W): `error` (the stage
     /// file's `extra_axes`, else the default), `ignore` (dropped), `tool` (dropped; Z switches
     /// the `tool` column and every switch is a rest point).
@@ -483,6 +490,8 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
             .or(stage.extra_axes)
             .unwrap_or_default(),
         tool_z: args.tool_z,
+        blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
+        exact: args.exact,
         ..ParseOptions::default()
     }
 }

@@ -13,7 +13,10 @@
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
 //!   "planning_s": wall time of the planner,
 //!   "phases": {"reference_s": …, "search_s": …, "verification_s": …, "emission_s": …},
-//!   "warnings": [...], "repairs": [...] }
+//!   "warnings": [...], "repairs": [...],
+//!   "max_path_deviation": largest measured distance of the planned toolpath from the
+//!     programmed one (blends, smoothed runs; 0 on the exact path), stage units,
+//!   "deviations": [{"line": 12, "deviation": …}, …] (one per blend or smoothed run) }
 //! ```
 //! Peaks and utilisations are measured exactly as `nanofeed check` measures them, on the
 //! emitted samples (backward differences Δⁿx/Tⁿ; the feed as |Δx|/T): the report and `check`
@@ -108,6 +111,11 @@ pub struct PlanReport {
     pub warnings: Vec<String>,
     /// Slow-downs applied to pass the servo-rate check, described.
     pub repairs: Vec<String>,
+    /// Largest measured distance of the planned toolpath from the programmed one (stage
+    /// units; 0 on the exact path).
+    pub max_path_deviation: f64,
+    /// One entry per blend or smoothed run: its block and measured deviation.
+    pub deviations: Vec<crate::path::BlockDeviation>,
 }
 
 impl PlanReport {
@@ -187,6 +195,8 @@ impl PlanReport {
             },
             warnings: verified.warnings().to_vec(),
             repairs: verified.repairs().to_vec(),
+            max_path_deviation: verified.toolpath().max_deviation(),
+            deviations: verified.toolpath().deviations.clone(),
         }
     }
 

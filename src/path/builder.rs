@@ -1,7 +1,12 @@
 //! Assembles a [`Toolpath`] from pieces in program order, placing rest points.
 
-use super::cubic::Cubic;
-use super::toolpath::{RestKind, RestPoint, Segment, SegmentMeta, Toolpath};
+use super::blend::{self, MAX_BLEND_TURN_RAD};
+use super::curve::Curve;
+use super::exact_arc::ArcShape;
+use super::smooth;
+use super::toolpath::{
+    BlendMode, BlockDeviation, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+};
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
@@ -23,6 +28,10 @@ pub struct ToolpathBuilder {
     /// Indices of the segments that start a smooth run (after a corner or at the start).
     run_starts: Vec<usize>,
     corner_angle_rad: f64,
+    /// Tolerance for G64 without P (and for programs with no path-control mode); `None`:
+    /// no blending at all (`--exact`).
+    blend_default: Option<f64>,
+    deviations: Vec<BlockDeviation>,
 }
 
 impl ToolpathBuilder {
@@ -36,7 +45,16 @@ impl ToolpathBuilder {
             rest_before_segment: Vec::new(),
             run_starts: Vec::new(),
             corner_angle_rad: CORNER_ANGLE_RAD,
+            blend_default: None,
+            deviations: Vec::new(),
         }
+    }
+
+    /// Blends joints of G64 pieces ([`super::blend`]) on [`finish`](Self::finish), with
+    /// `default_tolerance` where G64 gave no P. Without this call nothing is blended.
+    pub fn with_blending(mut self, default_tolerance: f64) -> Self {
+        self.blend_default = Some(default_tolerance);
+        self
     }
 
     /// Current parameter value (end of the last piece).
@@ -48,15 +66,17 @@ impl ToolpathBuilder {
     /// piece becomes a `Corner` rest point. At a smooth joint the piece's parameter length is
     /// chosen so that the parametric speed |P'| is continuous: with u̇ continuous, the axis
     /// velocity P'u̇ then has no jump, and pieces of a C2 spline come out C2 in u again (their
-    /// knot-interval ratios are recovered), leaving only the P''' jumps of any cubic chain.
+    /// knot-interval ratios are recovered), leaving only the P''' jumps of a cubic chain.
     /// [`finish`](Self::finish) then scales each smooth run as a whole so that its parameter
     /// length equals its arc length.
-    pub fn push(&mut self, cubic: Option<Cubic>, meta: SegmentMeta) {
-        let Some(mut cubic) = cubic else { return };
+    pub fn push<C: Into<Curve>>(&mut self, piece: Option<C>, meta: SegmentMeta) {
+        let Some(mut piece) = piece.map(Into::into) else {
+            return;
+        };
         let mut matched = false;
         if let Some(prev) = self.segments.last() {
-            let t0 = prev.cubic.tangent(prev.cubic.len);
-            let t1 = cubic.tangent(0.0);
+            let t0 = prev.curve.tangent(prev.curve.len);
+            let t1 = piece.tangent(0.0);
             let angle = t0.dot(&t1).clamp(-1.0, 1.0).acos();
             if angle > self.corner_angle_rad {
                 self.rest(
@@ -65,8 +85,8 @@ impl ToolpathBuilder {
                     },
                     meta.line,
                 );
-            } else if let Some(c) = speed_matched(cubic, prev.cubic.speed(prev.cubic.len)) {
-                cubic = c;
+            } else if let Some(c) = speed_matched(piece, prev.curve.speed(prev.curve.len)) {
+                piece = c;
                 matched = true;
             }
         }
@@ -76,19 +96,24 @@ impl ToolpathBuilder {
         let u_start = self.u();
         self.segments.push(Segment {
             u_start,
-            cubic,
+            curve: piece,
             meta,
         });
     }
 
     /// Appends the straight line p0 → p1 (a zero-length line adds nothing).
     pub fn push_line(&mut self, p0: Vector3<f64>, p1: Vector3<f64>, meta: SegmentMeta) {
-        self.push(Cubic::line(p0, p1), meta);
+        self.push(Curve::line(p0, p1), meta);
     }
 
     /// Appends the cubic Bézier with these control points, arc-length parametrised (a degenerate one adds nothing).
     pub fn push_bezier(&mut self, control: [Vector3<f64>; 4], meta: SegmentMeta) {
-        self.push(Cubic::from_bezier(control), meta);
+        self.push(Curve::bezier(control), meta);
+    }
+
+    /// An exact arc (one piece however many turns it sweeps).
+    pub fn push_arc(&mut self, shape: ArcShape, meta: SegmentMeta) {
+        self.push(Curve::arc(shape), meta);
     }
 
     /// A rest point at the current end of the path.
@@ -100,6 +125,11 @@ impl ToolpathBuilder {
 
     /// Closes the path: `Start` at 0 and `End` at the length are added.
     pub fn finish(mut self, last_line: usize) -> Toolpath {
+        if let Some(default) = self.blend_default {
+            self.smooth_runs(default);
+            self.rematch_speeds();
+            self.blend_joints(default);
+        }
         self.normalise_runs();
         let end = self.u();
         self.rest_points.insert(
@@ -122,7 +152,151 @@ impl ToolpathBuilder {
             segments: self.segments,
             rest_points: self.rest_points,
             origin: self.origin,
+            deviations: self.deviations,
         }
+    }
+}
+
+impl ToolpathBuilder {
+    /// True when only corner rests (or none) sit at the joint before segment k.
+    fn only_corners_at(&self, k: usize) -> bool {
+        self.rest_before_segment
+            .iter()
+            .zip(&self.rest_points)
+            .filter(|(i, _)| **i == k)
+            .all(|(_, r)| matches!(r.kind, RestKind::Corner { .. }))
+    }
+
+    /// G64 Q: runs of G1 moves sampling a smooth shape become C4 quintic pieces
+    /// ([`super::smooth`]); the corners inside a run stop being rests.
+    fn smooth_runs(&mut self, default: f64) {
+        let runs = smooth::candidate_runs(&self.segments, default, |k| self.only_corners_at(k));
+        let mut done = Vec::new();
+        for (start, end, q) in runs {
+            smooth::smooth_run(&self.segments, start, end, q, &mut done);
+        }
+        let mut interior = vec![false; self.segments.len() + 1];
+        for run in done {
+            for (j, piece) in run.pieces.iter().enumerate() {
+                self.segments[run.first + j].curve = *piece;
+                if j > 0 {
+                    interior[run.first + j] = true;
+                }
+            }
+            self.deviations.push(BlockDeviation {
+                line: self.segments[run.first].meta.line,
+                deviation: run.deviation,
+            });
+        }
+        let keep: Vec<bool> = self
+            .rest_before_segment
+            .iter()
+            .zip(&self.rest_points)
+            .map(|(&k, r)| !(interior[k] && matches!(r.kind, RestKind::Corner { .. })))
+            .collect();
+        let mut it = keep.iter();
+        self.rest_points.retain(|_| *it.next().unwrap());
+        let mut it = keep.iter();
+        self.rest_before_segment.retain(|_| *it.next().unwrap());
+        self.run_starts.retain(|&k| !interior[k]);
+    }
+
+    /// Restores |P'| continuity at every joint that is not a corner after pieces were
+    /// replaced: each such piece is rescaled to start at the speed the previous one ends with
+    /// (a factor of exactly 1 where it already does, so C4 chains stay C4).
+    fn rematch_speeds(&mut self) {
+        for k in 1..self.segments.len() {
+            let (prev, cur) = (self.segments[k - 1].curve, self.segments[k].curve);
+            if blend::turn(&self.segments[k - 1], &self.segments[k]) > self.corner_angle_rad {
+                continue;
+            }
+            if let Some(c) = speed_matched(cur, prev.speed(prev.len)) {
+                self.segments[k].curve = c;
+            }
+        }
+    }
+
+    /// The tolerance that applies at the joint before segment k, if it may be blended.
+    fn joint_tolerance(&self, k: usize, default: f64) -> Option<f64> {
+        let (a, b) = (&self.segments[k - 1], &self.segments[k]);
+        let BlendMode::Blend { p_tolerance, .. } = a.meta.blend else {
+            return None;
+        };
+        let tol = p_tolerance.unwrap_or(default);
+        (tol > 0.0
+            && self.only_corners_at(k)
+            && blend::turn(a, b) < MAX_BLEND_TURN_RAD
+            && blend::needs_blend(a, b))
+        .then_some(tol)
+    }
+
+    /// Replaces every blendable joint by a blend piece; corners there stop being rests and the
+    /// two runs they separated become one.
+    fn blend_joints(&mut self, default: f64) {
+        let n = self.segments.len();
+        let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
+        for (k, slot) in blends.iter_mut().enumerate().take(n).skip(1) {
+            let Some(tol) = self.joint_tolerance(k, default) else {
+                continue;
+            };
+            let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
+            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol);
+        }
+        if blends.iter().all(Option::is_none) {
+            return;
+        }
+        let run_start: Vec<bool> = (0..n).map(|i| self.run_starts.contains(&i)).collect();
+        let mut segments = Vec::with_capacity(n * 2);
+        let mut new_index = Vec::with_capacity(n + 1);
+        let mut run_starts = Vec::new();
+        for (i, seg) in self.segments.iter().enumerate() {
+            if let Some(bl) = &blends[i] {
+                let prev = &self.segments[i - 1];
+                let meta = SegmentMeta {
+                    feed_cap: prev.meta.feed_cap.min(seg.meta.feed_cap),
+                    ..prev.meta
+                };
+                segments.push(Segment {
+                    u_start: 0.0,
+                    curve: bl.curve,
+                    meta,
+                });
+                self.deviations.push(BlockDeviation {
+                    line: prev.meta.line,
+                    deviation: bl.deviation,
+                });
+            } else if run_start[i] {
+                run_starts.push(segments.len());
+            }
+            new_index.push(segments.len());
+            let s0 = blends[i].as_ref().map_or(0.0, |b| b.cut_out);
+            let s1 = seg.curve.len - blends[i + 1].as_ref().map_or(0.0, |b| b.cut_in);
+            if s1 - s0 <= SAME_POINT_U * seg.curve.len.max(1.0) {
+                // Two blends took half each: nothing of the piece is left.
+                continue;
+            }
+            let curve = if s0 > 0.0 || s1 < seg.curve.len {
+                seg.curve.sub(s0, s1)
+            } else {
+                seg.curve
+            };
+            segments.push(Segment { curve, ..*seg });
+        }
+        new_index.push(segments.len());
+        let mut rests = Vec::with_capacity(self.rest_points.len());
+        let mut before = Vec::with_capacity(self.rest_points.len());
+        for (r, &k) in self.rest_points.iter().zip(&self.rest_before_segment) {
+            let blended = blends.get(k).is_some_and(Option::is_some);
+            if blended && matches!(r.kind, RestKind::Corner { .. }) {
+                continue;
+            }
+            rests.push(*r);
+            before.push(new_index[k]);
+        }
+        self.segments = segments;
+        self.rest_points = rests;
+        self.rest_before_segment = before;
+        self.run_starts = run_starts;
     }
 }
 
@@ -136,19 +310,19 @@ impl ToolpathBuilder {
         bounds.push(self.segments.len());
         for run in bounds.windows(2) {
             let pieces = &mut self.segments[run[0]..run[1]];
-            let param: f64 = pieces.iter().map(|s| s.cubic.len).sum();
-            let arc: f64 = pieces.iter().map(|s| s.cubic.arc_length()).sum();
+            let param: f64 = pieces.iter().map(|s| s.curve.len).sum();
+            let arc: f64 = pieces.iter().map(|s| s.curve.arc_length()).sum();
             let factor = arc / param;
             if factor.is_finite() && factor > 0.0 {
                 for s in pieces {
-                    s.cubic = s.cubic.rescaled(s.cubic.len * factor);
+                    s.curve = s.curve.rescaled(s.curve.len * factor);
                 }
             }
         }
         let mut u = 0.0;
         for s in &mut self.segments {
             s.u_start = u;
-            u += s.cubic.len;
+            u += s.curve.len;
         }
         for (r, &k) in self.rest_points.iter_mut().zip(&self.rest_before_segment) {
             r.u = self.segments.get(k).map_or(u, |s| s.u_start);
@@ -156,12 +330,12 @@ impl ToolpathBuilder {
     }
 }
 
-/// `cubic` reparametrised so that its start speed equals `incoming_speed` (`None` where either
+/// `piece` reparametrised so that its start speed equals `incoming_speed` (`None` where either
 /// speed vanishes: a cusp, where no scaling can match).
-fn speed_matched(cubic: Cubic, incoming_speed: f64) -> Option<Cubic> {
-    let start_speed = cubic.speed(0.0);
+fn speed_matched(piece: Curve, incoming_speed: f64) -> Option<Curve> {
+    let start_speed = piece.speed(0.0);
     (incoming_speed > 0.0 && start_speed > 0.0)
-        .then(|| cubic.rescaled(cubic.len * start_speed / incoming_speed))
+        .then(|| piece.rescaled(piece.len * start_speed / incoming_speed))
 }
 
 #[cfg(test)]
@@ -232,7 +406,7 @@ mod tests {
         b.rest(RestKind::Dwell { seconds: 1.0 }, 3);
         b.push_line(p(20.0, 10.0), p(0.0, 10.0), meta(4));
         let tp = b.finish(4);
-        let run1: f64 = tp.segments[..2].iter().map(|s| s.cubic.arc_length()).sum();
+        let run1: f64 = tp.segments[..2].iter().map(|s| s.curve.arc_length()).sum();
         assert_relative_eq!(tp.segments[2].u_start, run1, max_relative = 1e-12);
         assert_relative_eq!(tp.length(), tp.arc_length(), max_relative = 1e-12);
         // The dwell and the corner after it sit at the end of run 1, laid out again.

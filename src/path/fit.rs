@@ -24,13 +24,14 @@ pub(crate) fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpat
     let mut out = toolpath.clone();
     out.origin = toolpath.origin * k + b;
     for seg in &mut out.segments {
-        let [c0, c1, c2, c3] = seg.cubic.c;
-        seg.cubic.c = [c0 * k + b, c1, c2 / k, c3 / (k * k)];
-        seg.cubic.len *= k;
+        seg.curve = seg.curve.transformed(k, b);
         seg.u_start *= k;
     }
     for rest in &mut out.rest_points {
         rest.u *= k;
+    }
+    for d in &mut out.deviations {
+        d.deviation *= k;
     }
     out
 }

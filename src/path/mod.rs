@@ -1,12 +1,22 @@
-//! The parametric toolpath: a chain of cubic segments in 3-D over one global parameter u,
-//! approximately arc length, with explicit rest points.
+//! The parametric toolpath: a chain of pieces in 3-D (polynomials up to degree 9 and exact
+//! arcs, see [`curve`]) over one global parameter u, approximately arc length, with explicit
+//! rest points.
 
+pub mod blend;
 pub mod builder;
-pub(crate) mod cubic;
-pub(crate) mod fit;
+pub mod cubic;
+pub mod curve;
+pub mod exact_arc;
+pub mod fit;
+pub mod poly;
+pub mod quintic;
+pub mod smooth;
 pub mod spline;
 pub(crate) mod toolpath;
 
 pub use builder::ToolpathBuilder;
 pub use cubic::Cubic;
-pub use toolpath::{BlendMode, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath};
+pub use curve::{Curve, Shape};
+pub use toolpath::{
+    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+};

@@ -98,6 +98,9 @@ pub enum SplineError {
         /// Index of the point (from 0).
         index: usize,
     },
+    /// The quintic spline's linear system has no unique solution for these points.
+    #[error("the quintic spline's system is singular for these points")]
+    Singular,
 }
 
 /// A solved spline: knots, interpolated points and moments (S'' at the knots), n + 1 of each

@@ -1,6 +1,6 @@
 //! The toolpath type: segments on one global parameter u, rest points, evaluation.
 
-use super::cubic::Cubic;
+use super::curve::Curve;
 use crate::kinematics::PathSample;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -14,11 +14,11 @@ pub enum MotionKind {
     Rapid,
     /// G1.
     Linear,
-    /// G2/G3, approximated by cubic pieces.
+    /// G2/G3: exact arcs, helices and spirals.
     Arc,
     /// G5 / G5.1, exact.
     Bezier,
-    /// A spline-path program's interpolating C2 spline.
+    /// A spline-path program's interpolating spline (C2 cubic or C4 quintic).
     Spline,
 }
 
@@ -56,10 +56,10 @@ pub struct SegmentMeta {
 /// One cubic piece placed on the global parameter u.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
-    /// Global parameter at the segment's start; it spans [u_start, u_start + cubic.len].
+    /// Global parameter at the segment's start; it spans [u_start, u_start + curve.len].
     pub u_start: f64,
     /// The geometry, in its local parameter s = u − u_start.
-    pub cubic: Cubic,
+    pub curve: Curve,
     /// Source and caps.
     pub meta: SegmentMeta,
 }
@@ -67,7 +67,7 @@ pub struct Segment {
 impl Segment {
     /// Global parameter at the segment's end.
     pub fn u_end(&self) -> f64 {
-        self.u_start + self.cubic.len
+        self.u_start + self.curve.len
     }
 }
 
@@ -136,9 +136,28 @@ pub struct Toolpath {
     pub rest_points: Vec<RestPoint>,
     /// Where the tool is before the first move (and all the time if there is none).
     pub origin: Vector3<f64>,
+    /// Measured distances of blends and smoothed runs from the programmed path, per block.
+    pub deviations: Vec<BlockDeviation>,
+}
+
+/// How far the toolpath leaves the programmed path because of one blend or smoothed run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BlockDeviation {
+    /// 1-based source line of the block whose end was blended (or the run's first line).
+    pub line: usize,
+    /// Largest measured distance from the programmed geometry (stage units).
+    pub deviation: f64,
 }
 
 impl Toolpath {
+    /// Largest recorded deviation from the programmed path (0 when nothing was blended).
+    pub fn max_deviation(&self) -> f64 {
+        self.deviations
+            .iter()
+            .map(|d| d.deviation)
+            .fold(0.0, f64::max)
+    }
+
     /// Total parameter length (≈ arc length).
     pub fn length(&self) -> f64 {
         self.segments.last().map_or(0.0, Segment::u_end)
@@ -147,7 +166,7 @@ impl Toolpath {
     /// True arc length of the path (u is only approximately arc length: smooth joints are
     /// speed-matched, see [`crate::path::ToolpathBuilder::push`]).
     pub fn arc_length(&self) -> f64 {
-        self.segments.iter().map(|s| s.cubic.arc_length()).sum()
+        self.segments.iter().map(|s| s.curve.arc_length()).sum()
     }
 
     /// Index of the segment holding u: u_start ≤ u < u_end, the last one for u ≥ length.
@@ -163,12 +182,12 @@ impl Toolpath {
     }
 
     /// Geometry at u evaluated on segment `index` (one-sided evaluation at joints).
-    pub(crate) fn sample_in(&self, index: usize, u: f64) -> PathSample {
+    pub fn sample_in(&self, index: usize, u: f64) -> PathSample {
         let seg = &self.segments[index];
-        let s = (u - seg.u_start).clamp(0.0, seg.cubic.len);
+        let s = (u - seg.u_start).clamp(0.0, seg.curve.len);
         PathSample {
             u,
-            d: seg.cubic.derivatives(s),
+            d: seg.curve.derivatives(s),
             feed_cap: seg.meta.feed_cap,
         }
     }
@@ -179,15 +198,15 @@ impl Toolpath {
             return self.origin;
         }
         let seg = &self.segments[self.locate(u)];
-        seg.cubic
-            .position((u - seg.u_start).clamp(0.0, seg.cubic.len))
+        seg.curve
+            .position((u - seg.u_start).clamp(0.0, seg.curve.len))
     }
 
     /// Axis-aligned bounding box of the whole path (the origin included).
     pub fn bounding_box(&self) -> (Vector3<f64>, Vector3<f64>) {
         self.segments
             .iter()
-            .map(|s| s.cubic.bounds())
+            .map(|s| s.curve.bounds())
             .fold((self.origin, self.origin), |(lo, hi), (a, b)| {
                 (lo.inf(&a), hi.sup(&b))
             })

@@ -15,7 +15,8 @@ pub struct ParseOptions {
     /// Read coordinates as stage units directly, ignoring G20/G21 and unit directives.
     pub program_in_stage_units: bool,
     /// Largest allowed distance of an arc's cubic approximation from the true arc, in stage
-    /// units.
+    /// units. Arcs are exact pieces ([`crate::path::exact_arc`]); the value is checked but
+    /// only [`crate::program::gcode::arc::Arc::pieces`] uses it.
     pub arc_tolerance: f64,
     /// What to do with program axes the stage lacks (`--extra-axes`).
     pub extra_axes: ExtraAxes,
@@ -26,6 +27,28 @@ pub struct ParseOptions {
     pub stage_axes: [bool; 3],
     /// Most iterations one O-word loop may run before it is reported as endless.
     pub max_loop_iterations: u64,
+    /// Path tolerance of G64 without P and of programs that set no path-control mode
+    /// (LinuxCNC's default is continuous mode), in stage units; `None`:
+    /// [`DEFAULT_BLEND_TOLERANCE_NM`] in the stage unit.
+    pub blend_tolerance: Option<f64>,
+    /// No blending or smoothing anywhere: every corner stops (`--exact`).
+    pub exact: bool,
+}
+
+/// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
+/// of a piezo stage at mm/s. Measured (notes/smooth.md): tighter blends of a 90° corner are
+/// so sharp that passing them is slower than stopping (a 60 µm square at 3.5 mm/s: exact stops
+/// 0.196 s; blended within 10 nm 0.255 s, 30 nm 0.206 s, 100 nm 0.180 s, 1 µm 0.148 s), while
+/// gentle corners (dense G1 curves) gain at any tolerance.
+pub const DEFAULT_BLEND_TOLERANCE_NM: f64 = 100.0;
+
+impl ParseOptions {
+    /// The default blend tolerance in stage units.
+    pub fn blend_tolerance_stage(&self) -> f64 {
+        self.blend_tolerance.unwrap_or_else(|| {
+            DEFAULT_BLEND_TOLERANCE_NM * LengthUnit::Nm.factor_to(self.stage_unit)
+        })
+    }
 }
 
 /// `--extra-axes`: program axes the stage does not have (Z on an XY stage, A B C U V W).
@@ -67,6 +90,8 @@ impl Default for ParseOptions {
             tool_z: 0.0,
             stage_axes: [true; 3],
             max_loop_iterations: DEFAULT_MAX_LOOP_ITERATIONS,
+            blend_tolerance: None,
+            exact: false,
         }
     }
 }
@@ -112,6 +137,18 @@ pub fn parse_program(
     source: &str,
     options: &ParseOptions,
 ) -> Result<ParsedProgram, Diagnostic> {
+    if let Some(t) = options.blend_tolerance
+        && !(t >= 0.0 && t.is_finite())
+    {
+        return Err(Diagnostic::at_offset(
+            name,
+            source,
+            0,
+            0,
+            format!("the blend tolerance must be a number ≥ 0, not {t}"),
+            "before the program",
+        ));
+    }
     match detect_kind(name, source) {
         ProgramKind::GCode => crate::program::gcode::parse(name, source, options),
         ProgramKind::SplinePath => crate::program::splinepath::parse(name, source, options),

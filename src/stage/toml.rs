@@ -6,6 +6,7 @@
 //! sample_rate_hz = 20000    # servo rate, 1 Hz … 100 MHz
 //! feed = 4000.0             # optional cap on the tangential speed, > 0
 //! extra_axes = "tool"       # optional: "error" | "ignore" | "tool" (program axes not here)
+//! blend_tolerance = 0.01    # optional G64 default path tolerance (stage units), > 0
 //! [axes.x]                  # x, y, z; at least one; an absent axis must not move
 //! travel = [0.0, 100.0]     # min < max
 //! velocity = 3000.0         # > 0
@@ -76,6 +77,7 @@ struct RawStage {
     sample_rate_hz: Spanned<f64>,
     feed: Option<Spanned<f64>>,
     extra_axes: Option<Spanned<String>>,
+    blend_tolerance: Option<Spanned<f64>>,
     axes: Spanned<RawAxes>,
 }
 
@@ -281,6 +283,7 @@ impl Stage {
         let ctx = Ctx { name, text };
         let units = parse_units(&ctx, &raw.units)?;
         let sample_rate_hz = ctx.sample_rate(&raw.sample_rate_hz)?;
+        let blend_tolerance = ctx.optional_positive("blend_tolerance", &raw.blend_tolerance)?;
         let axes_span = raw.axes.span();
         let raw_axes = raw.axes.into_inner();
         let mut axes = [None, None, None];
@@ -313,6 +316,7 @@ impl Stage {
             units,
             sample_rate_hz,
             feed,
+            blend_tolerance,
             axes,
             extra_axes,
         })

@@ -5,7 +5,8 @@
 //! State at the start: position (0, 0, 0) in machine coordinates, every offset 0 (so program
 //! and machine coordinates agree until G92, G10 or G54–G59.3 change that; whether the path is
 //! inside the stage's travel is checked later, against the stage), G21 millimetres, G90,
-//! G91.1, G17, G94, G54, G98, no motion mode, no feed, G61 exact path. Coordinates are
+//! G91.1, G17, G94, G54, G98, no motion mode, no feed, G64 continuous mode with the default
+//! blend tolerance (LinuxCNC's default mode; `ParseOptions::exact` turns blending off). Coordinates are
 //! converted to the stage unit as they are read, so G20/G21 may change anywhere.
 //!
 //! Axes the stage lacks (`ParseOptions::stage_axes`) follow `ParseOptions::extra_axes`: with
@@ -69,6 +70,15 @@ pub(crate) struct Interp<'s> {
 
 type Res = Result<(), Diagnostic>;
 
+/// The builder blends G64 joints unless the options ask for the exact path.
+fn blending(opts: &ParseOptions, b: ToolpathBuilder) -> ToolpathBuilder {
+    if opts.exact {
+        b
+    } else {
+        b.with_blending(opts.blend_tolerance_stage())
+    }
+}
+
 impl<'s> Interp<'s> {
     pub(crate) fn new(name: &'s str, source: &'s str, opts: &ParseOptions) -> Self {
         Interp {
@@ -82,11 +92,14 @@ impl<'s> Interp<'s> {
             plane: Plane::Xy,
             motion: None,
             feed: None,
-            path: PathControl::ExactPath,
+            path: PathControl::Blend,
             blend_p: None,
             blend_q: None,
             prev_pq: None,
-            builder: ToolpathBuilder::new(opts.stage_unit, Vector3::zeros()),
+            builder: blending(
+                opts,
+                ToolpathBuilder::new(opts.stage_unit, Vector3::zeros()),
+            ),
             warnings: Vec::new(),
             warned: HashSet::new(),
             blocks: 0,
@@ -485,12 +498,25 @@ impl<'s> Interp<'s> {
             Motion::ArcCw | Motion::ArcCcw => {
                 self.check_axes(b, &end, at)?;
                 let arc = self.arc(b, m == Motion::ArcCw, end, at)?;
-                let pieces = arc
-                    .pieces(self.opts.arc_tolerance)
-                    .map_err(|msg| self.error(at, msg, "this arc"))?;
-                for p in pieces {
-                    let p = p.map(|c| self.project(c));
-                    self.builder.push_bezier(p, meta);
+                let [a, b_axis, n] = arc.axes;
+                if self.dropped[a] || self.dropped[b_axis] {
+                    // The arc's plane holds a dropped axis: its projection is no arc, so the
+                    // projected Bézier pieces (within the arc tolerance) stand for it.
+                    let pieces = arc
+                        .pieces(self.opts.arc_tolerance)
+                        .map_err(|msg| self.error(at, msg, "this arc"))?;
+                    for p in pieces {
+                        let p = p.map(|c| self.project(c));
+                        self.builder.push_bezier(p, meta);
+                    }
+                } else {
+                    // Exact; a dropped helix axis projects it onto its own circle.
+                    let mut shape = arc.shape();
+                    if self.dropped[n] {
+                        shape.center[n] = 0.0;
+                        shape.nu = 0.0;
+                    }
+                    self.builder.push_arc(shape, meta);
                 }
             }
             Motion::Cubic | Motion::Quadratic => {
