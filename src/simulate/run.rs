@@ -4,13 +4,13 @@
 //! Memory is bounded: a window of the setpoints around the current sample (two rows of
 //! look-ahead for the feedforward, ±W rows for the setpoint-polyline contour reference) and
 //! the report's running peaks; the samples themselves go to an observer (trace file,
-//! recording) and are not kept. Time is O(samples·W) without a program (O(samples) with one:
-//! the nearest point on the toolpath follows the motion).
+//! recording) and are not kept. Time is O(samples): the nearest point on the toolpath or on
+//! the setpoint polyline follows the motion (a whole-window scan, O(W), only where it jumps).
 //!
 //! After the last setpoint r_N the loop keeps running for `settle_s` with r_N held, for the
 //! residual vibration and the settling time.
 
-use super::contour::ContourReference;
+use super::contour::{ContourReference, Polyline};
 use super::noise::Noise;
 use super::report::{
     AxisReport, ContourReport, ControllerReport, NearReport, Peak, PlantReport, ResidualReport,
@@ -87,7 +87,7 @@ pub fn simulate(
     let window = polyline_window(slowest_pole);
     let mut contour_ref = match toolpath {
         Some(tp) => ContourReference::Program(PathDistance::new(tp)),
-        None => ContourReference::Setpoints,
+        None => ContourReference::Setpoints { hint: 0 },
     };
     let mut rows = Window::new(name, source, first.t, first.x, period_s, window)?;
     let mut contour = ContourReport {
@@ -112,7 +112,7 @@ pub fn simulate(
         let commanded = rows.get(k as isize);
         let (simulated, steps) = step_axes(&mut axes, |j| rows.get(j), k, commanded, t_s);
         let sim_v = Vector3::from(simulated);
-        let d = contour_ref.distance(sim_v, rows.around(k));
+        let d = contour_ref.distance(sim_v, &rows.around(k));
         contour_rms.add(d);
         if d > contour.peak {
             contour.peak = d;
@@ -242,7 +242,7 @@ impl Settling<'_, '_> {
     ) -> Result<ResidualReport, SimError> {
         let steps_n = (options.settle_s / self.period_s).ceil() as usize;
         let last = self.last;
-        let end = [Vector3::from(last)];
+        let end: VecDeque<Vector3<f64>> = [Vector3::from(last)].into();
         let mut peak = 0.0_f64;
         let mut last_outside: Option<usize> = None;
         for s in 1..=steps_n {
@@ -259,7 +259,13 @@ impl Settling<'_, '_> {
                 last_outside = Some(s);
             }
             let t_s = self.last_t + s as f64 * self.period_s;
-            let d = self.contour.distance(Vector3::from(simulated), end.iter());
+            let end_only = Polyline {
+                points: &end,
+                start: 0,
+                lo: 0,
+                hi: 1,
+            };
+            let d = self.contour.distance(Vector3::from(simulated), &end_only);
             if let Some(n) = &mut self.near {
                 n.add(last, simulated, d, t_s);
             }
@@ -446,9 +452,12 @@ impl<'s, 'a> Window<'s, 'a> {
     }
 
     /// The setpoints k − W … k + W present in the window.
-    fn around(&self, k: usize) -> impl Iterator<Item = &Vector3<f64>> {
-        let lo = k.saturating_sub(self.half).max(self.start) - self.start;
-        let hi = (k + self.half + 1).min(self.end()) - self.start;
-        self.points.range(lo..hi)
+    fn around(&self, k: usize) -> Polyline<'_> {
+        Polyline {
+            points: &self.points,
+            start: self.start,
+            lo: k.saturating_sub(self.half).max(self.start) - self.start,
+            hi: (k + self.half + 1).min(self.end()) - self.start,
+        }
     }
 }

@@ -43,6 +43,9 @@
 //!
 //! Axes the stage lacks (`Limits::axes[i] == None`) have no series; orders without a limit have
 //! no limit lines.
+//!
+//! Recordings of `nanofeed simulate` ([`save_simulation`], [`SimulationData`]) have their own
+//! entity paths, listed in the `simulation` module.
 
 mod colormap;
 mod data;
@@ -53,6 +56,7 @@ mod phase;
 mod pieces;
 mod recorder;
 mod series;
+mod simulation;
 mod text;
 mod toolpath;
 
@@ -68,6 +72,7 @@ pub use decimate::{minmax_indices, stride_indices};
 pub use error::VizError;
 pub use pieces::pieces_along;
 pub use recorder::{MotionRecorder, MotionSample};
+pub use simulation::{SimulationData, encode_simulation, save_simulation};
 
 /// Application id under which the viewer groups nanofeed recordings (and their blueprint).
 pub const APPLICATION_ID: &str = "nanofeed";
@@ -92,32 +97,49 @@ impl Default for RecordingOptions {
 
 /// Writes `data` as a Rerun recording to `path`, atomically (see the crate docs).
 pub fn save(data: &RecordingData, path: &Path, options: &RecordingOptions) -> Result<(), VizError> {
-    let io_err = |source| VizError::Io {
+    // Created first so an unwritable directory fails before any encoding work.
+    let tmp = temp_beside(path)?;
+    let bytes = encode(data, options)?;
+    persist(tmp, path, &bytes)
+}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> VizError + '_ {
+    move |source| VizError::Io {
         path: path.to_owned(),
         source,
-    };
+    }
+}
+
+/// A temporary file in the directory of `path`.
+pub(crate) fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile, VizError> {
     let dir = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
     };
-    // Created first so an unwritable directory fails before any encoding work.
-    let mut tmp = tempfile::Builder::new()
+    tempfile::Builder::new()
         .prefix(".nanofeed-")
         .suffix(".rrd.tmp")
         .tempfile_in(dir)
-        .map_err(io_err)?;
-    let bytes = encode(data, options)?;
-    tmp.write_all(&bytes).map_err(io_err)?;
-    tmp.as_file().sync_all().map_err(io_err)?;
+        .map_err(io_error(path))
+}
+
+/// Writes `bytes` to `tmp`, syncs it and renames it over `path`.
+pub(crate) fn persist(
+    mut tmp: tempfile::NamedTempFile,
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(), VizError> {
+    tmp.write_all(bytes).map_err(io_error(path))?;
+    tmp.as_file().sync_all().map_err(io_error(path))?;
     // Temporary files are created owner-only; a recording is an ordinary file.
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
         tmp.as_file()
             .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(io_err)?;
+            .map_err(io_error(path))?;
     }
-    tmp.persist(path).map_err(|err| io_err(err.error))?;
+    tmp.persist(path).map_err(|err| io_error(path)(err.error))?;
     Ok(())
 }
 
