@@ -34,7 +34,7 @@ pub enum ControlKind {
 }
 
 /// `[axes.*.control]`: what is set explicitly; `None` means "from the default tuning".
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Control {
     pub kind: ControlKind,
     /// Target open-loop crossover (Hz) for the tuned gains.
@@ -65,9 +65,26 @@ impl Control {
     /// The default controller: PID, tuned from the plant, no feedforward, no noise.
     pub fn default_for_plant() -> Control {
         Control {
+            kind: ControlKind::Pid,
+            bandwidth_hz: None,
+            kp_n_per_m: None,
+            ki_n_per_m_s: None,
+            kd_n_s_per_m: None,
+            derivative_filter_hz: None,
+            notch_hz: None,
+            notch_damping_ratio: None,
+            feedforward: false,
             feedforward_gain: 1.0,
-            ..Control::default()
+            noise_rms: 0.0,
+            noise_seed: 1,
         }
+    }
+}
+
+/// The same as [`Control::default_for_plant`] (an exact feedforward gain of 1).
+impl Default for Control {
+    fn default() -> Control {
+        Control::default_for_plant()
     }
 }
 
