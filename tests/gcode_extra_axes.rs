@@ -16,8 +16,8 @@ fn xy_stage(mode: ExtraAxes) -> ParseOptions {
         stage_unit: LengthUnit::Mm,
         stage_axes: [true, true, false],
         extra_axes: mode,
-        // Tight, so that an arc's cubic pieces have its length to 1e-6 mm.
-        arc_tolerance: 1e-8,
+        // The geometry as programmed (no G64 blending of the corners).
+        exact: true,
         ..ParseOptions::default()
     }
 }

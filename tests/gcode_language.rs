@@ -8,6 +8,7 @@ use nanofeed::units::LengthUnit;
 fn options() -> ParseOptions {
     ParseOptions {
         stage_unit: LengthUnit::Mm,
+        exact: true,
         ..ParseOptions::default()
     }
 }

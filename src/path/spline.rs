@@ -19,10 +19,12 @@
 //!   system, solved by Sherman–Morrison on top of the Thomas algorithm.
 //!
 //! Every piece is exactly the cubic Bézier b₀ = pᵢ, b₁ = pᵢ + hᵢS'(tᵢ⁺)/3,
-//! b₂ = pᵢ₊₁ − hᵢS'(tᵢ₊₁⁻)/3, b₃ = pᵢ₊₁; [`ToolpathBuilder::push_bezier`] reparametrises each by its
-//! arc length. So the toolpath is C2 in the knot parameter t, but in u (arc length per piece)
-//! it is only guaranteed G1 (tangent direction continuous): |dt/du| jumps at joints where
-//! |S'| ≠ 1 and the planner must treat joints as places where P'' may jump.
+//! b₂ = pᵢ₊₁ − hᵢS'(tᵢ₊₁⁻)/3, b₃ = pᵢ₊₁ (`@degree 3`; the default is the C4 quintic of
+//! [`crate::path::quintic`]). The builder ([`ToolpathBuilder`]) gives each piece a parameter
+//! length proportional to its knot interval at smooth joints (so |dP/du| is continuous and the
+//! pieces, C2 in t, stay C2 in u) and then scales each smooth run as a whole so that its
+//! parameter length equals its arc length: u is the knot parameter t of the run, rescaled, and
+//! u ≈ arc length only to the extent that |S'| ≈ const.
 //!
 //! Preconditions: consecutive points distinct (zero knot intervals are rejected), finite
 //! coordinates. The systems are strictly diagonally dominant, so no pivoting is needed.

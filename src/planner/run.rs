@@ -8,6 +8,7 @@ use super::profile::SplineProfile;
 use super::section::{SectionConfig, SectionError, SectionOutcome, plan_section};
 use crate::constraints::{Constraint, axis_limits, for_stage};
 use crate::path::builder::SAME_POINT_U;
+use crate::path::curve::Shape;
 use crate::path::{RestKind, Toolpath};
 use crate::reference;
 use crate::stage::Stage;
@@ -151,7 +152,7 @@ pub fn spans_for(
     if let Some(h) = o.knot_spacing {
         return ((b - a) / h).ceil().max(super::section::MIN_SPANS as f64) as usize;
     }
-    let segs = toolpath.joints_between(a, b).count() + 1;
+    let segs = features_between(toolpath, a, b);
     let bump = b - a < BUMP_MAX_RAMP_FRACTION * ramp_length
         && reference.is_some_and(|r| plateau_fraction(r) < PLATEAU_MIN_FRACTION);
     if bump {
@@ -159,6 +160,24 @@ pub fn spans_for(
     } else {
         (SPANS_PER_SEGMENT * segs).clamp(DEFAULT_MIN_SPANS, DEFAULT_MAX_SPANS)
     }
+}
+
+/// An exact arc is one piece however far it turns; it counts as one feature per this much of
+/// its sweep, as many as the spline pieces of the same circle given as 72 points per turn.
+const ARC_FEATURE_RAD: f64 = std::f64::consts::PI / 36.0;
+
+/// Toolpath pieces in [a, b], an exact arc counted by its sweep ([`ARC_FEATURE_RAD`]).
+fn features_between(toolpath: &Toolpath, a: f64, b: f64) -> usize {
+    let first = toolpath.locate(a).min(toolpath.segments.len());
+    let count: usize = toolpath.segments[first..]
+        .iter()
+        .take_while(|s| s.u_start < b)
+        .map(|s| match &s.curve.shape {
+            Shape::Arc(arc) => ((arc.sweep.abs() / ARC_FEATURE_RAD).ceil() as usize).max(1),
+            Shape::Poly(_) => 1,
+        })
+        .sum();
+    count.max(1)
 }
 
 /// Only sections shorter than this fraction of the ramp length can be single bumps (longer
