@@ -2,7 +2,7 @@
 //!
 //! Fast path: samples move along the path, so the nearest point of the previous sample (piece
 //! and parameter) is refined by safeguarded Newton for the new one, moving on to the next or
-//! previous piece at a piece end; a point found within [`ACCEPT_REL`] of the path's extent is
+//! previous piece at a piece end; a point found within `ACCEPT_REL` of the path's extent is
 //! the answer (the distance cannot be smaller than 0, so a near-zero local minimum is global
 //! up to that tolerance).
 //! Exact search otherwise, over every piece: on C(s), s ∈ [0, len], the squared distance is
@@ -11,7 +11,7 @@
 //! bisection, so no local minimum is missed however the piece bends (near-cusps included).
 //! Pieces that are not cubics (exact arcs, quintic and blend polynomials) bend by at most a
 //! quarter turn per [`Curve::derivative_zeros`] grid cell scale: f is sampled on a grid of
-//! [`SEARCH_GRID_PER_PIECE`] points (more on long arcs), each sign change from − to + (a
+//! `SEARCH_GRID_PER_PIECE` points (more on long arcs), each sign change from − to + (a
 //! minimum of the distance) refined by bisection.
 
 use crate::path::{Cubic, Curve, Toolpath};
@@ -24,6 +24,8 @@ const MAX_STEPS: usize = 80;
 /// Grid points per non-cubic piece (per quarter turn for arcs) in the exact search.
 const SEARCH_GRID_PER_PIECE: usize = 64;
 
+/// Nearest-point distance to a toolpath; remembers the last nearest point (piece and
+/// parameter) to start the next search from.
 pub struct PathDistance<'a> {
     toolpath: &'a Toolpath,
     piece: usize,
@@ -32,6 +34,7 @@ pub struct PathDistance<'a> {
 }
 
 impl<'a> PathDistance<'a> {
+    /// A distance query on `toolpath`, starting at its first piece.
     pub fn new(toolpath: &'a Toolpath) -> Self {
         let (lo, hi) = toolpath.bounding_box();
         PathDistance {

@@ -10,7 +10,9 @@ use std::io::BufRead;
 /// One sample as the check sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
+    /// Time (s).
     pub t: f64,
+    /// Position x, y, z (stage units).
     pub x: [f64; 3],
 }
 
@@ -22,6 +24,7 @@ pub trait RowSource {
     fn announced_period_s(&self) -> Option<f64> {
         None
     }
+    /// Format name for reports: `"csv"` or `"bin"`.
     fn format(&self) -> &'static str;
 }
 

@@ -65,16 +65,26 @@ pub enum CheckError {
     /// The file holds no samples (its name).
     #[error("{0}: no samples")]
     Empty(String),
+    /// A sample holds a NaN or infinite value.
     #[error("{name}: frame {frame}: `{column}` is {value}, not a finite number")]
     NonFinite {
+        /// The file's name.
         name: String,
         /// 0-based frame index.
         frame: u64,
+        /// The column holding it.
         column: &'static str,
+        /// The value read.
         value: f64,
     },
+    /// The binary header's sample period is not a finite positive number.
     #[error("{name}: the header's sample period is {period_s} s (expected a finite number > 0)")]
-    BadPeriod { name: String, period_s: f64 },
+    BadPeriod {
+        /// The file's name.
+        name: String,
+        /// The period read (s).
+        period_s: f64,
+    },
 }
 
 /// A running peak and when it happened.

@@ -1,7 +1,7 @@
 //! Tangential feed: |P'|·u̇ ≤ min(feed cap of the block at the sample, stage feed cap).
 //!
 //! The block's cap comes from its F word (∞ for rapids, which use the stage limits); the
-//! stage's optional `feed` caps everything. Order 1, like [`super::velocity`].
+//! stage's optional `feed` caps everything. Order 1, like `super::velocity`.
 
 use super::{Constraint, EMPTY, UNBOUNDED};
 use crate::kinematics::{PathSample, UMotion};

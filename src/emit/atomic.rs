@@ -121,7 +121,9 @@ fn is_stdout_like(path: &Path) -> bool {
 
 /// An output being written: a temporary file to be renamed, or a write-through target.
 pub enum Output {
+    /// A temporary file renamed over the target on commit.
     Atomic(AtomicFile),
+    /// A device, a FIFO or a stdout-like target, written as it is.
     Through(File),
 }
 

@@ -52,7 +52,9 @@ const MIN_BLEND_REL: f64 = 1e-9;
 pub struct Blend {
     /// Parameter cut from the end of the incoming and the start of the outgoing piece.
     pub cut_in: f64,
+    /// Parameter cut from the start of the outgoing piece.
     pub cut_out: f64,
+    /// The blend piece that replaces the cut ends.
     pub curve: Curve,
     /// Measured largest distance from the programmed pieces.
     pub deviation: f64,

@@ -23,6 +23,7 @@ pub struct Cubic {
 impl Cubic {
     /// The cubic with Bézier control points `b` reparametrised by its arc length.
     /// Returns `None` for a degenerate (zero-length) piece.
+    #[cfg(test)]
     pub(crate) fn from_bezier(b: [Vector3<f64>; 4]) -> Option<Self> {
         let unit = Self::bezier_unit(b);
         let len = unit.arc_length();
@@ -39,6 +40,7 @@ impl Cubic {
     }
 
     /// Bézier on t ∈ [0, 1] in power basis.
+    #[cfg(test)]
     fn bezier_unit(b: [Vector3<f64>; 4]) -> Self {
         let c0 = b[0];
         let c1 = 3.0 * (b[1] - b[0]);
@@ -51,6 +53,7 @@ impl Cubic {
     }
 
     /// The same curve over s ∈ [0, new_len] (linear reparametrisation).
+    #[cfg(test)]
     pub(crate) fn rescaled(&self, new_len: f64) -> Self {
         let k = self.len / new_len;
         Cubic {
@@ -82,11 +85,6 @@ impl Cubic {
             z,
             z,
         ]
-    }
-
-    /// Parametric speed |P'(s)|.
-    pub(crate) fn speed(&self, s: f64) -> f64 {
-        self.derivatives(s)[1].norm()
     }
 
     /// P(0).

@@ -29,7 +29,9 @@ const BISECTION_STEPS: usize = 60;
 /// The geometry of one piece.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
+    /// A polynomial in t = s/len.
     Poly(Poly),
+    /// An exact arc, helix or spiral.
     Arc(ArcShape),
 }
 
@@ -38,6 +40,7 @@ pub enum Shape {
 pub struct Curve {
     /// Local parameter length (the arc length when built by the constructors here).
     pub len: f64,
+    /// The geometry.
     pub shape: Shape,
 }
 
@@ -179,6 +182,7 @@ impl Curve {
         d
     }
 
+    /// P(s) at local parameter s ∈ [0, len].
     pub fn position(&self, s: f64) -> V3 {
         match &self.shape {
             Shape::Poly(p) => p.position_t(s / self.len),
@@ -191,10 +195,12 @@ impl Curve {
         self.derivatives(s)[1].norm()
     }
 
+    /// P(0).
     pub fn start(&self) -> V3 {
         self.position(0.0)
     }
 
+    /// P(len).
     pub fn end(&self) -> V3 {
         self.position(self.len)
     }

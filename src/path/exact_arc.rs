@@ -27,9 +27,11 @@ pub struct ArcShape {
     pub center: V3,
     /// In-plane unit axes and the plane normal.
     pub axes: [V3; 3],
+    /// Start angle θ₀ (rad).
     pub theta0: f64,
     /// Signed sweep Σ in radians (positive counter-clockwise about ê_n).
     pub sweep: f64,
+    /// Start radius r₀ (stage units).
     pub r0: f64,
     /// dr/dφ.
     pub rho: f64,

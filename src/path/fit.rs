@@ -7,7 +7,7 @@
 //! points scale by k. Programmed feed caps (F words) keep their value in stage units per
 //! second, dwell times are unchanged.
 //!
-//! `--fit` picks k so that the path's bounding box fills [`FIT_FILL`] of the travel of every
+//! `--fit` picks k so that the path's bounding box fills `FIT_FILL` of the travel of every
 //! present axis it extends along (unless `--scale` gives k), and b so that the box is centred
 //! in the travel.
 

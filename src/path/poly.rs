@@ -20,6 +20,7 @@ pub const MAX_DEGREE: usize = 9;
 pub struct Poly {
     /// a₀ … a_d (entries beyond the degree are zero).
     pub a: [V3; MAX_DEGREE + 1],
+    /// Degree d (≤ [`MAX_DEGREE`]).
     pub degree: usize,
 }
 
@@ -87,6 +88,7 @@ impl Poly {
         }
     }
 
+    /// P(t), t ∈ [0, 1] (Horner).
     pub fn position_t(&self, t: f64) -> V3 {
         let mut acc = V3::zeros();
         for j in (0..=self.degree).rev() {
@@ -101,9 +103,9 @@ fn falling(j: usize, k: usize) -> f64 {
     ((j + 1 - k)..=j).map(|x| x as f64).product()
 }
 
-/// The degree-9 polynomial on t ∈ [0, 1] with dᵏP/dtᵏ(0) = start[k] and dᵏP/dtᵏ(1) = end[k],
+/// The degree-9 polynomial on t ∈ [0, 1] with dᵏP/dtᵏ(0) = start\[k\] and dᵏP/dtᵏ(1) = end\[k\],
 /// k = 0…4 (two-point Hermite interpolation; the unique solution of a 10 × 10 system, solved
-/// here in closed form by writing P = Σₖ start[k]·H₀ₖ(t) + end[k]·H₁ₖ(t)).
+/// here in closed form by writing P = Σₖ start\[k\]·H₀ₖ(t) + end\[k\]·H₁ₖ(t)).
 pub fn hermite9(start: &[V3; 5], end: &[V3; 5]) -> Poly {
     // Coefficients of q(t) with the start data: P(t) = T(t) + t⁵·R(t), T the order-4 Taylor
     // polynomial at 0, R of degree 4 fitted to the end data.

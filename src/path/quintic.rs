@@ -42,9 +42,13 @@ const W: usize = 2 * KL + KU + 1;
 /// A quintic spline: knots, points and the derivatives S', S'' at every knot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QuinticSpline {
+    /// Knots tᵢ (the cubic spline's parameter, ascending).
     pub knots: Vec<f64>,
+    /// Points pᵢ = S(tᵢ) (stage units).
     pub points: Vec<V3>,
+    /// First derivatives vᵢ = S'(tᵢ).
     pub d1: Vec<V3>,
+    /// Second derivatives aᵢ = S''(tᵢ).
     pub d2: Vec<V3>,
 }
 
@@ -129,6 +133,7 @@ impl QuinticSpline {
         })
     }
 
+    /// Number of pieces (points − 1).
     pub fn pieces(&self) -> usize {
         self.points.len() - 1
     }

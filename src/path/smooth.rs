@@ -33,8 +33,11 @@ const MIN_RUN_MOVES: usize = 2;
 /// A smoothed run: moves `first..first + pieces.len()` become `pieces`.
 #[derive(Debug, Clone)]
 pub struct SmoothRun {
+    /// Index of the first replaced move.
     pub first: usize,
+    /// The smooth pieces that replace the run.
     pub pieces: Vec<Curve>,
+    /// Measured Hausdorff distance between the pieces and the moves (stage units).
     pub deviation: f64,
 }
 

@@ -95,7 +95,10 @@ pub enum RestKind {
     ExactStop,
     /// `--extra-axes tool`: the tool switches on or off here (at rest); the first one, at
     /// u = 0, gives the state at the start.
-    Tool { on: bool },
+    Tool {
+        /// True when the tool switches on.
+        on: bool,
+    },
 }
 
 impl RestKind {

@@ -143,6 +143,7 @@ pub struct Plan {
     pub planning_s: f64,
     /// Where the time went, phase by phase.
     pub phases: PlanningPhases,
+    /// Per-section results, in path order.
     pub section_stats: Vec<SectionStats>,
     /// Rest exponent m of the profiles.
     pub rest_exponent: f64,

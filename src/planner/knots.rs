@@ -1,8 +1,8 @@
 //! Where the knot break points go: uniform, or denser where the path bends.
 //!
-//! Density ρ(u) = 1 + min(κ(u)/κ̄, [`MAX_DENSITY`] − 1), κ the curvature |P'×P''|/|P'|³ and κ̄ its
+//! Density ρ(u) = 1 + min(κ(u)/κ̄, `MAX_DENSITY` − 1), κ the curvature |P'×P''|/|P'|³ and κ̄ its
 //! mean over the section: straight lines and circles (κ constant) stay uniform, a tight leading
-//! edge or a small-radius blend gets up to [`MAX_DENSITY`]× more knots, where the speed limit
+//! edge or a small-radius blend gets up to `MAX_DENSITY`× more knots, where the speed limit
 //! curve √(a/κ) and its derivatives change fastest. Break points are equal quantiles of the
 //! cumulative density ∫ρ du (trapezoid on a fine grid of the *density*, which is only a
 //! placement weight, not a time), so they are strictly increasing and vary smoothly.

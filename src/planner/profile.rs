@@ -1,5 +1,5 @@
 //! The planned feedrate of one section: g(u) = u̇^m as a clamped quintic B-spline, evaluated
-//! through the chain rule ([`super::motion`]) as a [`trajectory::Profile`].
+//! through the chain rule ([`super::motion`]) as a [`crate::trajectory::Profile`].
 //!
 //! u̇ = g^(1/m), ü = ½ d(u̇²)/du, and each higher order is u̇·d/du of the previous one. The ends
 //! are rest points (g = 0, g' > 0), so u̇ ∝ (u − u₀)^(1/m) there and the traverse time is finite.

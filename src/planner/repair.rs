@@ -7,7 +7,7 @@
 //! the lowering is tapered (f^w, w a cos² weight) over a number of knots on each side: an
 //! abrupt dip where the acceleration already binds creates new violations on its flanks, since
 //! lowering u̇ by a fraction ε over a width W costs an extra acceleration ≈ ε·u̇²/W. So the
-//! repair tries widening tapers, [`TAPER_KNOTS`]·2^r knots in round r, each applied once to the
+//! repair tries widening tapers, `TAPER_KNOTS`·2^r knots in round r, each applied once to the
 //! original profile (no compounding), and keeps the first that is feasible. Never a global
 //! scale-down here: one hot spot must not slow the whole section (the caller's last resort).
 

@@ -82,8 +82,8 @@ const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
 const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 
 /// Grid step of the reference for a section of length `len`: the default refined
-/// [`REFERENCE_REFINE`] times, floored by the ramp length, at least
-/// [`MIN_REFERENCE_INTERVALS`] intervals.
+/// `REFERENCE_REFINE` times, floored by the ramp length, at least
+/// `MIN_REFERENCE_INTERVALS` intervals.
 pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
     let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
     let floor = if ramp_length.is_finite() {

@@ -1,9 +1,9 @@
 //! Where the constraints are checked during the search.
 //!
-//! Per knot span: [`PER_SPAN`] uniform points, [`END_SPAN_SAMPLES`] more in the end spans. Per toolpath segment inside the section: both
+//! Per knot span: `PER_SPAN` uniform points, `END_SPAN_SAMPLES` more in the end spans. Per toolpath segment inside the section: both
 //! one-sided samples at every joint (P'' and P''' jump there), the zeros of each axis' P''
 //! (extrema of the axis velocity factor |P'ᵢ|) and the local maxima of the curvature
-//! κ = |P' × P''| / |P'|³ (found on a grid of [`CURVATURE_GRID`] points and refined by a
+//! κ = |P' × P''| / |P'|³ (found on a grid of `CURVATURE_GRID` points and refined by a
 //! parabola through the grid maximum). Samples are sorted by u and grouped by knot span, each
 //! with its basis values and derivatives precomputed, so a trial on control point i evaluates
 //! exactly the samples of spans i−5 … i.

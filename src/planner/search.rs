@@ -2,7 +2,7 @@
 //!
 //! Single knot i (the paper's step 2–3): from its feasible value x₀ (in g = u̇^m), grow by a
 //! step that doubles after every feasible trial until the first infeasible one, then bisect
-//! (halve the step, keep a feasible trial) until the step is below [`SEARCH_REL_TOL`]·x: x_max is
+//! (halve the step, keep a feasible trial) until the step is below `SEARCH_REL_TOL`·x: x_max is
 //! the largest feasible value found. Only the samples of the six spans knot i touches are
 //! checked. Then retract in u̇: u̇ ← u̇₀ + ρ·(u̇_max − u̇₀), ρ = 0.63 by default — on the
 //! increment, not "0.63·u̇_max", which would settle 37 % below the limits.

@@ -35,14 +35,23 @@ const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 /// Settings for one section.
 #[derive(Debug, Clone)]
 pub struct SectionConfig {
+    /// Knot spans of the finest level.
     pub spans: usize,
+    /// Retraction ρ ∈ (0, 1]: x ← x₀ + ρ(x_max − x₀).
     pub retract: f64,
+    /// Relative time improvement below which a level stops scanning.
     pub tolerance: f64,
+    /// Scans per level at most.
     pub max_scans: usize,
+    /// Converge on few knots first and double (off: a single level).
     pub coarse_to_fine: bool,
+    /// Knots denser where the curvature is high (off: uniform).
     pub curvature_knots: bool,
+    /// Window (smooth bump) moves after each scan.
     pub window_moves: bool,
+    /// Servo period (s) at which the result is verified.
     pub period_s: f64,
+    /// Highest limited derivative order k (2 … 5) of the stage.
     pub order_k: usize,
     /// The reference's peak u̇ on this section, when known: the scale of a cold knot's first
     /// step (a few-nm move is thousands of times slower than the stage's velocity limit, and a

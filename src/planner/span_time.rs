@@ -1,13 +1,13 @@
 //! Traverse time t = ∫ du / u̇ = ∫ g^(−1/m) du, exactly (to quadrature precision) per span.
 //!
-//! Interior spans: Gauss–Legendre with [`NODES`] points (g > 0 and polynomial on the span, so
+//! Interior spans: Gauss–Legendre with `NODES` points (g > 0 and polynomial on the span, so
 //! g^(−r) is smooth). End spans touch a rest point where g ≈ g'(a)·s, s = |u − a|: the
 //! integrand behaves like s^(−r) (r = 1/m), singular. Substituting s = h·τ^q on that span,
 //! du = h q τ^(q−1) dτ, turns it into h^(1−r) q τ^(q(1−r)−1) φ(hτ^q)^(−r) with φ = g/s smooth and
 //! positive; with q = k = m/(m−1) the power of τ is 0 and Gauss–Legendre in τ is accurate again.
 //! The trapezoid rule is never used (it under-reports: it cannot see the singular ends).
 //!
-//! Each span's time depends on its six control points only, so [`SpanNodes`] precomputes the
+//! Each span's time depends on its six control points only, so `SpanNodes` precomputes the
 //! basis values at the quadrature nodes and a trial re-evaluates six spans in O(1).
 
 use super::bspline::{KnotVector, ORDER};

@@ -71,12 +71,6 @@ impl<'a> State<'a> {
         (a, b)
     }
 
-    /// Max utilisation over the spans touched by controls lo..=hi (early exit above cutoff).
-    pub(crate) fn util_of(&self, lo: usize, hi: usize, cutoff: f64) -> f64 {
-        let (a, b) = self.spans_of(lo, hi);
-        self.chk.max_util(&self.set, &self.c, a, b, cutoff)
-    }
-
     /// Is the excess over the spans touched by controls lo..=hi at most `cutoff`?
     pub(crate) fn within(&self, lo: usize, hi: usize, cutoff: f64) -> bool {
         let (a, b) = self.spans_of(lo, hi);

@@ -1,7 +1,7 @@
 //! Verification of a finished section profile over its whole length, at least at the servo
 //! rate, against every constraint and the sampled-joint check.
 //!
-//! Points: uᵢ₊₁ = uᵢ + max(u̇(uᵢ)·T/[`OVERSAMPLE`], Δu_min), i.e. at least OVERSAMPLE points per
+//! Points: uᵢ₊₁ = uᵢ + max(u̇(uᵢ)·T/`OVERSAMPLE`, Δu_min), i.e. at least OVERSAMPLE points per
 //! servo period of motion, plus every search sample (joints one-sided, curvature extrema).
 //! Violations are repaired locally first ([`super::repair`], widening tapers); as the last resort the whole
 //! section is slowed by λ = 1 / max(U_v, √U_a, ∛U_j, …) (an order-o quantity scales as λ^o when

@@ -18,19 +18,26 @@ use nalgebra::Complex;
 /// The gains of one axis (SI, on the extension error).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Gains {
+    /// Proportional gain (N/m).
     pub kp_n_per_m: f64,
+    /// Integral gain (N/(m·s)).
     pub ki_n_per_m_s: f64,
+    /// Derivative gain (N·s/m).
     pub kd_n_s_per_m: f64,
     /// ω_f/2π (Hz).
     pub derivative_filter_hz: f64,
+    /// Notch filter in series, when the controller has one.
     pub notch: Option<Notch>,
 }
 
 /// N(s) above: centre ω_n = 2π·`hz`, zeros damped by ζ_z, poles by ζ_p.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Notch {
+    /// Centre frequency ω_n/2π (Hz).
     pub hz: f64,
+    /// Damping ratio ζ_z of the zeros.
     pub zero_damping_ratio: f64,
+    /// Damping ratio ζ_p of the poles.
     pub pole_damping_ratio: f64,
 }
 

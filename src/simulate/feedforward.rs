@@ -16,9 +16,13 @@
 /// The model the feedforward inverts (the first mode in SI, from `[axes.*.piezo]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FeedforwardModel {
+    /// Moving mass m (kg).
     pub mass_kg: f64,
+    /// Damping c (N·s/m).
     pub damping_n_s_per_m: f64,
+    /// Flexure stiffness k (N/m).
     pub stiffness_n_per_m: f64,
+    /// Preload force F_p (N).
     pub preload_n: f64,
     /// Scale of the m·a + c·v part.
     pub gain: f64,

@@ -2,11 +2,11 @@
 //!
 //! - Closed-loop poles: the roots of d_C·d_P + n_C·n_P (eigenvalues of its companion matrix);
 //!   the loop is stable when all lie inside the unit circle.
-//! - Frequency response on z = e^{jωT}, ω on a log grid from [`LOWEST_HZ`] to just below
+//! - Frequency response on z = e^{jωT}, ω on a log grid from `LOWEST_HZ` to just below
 //!   Nyquist: every crossover |L| = 1 gives a phase margin PM = 180° − |arg L| (the least is
 //!   reported, the highest crossover frequency is the bandwidth); every phase crossing
 //!   arg L = ±180° above the bandwidth gives a gain margin −20·log₁₀|L| (the least reported).
-//!   Margins are read on the grid ([`GRID_POINTS`] points, interpolated between neighbours).
+//!   Margins are read on the grid (`GRID_POINTS` points, interpolated between neighbours).
 
 use super::controller::{poly_add, poly_eval, poly_mul};
 use nalgebra::{Complex, DMatrix};
@@ -29,13 +29,16 @@ pub struct LoopMargins {
     pub gain_margin_db: Option<f64>,
     /// Largest |pole| of the closed loop (< 1: stable).
     pub spectral_radius: f64,
+    /// True when the sampled closed loop is stable (spectral radius < 1).
     pub stable: bool,
 }
 
 /// The open loop as polynomials in z.
 #[derive(Debug, Clone)]
 pub struct OpenLoop {
+    /// Numerator coefficients, ascending powers of z.
     pub num: Vec<f64>,
+    /// Denominator coefficients, ascending powers of z.
     pub den: Vec<f64>,
 }
 

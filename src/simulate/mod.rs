@@ -81,14 +81,18 @@ pub enum SimError {
     #[error(transparent)]
     Input(#[from] CheckError),
     #[error("{0}: no samples")]
+    /// The setpoint file has no rows (its name).
     Empty(String),
     #[error("{0}")]
+    /// The file's period or a sample's time does not match the stage's servo period (message).
     Period(String),
     #[error(
         "axis {0} has no [axes.{0}.piezo] table: simulate needs its moving mass, flexure \
          stiffness and damping"
     )]
+    /// An axis without a `[axes.*.piezo]` table (its name).
     NoPlant(String),
     #[error("writing the samples failed: {0}")]
+    /// Writing the per-sample trace failed.
     Io(#[from] std::io::Error),
 }

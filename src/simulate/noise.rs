@@ -12,6 +12,7 @@ pub struct Noise {
 }
 
 impl Noise {
+    /// A source seeded with `seed`, standard deviation `rms` (stage units).
     pub fn new(seed: u64, rms: f64) -> Noise {
         Noise {
             state: seed,

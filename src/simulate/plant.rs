@@ -53,6 +53,7 @@ impl Mode {
 /// The linear plant: modes summed at the sensor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant {
+    /// The modes, summed at the sensor.
     pub modes: Vec<Mode>,
 }
 

@@ -12,12 +12,15 @@ pub const REPORT_VERSION: u32 = 1;
 /// A running peak of a non-negative quantity and when it happened.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Peak {
+    /// The peak value (units of the quantity).
     pub value: f64,
+    /// Time of the peak (s).
     pub at_s: f64,
 }
 
 impl Peak {
-    pub fn add(&mut self, value: f64, t_s: f64) {
+    /// Takes `value` at `t_s` (s) if it is larger (or NaN, so a NaN is never hidden).
+    pub(crate) fn add(&mut self, value: f64, t_s: f64) {
         if value > self.value || value.is_nan() {
             *self = Peak { value, at_s: t_s };
         }
@@ -32,11 +35,13 @@ pub struct Rms {
 }
 
 impl Rms {
-    pub fn add(&mut self, value: f64) {
+    /// Takes one value.
+    pub(crate) fn add(&mut self, value: f64) {
         self.sum_sq += value * value;
         self.count += 1;
     }
-    pub fn value(&self) -> f64 {
+    /// The RMS of the values so far (0 when none).
+    pub(crate) fn value(&self) -> f64 {
         if self.count == 0 {
             0.0
         } else {
@@ -48,31 +53,42 @@ impl Rms {
 /// The whole report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimReport {
+    /// JSON format version ([`REPORT_VERSION`]).
     pub version: u32,
     /// Setpoint rows read.
     pub samples: u64,
+    /// Servo period of the setpoints (s).
     pub period_s: f64,
     /// t_N − t₀ of the setpoints.
     pub duration_s: f64,
+    /// Stage length unit symbol (e.g. `um`).
     pub units: String,
+    /// Per-axis plant, controller and tracking results.
     pub axes: Vec<AxisReport>,
+    /// Contour error over the setpoints.
     pub contour: ContourReport,
+    /// Residual vibration after the last setpoint.
     pub residual: ResidualReport,
     /// `--max-contour-error`, when given.
     pub max_contour_error: Option<f64>,
     /// False when the peak contour error exceeds `max_contour_error` (exit code 1).
     pub ok: bool,
+    /// Warnings for the user (e.g. a low phase margin).
     pub warnings: Vec<String>,
 }
 
 /// One axis: its plant, its controller and how it tracked.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisReport {
+    /// Axis name (`x`, `y`, `z`).
     pub axis: String,
+    /// The plant's modes.
     pub plant: PlantReport,
+    /// The controller that ran and its loop margins.
     pub controller: ControllerReport,
     /// Largest |r_k − y_k| (stage units) and when.
     pub peak_following_error: Peak,
+    /// RMS of r_k − y_k over the setpoints (stage units).
     pub rms_following_error: f64,
     /// Largest delivered force (N) and when.
     pub peak_force_n: Peak,
@@ -86,34 +102,54 @@ pub struct AxisReport {
 /// The plant's modes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlantReport {
+    /// First (piezo) mode frequency (Hz).
     pub first_mode_hz: f64,
+    /// Damping ratio ζ of the first mode.
     pub first_mode_damping_ratio: f64,
+    /// Second mode frequency (Hz), when configured.
     pub second_mode_hz: Option<f64>,
+    /// Damping ratio ζ of the second mode, when configured.
     pub second_mode_damping_ratio: Option<f64>,
 }
 
 /// The controller that ran, and the margins of its sampled loop.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControllerReport {
+    /// Controller structure.
     pub kind: ControlKind,
+    /// Proportional gain (N/m).
     pub kp_n_per_m: f64,
+    /// Integral gain (N/(m·s)).
     pub ki_n_per_m_s: f64,
+    /// Derivative gain (N·s/m).
     pub kd_n_s_per_m: f64,
+    /// Derivative filter corner ω_f/2π (Hz).
     pub derivative_filter_hz: f64,
+    /// The notch, when the controller has one.
     pub notch: Option<Notch>,
+    /// True when model feedforward was on.
     pub feedforward: bool,
+    /// Scale of the feedforward m·a + c·v part.
     pub feedforward_gain: f64,
+    /// Sensor noise, RMS (stage units; 0 = off).
     pub noise_rms: f64,
+    /// The crossover the tuning aimed at (Hz).
     pub target_crossover_hz: f64,
+    /// Highest open-loop crossover |L| = 1 (Hz); `None` when |L| never crosses 1.
     pub crossover_hz: Option<f64>,
+    /// Least phase margin over the crossovers (degrees).
     pub phase_margin_deg: Option<f64>,
+    /// Least gain margin over the phase crossings above the crossover (dB).
     pub gain_margin_db: Option<f64>,
+    /// Largest |pole| of the closed loop (< 1: stable).
     pub spectral_radius: f64,
+    /// True when the sampled closed loop is stable.
     pub stable: bool,
 }
 
 impl ControllerReport {
-    pub fn new(
+    /// The report row of a tuned controller and its feedforward/noise settings.
+    pub(crate) fn new(
         kind: ControlKind,
         tuned: &Tuned,
         feedforward: bool,
@@ -146,11 +182,15 @@ impl ControllerReport {
 pub struct ContourReport {
     /// "program" (distance from the programmed path) or "setpoints" (from their polyline).
     pub reference: String,
+    /// Peak contour error (stage units).
     pub peak: f64,
+    /// Time of the peak (s).
     pub peak_at_s: f64,
     /// The setpoint and the simulated position at the peak.
     pub peak_commanded: [f64; 3],
+    /// Simulated position at the peak (stage units).
     pub peak_simulated: [f64; 3],
+    /// RMS contour error over the setpoints (stage units).
     pub rms: f64,
     /// With `--near`: the peak contour error close to a point (a corner), settling included.
     pub near: Option<NearReport>,
@@ -160,14 +200,19 @@ pub struct ContourReport {
 /// `point` (samples after the last setpoint included).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct NearReport {
+    /// Centre of the region (stage units).
     pub point: [f64; 3],
+    /// Radius of the region (stage units).
     pub radius: f64,
+    /// Peak contour error within the region (stage units).
     pub peak: f64,
+    /// Time of that peak (s).
     pub peak_at_s: f64,
 }
 
 impl NearReport {
-    pub fn add(&mut self, commanded: [f64; 3], simulated: [f64; 3], contour: f64, t_s: f64) {
+    /// Takes one period's contour error (stage units) at `t_s` (s) if a position is near `point`.
+    pub(crate) fn add(&mut self, commanded: [f64; 3], simulated: [f64; 3], contour: f64, t_s: f64) {
         let p = nalgebra::Vector3::from(self.point);
         let close = |x: [f64; 3]| (nalgebra::Vector3::from(x) - p).norm() <= self.radius;
         if (close(commanded) || close(simulated)) && contour > self.peak {

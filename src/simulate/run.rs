@@ -39,14 +39,19 @@ const LOW_PHASE_MARGIN_DEG: f64 = 30.0;
 /// One simulated period, as observers (trace file, recording) see it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleRecord {
+    /// Time of the period (s).
     pub t_s: f64,
     /// True after the last setpoint (the last setpoint held).
     pub settling: bool,
+    /// The setpoint r_k (stage units).
     pub commanded: [f64; 3],
+    /// The simulated position y_k (stage units).
     pub simulated: [f64; 3],
     /// Distance from the path (while settling: from the programmed path, or from r_N).
     pub contour: Option<f64>,
+    /// Delivered force per axis (N).
     pub force_n: [f64; 3],
+    /// Force limit of the envelope at this position per axis (N; infinite when unlimited).
     pub force_limit_n: [f64; 3],
 }
 

@@ -23,11 +23,13 @@ use nalgebra::Vector2;
 /// What the simulation knows of an axis besides its gains.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxisModel {
+    /// The plant's modes.
     pub plant: Plant,
     /// The first-mode model (also what the feedforward inverts, scaled by its gain).
     pub model: FeedforwardModel,
     /// Axis position (stage units) where δ = 0.
     pub retracted_at: f64,
+    /// Metres per stage unit.
     pub metres_per_unit: f64,
     /// (F_b in N, δ_f in m); `None`: the force is unlimited (and may pull).
     pub envelope: Option<(f64, f64)>,

@@ -53,9 +53,11 @@ const FILTER_FRACTION_OF_RATE: f64 = 0.4;
 /// Gains and the margins of the loop they make.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Tuned {
+    /// The gains.
     pub gains: Gains,
     /// The crossover the tuning aimed at (Hz).
     pub target_crossover_hz: f64,
+    /// The margins of the sampled loop these gains make.
     pub margins: LoopMargins,
 }
 

@@ -19,7 +19,9 @@ use nalgebra::{Matrix2, Matrix3, Vector2};
 /// A mode sampled at period T: q_{k+1} = Φ·q_k + Γ·u_k, state (q, q̇).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiscreteMode {
+    /// State transition Φ = e^{AT}.
     pub phi: Matrix2<f64>,
+    /// Held-input gain Γ = ∫₀ᵀ e^{Aτ} dτ · B.
     pub gamma: Vector2<f64>,
 }
 

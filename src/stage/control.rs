@@ -36,6 +36,7 @@ pub enum ControlKind {
 /// `[axes.*.control]`: what is set explicitly; `None` means "from the default tuning".
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Control {
+    /// Controller structure.
     pub kind: ControlKind,
     /// Target open-loop crossover (Hz) for the tuned gains.
     pub bandwidth_hz: Option<f64>,

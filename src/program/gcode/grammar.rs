@@ -379,6 +379,7 @@ pub(crate) fn offset_in(whole: &str, part: &str) -> usize {
 /// `program = { line , line_end } , [ line ] ;  line_end = [ "\r" ] , "\n" ;` — the lines
 /// read lazily (the interpreter stops at M2 / M30 or a closing `%`, and later lines are not
 /// read at all).
+#[cfg(test)]
 pub(crate) fn program<'s>(
     name: &'s str,
     source: &'s str,

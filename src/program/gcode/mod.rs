@@ -1,12 +1,12 @@
 //! RS274/NGC G-code (LinuxCNC semantics) → toolpath.
 //!
-//! Stages, one file each: [`number`], [`grammar`] and [`grammar_expr`] (nom rules of
-//! `grammars/gcode.ebnf` → [`syntax`] lines, parsed once each by `lines`), `oword` (control
-//! flow: subroutines, loops, conditionals), `eval` and [`params`] (expressions and parameters),
-//! [`modal`] (a line's evaluated words checked as a block against the modal groups in
-//! [`codes`]; [`unsupported`] names features that are not implemented), [`interp`] (modal
+//! Stages, one file each: `number`, `grammar` and `grammar_expr` (nom rules of
+//! `grammars/gcode.ebnf` → `syntax` lines, parsed once each by `lines`), `oword` (control
+//! flow: subroutines, loops, conditionals), `eval` and `params` (expressions and parameters),
+//! `modal` (a line's evaluated words checked as a block against the modal groups in
+//! `codes`; `unsupported` names features that are not implemented), `interp` (modal
 //! state machine → [`crate::path::ToolpathBuilder`]) with `offsets` (G92, G54–G59.3, G10,
-//! G28/G30), `canned` (G73, G81–G89) and the geometry in [`arc`] and [`bezier`].
+//! G28/G30), `canned` (G73, G81–G89) and the geometry in `arc` and `bezier`.
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in

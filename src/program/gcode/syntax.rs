@@ -225,10 +225,3 @@ pub(crate) struct Line<'s> {
     /// Skipped control characters and their byte offsets.
     pub(crate) controls: Vec<(char, usize)>,
 }
-
-impl Line<'_> {
-    /// True when the line has nothing to run (blank or comments only).
-    pub(crate) fn is_empty(&self) -> bool {
-        matches!(&self.body, LineBody::Block(items) if items.is_empty())
-    }
-}
