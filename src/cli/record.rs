@@ -8,7 +8,6 @@ use nanofeed::kinematics::axis_derivatives;
 use nanofeed::path::Toolpath;
 use nanofeed::pipeline::VerifiedPlan;
 use nanofeed::stage::Stage;
-use nanofeed::trajectory::Trajectory;
 use nanofeed_viz as viz;
 
 /// Points per toolpath piece in the 3-D view.
@@ -108,6 +107,18 @@ fn sample_motion(rec: &Recording<'_>) -> (viz::MotionSamples, Vec<f64>, Vec<(f64
     (recorder.finish(), peak_feed, curve)
 }
 
+/// One marker at the middle of every corner blend.
+fn blend_markers(tp: &Toolpath) -> Vec<viz::Marker> {
+    tp.segments
+        .iter()
+        .filter(|s| s.curve.degree() == Some(nanofeed::path::blend::BLEND_DEGREE))
+        .map(|s| viz::Marker {
+            position: s.curve.position(0.5 * s.curve.len).into(),
+            label: format!("blend (line {})", s.meta.line),
+        })
+        .collect()
+}
+
 fn toolpath_data(tp: &Toolpath, peak_feed: &[f64]) -> viz::ToolpathData {
     let pieces = tp
         .segments
@@ -136,7 +147,7 @@ fn toolpath_data(tp: &Toolpath, peak_feed: &[f64]) -> viz::ToolpathData {
         pieces,
         planar: lo.z == hi.z,
         rest_points,
-        blends: Vec::new(),
+        blends: blend_markers(tp),
     }
 }
 

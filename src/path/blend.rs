@@ -29,6 +29,10 @@ use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
 
+/// Degree of every blend polynomial (the only pieces of that degree: lines are 1, G5 and the
+/// cubic spline 3, the quintic spline and smoothed runs 5), which is how a toolpath's blends
+/// are found again, e.g. for the recording's blend markers.
+pub const BLEND_DEGREE: usize = 9;
 /// Turns sharper than this (about 179°) stay stops: the blend would fold back on itself.
 pub const MAX_BLEND_TURN_RAD: f64 = 3.124;
 /// Derivative jumps below this (relative to the larger side, or to 1/len^k) are rounding.
