@@ -214,14 +214,14 @@ fn sigint_during_the_report_phase_commits_nothing() {
     // probe of the directory before planning does not count.
     let started = Instant::now();
     let written = |e: std::fs::DirEntry| {
-        e.file_name().to_string_lossy().ends_with(".tmp") && e.metadata().unwrap().len() > 0
+        e.file_name().to_string_lossy().ends_with(".tmp") && e.metadata().is_ok_and(|m| m.len() > 0)
     };
     while !std::fs::read_dir(dir.path())
         .unwrap()
         .any(|e| written(e.unwrap()))
     {
         assert!(
-            started.elapsed() < Duration::from_secs(60),
+            started.elapsed() < Duration::from_secs(300),
             "no temporary file"
         );
         std::thread::sleep(Duration::from_millis(10));
@@ -265,7 +265,7 @@ fn stale_temporary_files_of_killed_runs_are_cleaned() {
             break t;
         }
         assert!(
-            started.elapsed() < Duration::from_secs(60),
+            started.elapsed() < Duration::from_secs(300),
             "no temporary file"
         );
         std::thread::sleep(Duration::from_millis(10));

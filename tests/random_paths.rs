@@ -25,7 +25,7 @@ const CASE_TIMEOUT: Duration = Duration::from_secs(120);
 /// Relative agreement of a peak in the pipeline's report and in the file's check.
 const PEAK_AGREEMENT: f64 = 1e-9;
 /// Cases between two progress lines on stderr.
-const PROGRESS_EVERY: usize = 50;
+const PROGRESS_EVERY: usize = 10;
 const STAGE_FILES: [&str; 4] = ["stage-default", "stage-va", "stage-jerk", "stage-full"];
 
 /// splitmix64: a small, well-mixed seeded generator.
@@ -456,8 +456,14 @@ fn run_cases(first: u64, n: u64) -> Tally {
             eprintln!("{}", tally.summary().lines().next().unwrap_or(""));
         }
         match rx.recv_timeout(CASE_TIMEOUT) {
-            Err(_) => tally.hangs.push(seed),
-            Ok(Err(_)) => tally.panics.push(seed),
+            Err(_) => {
+                eprintln!("seed {seed}: still running after {CASE_TIMEOUT:?}, counted as a hang");
+                tally.hangs.push(seed);
+            }
+            Ok(Err(_)) => {
+                eprintln!("seed {seed}: panicked");
+                tally.panics.push(seed);
+            }
             Ok(Ok(Outcome::Refused(message))) => {
                 assert!(!message.trim().is_empty(), "seed {seed}: empty error");
                 tally.refused += 1;
