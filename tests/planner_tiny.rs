@@ -5,6 +5,7 @@
 
 use approx::assert_relative_eq;
 use nanofeed::pipeline::{self, JobOptions, VerifiedPlan};
+use nanofeed::program::ParseOptions;
 use nanofeed::stage::Stage;
 
 const VA_STAGE: &str = r#"
@@ -23,7 +24,15 @@ acceleration = 2.0e5
 /// 50 µm up y, then a move of `dx_mm` along x (a 90° corner: its own section).
 fn corner_then(dx_mm: &str, stage: &Stage) -> VerifiedPlan {
     let source = format!("G21 G90\nG1 Y0.05 F6000\nG1 X{dx_mm}\nM2\n");
-    let plan = pipeline::plan_program("tiny.ngc", &source, stage, &JobOptions::default())
+    // The corner is a stop (no G64 blend), so the tiny move is a section of its own.
+    let options = JobOptions {
+        parse: ParseOptions {
+            exact: true,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let plan = pipeline::plan_program("tiny.ngc", &source, stage, &options)
         .unwrap_or_else(|e| panic!("{dx_mm} mm: {e}"));
     assert!(plan.check_report().ok, "{:?}", plan.check_report().rows);
     assert!(plan.duration_s().is_finite());

@@ -369,8 +369,8 @@ mod tests {
         assert_eq!(tp.locate(10.0), 1);
         assert_eq!(tp.locate(40.0), 3);
         assert_relative_eq!(tp.position(25.0), p(15.0, 10.0), epsilon = 1e-12);
-        let joints: Vec<f64> = tp.joints_between(0.0, 40.0).collect();
-        assert_eq!(joints, vec![10.0, 20.0, 30.0]);
+        let starts: Vec<f64> = tp.segments.iter().map(|s| s.u_start).collect();
+        assert_eq!(starts, vec![0.0, 10.0, 20.0, 30.0]);
     }
 
     /// A line to (10, 0), then a tangent Bézier to (20, 10) whose arc-length speed at its

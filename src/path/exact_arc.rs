@@ -39,6 +39,10 @@ pub struct ArcShape {
     pub nu: f64,
 }
 
+/// Radius change |ρφ| relative to r₀ below which [`ArcShape::length_to`] uses the midpoint
+/// radius instead of the spiral's closed form (both then err by less than 1e-10 relative).
+const SPIRAL_REL: f64 = 1e-6;
+
 impl ArcShape {
     /// `[dᵏP/dφᵏ]`, k = 0…5, at angle offset φ.
     pub fn derivatives_phi(&self, phi: f64) -> [V3; 6] {
@@ -61,8 +65,13 @@ impl ArcShape {
     pub fn length_to(&self, phi: f64) -> f64 {
         let c2 = self.rho * self.rho + self.nu * self.nu;
         let sign = self.sweep.signum();
-        if self.rho == 0.0 {
-            return sign * phi * (self.r0 * self.r0 + c2).sqrt();
+        let dr = self.rho * phi;
+        if dr.abs() <= SPIRAL_REL * self.r0.abs() {
+            // Nearly constant radius (e.g. ρ ~ 1e-16 from rounding of the end radius): the
+            // closed form below would cancel catastrophically (its error ~ ε·r/|Δr|); the
+            // midpoint radius is exact to O((Δr/r)²).
+            let r_mid = self.r0 + 0.5 * dr;
+            return sign * phi * (r_mid * r_mid + c2).sqrt();
         }
         let c = c2.sqrt();
         let prim = |x: f64| x * (x * x + c2).sqrt() + c2 * (x / c).asinh();
@@ -121,5 +130,64 @@ mod tests {
             ..a
         };
         assert_relative_eq!(circle.length(), 4.0 * 5.0, max_relative = 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod length_tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// A quarter circle whose end radius differs from the start's by rounding (ρ ~ 1e-16, as
+    /// G-code end points produce) has the circle's length, not the cancelled closed form's.
+    #[test]
+    fn a_rounding_sized_radius_change_keeps_the_circle_length() {
+        for rho in [0.0, 5.7e-16, -4.6e-16, 1e-12] {
+            let arc = ArcShape {
+                center: V3::zeros(),
+                axes: [V3::x(), V3::y(), V3::z()],
+                theta0: -FRAC_PI_2,
+                sweep: FRAC_PI_2,
+                r0: 0.2,
+                rho,
+                nu: 0.0,
+            };
+            assert_relative_eq!(arc.length(), 0.2 * FRAC_PI_2, max_relative = 1e-11);
+        }
+    }
+
+    /// A real spiral (radius 1 → 2 over a turn) against the closed form of ∫√(r² + ρ²) dφ.
+    #[test]
+    fn a_real_spiral_uses_the_closed_form() {
+        let rho = 1.0 / (2.0 * std::f64::consts::PI);
+        let arc = ArcShape {
+            center: V3::zeros(),
+            axes: [V3::x(), V3::y(), V3::z()],
+            theta0: 0.0,
+            sweep: 2.0 * std::f64::consts::PI,
+            r0: 1.0,
+            rho,
+            nu: 0.0,
+        };
+        // Simpson's rule on 2000 intervals as the independent value.
+        let n = 2000;
+        let h = arc.sweep / n as f64;
+        let f = |phi: f64| ((1.0 + rho * phi).powi(2) + rho * rho).sqrt();
+        let simpson: f64 = (0..=n)
+            .map(|k| {
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * f(k as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0;
+        assert_relative_eq!(arc.length(), simpson, max_relative = 1e-10);
     }
 }

@@ -244,20 +244,4 @@ impl Toolpath {
             .map(|w| (w[0], w[1]))
             .collect()
     }
-
-    /// Indices of segment joints (u values) inside (u0, u1), where P'' and P''' may jump.
-    pub(crate) fn joints_between(&self, u0: f64, u1: f64) -> impl Iterator<Item = f64> + '_ {
-        let first = self.locate(u0);
-        self.segments[first.min(self.segments.len())..]
-            .iter()
-            .map(Segment::u_start)
-            .skip_while(move |&u| u <= u0)
-            .take_while(move |&u| u < u1)
-    }
-}
-
-impl Segment {
-    fn u_start(&self) -> f64 {
-        self.u_start
-    }
 }
