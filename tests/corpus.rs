@@ -1,6 +1,6 @@
-//! The shared corpus of real CAM output (`../shared/corpus/`, or `/work/shared/corpus`):
+//! The shared corpus of real CAM output (`../shared/corpus/` beside the repository):
 //! every file parses, or fails with a located error for a feature we do not support. Skips
-//! (with a note) when the corpus is absent, e.g. on a fresh clone.
+//! visibly (a `SKIPPED` line on the terminal) when the corpus is absent, e.g. on a fresh clone.
 
 use nanofeed::program::{ParseOptions, parse_program};
 use std::path::PathBuf;
@@ -9,20 +9,14 @@ use std::path::PathBuf;
 /// (`tests/gcode_corpus.rs` checks that against rs274).
 const UNSUPPORTED: &[&str] = &["is not supported", "are not supported", "unknown M code"];
 
-fn corpus_dir() -> Option<PathBuf> {
-    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    [
-        here.join("../shared/corpus"),
-        PathBuf::from("/work/shared/corpus"),
-    ]
-    .into_iter()
-    .find(|p| p.is_dir())
-}
+use crate::util::corpus_dir;
 
 #[test]
 fn corpus_parses_or_names_the_unsupported_feature() {
     let Some(dir) = corpus_dir() else {
-        eprintln!("corpus not found: skipped");
+        crate::util::skip(
+            "corpus_parses_or_names_the_unsupported_feature: ../shared/corpus not found",
+        );
         return;
     };
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)

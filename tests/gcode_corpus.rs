@@ -13,13 +13,7 @@ use nanofeed::stage::Stage;
 use std::path::PathBuf;
 
 fn corpus() -> Option<Vec<PathBuf>> {
-    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = [
-        here.join("../shared/corpus"),
-        PathBuf::from("/work/shared/corpus"),
-    ]
-    .into_iter()
-    .find(|p| p.is_dir())?;
+    let dir = crate::util::corpus_dir()?;
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .ok()?
         .map(|e| e.unwrap().path())
@@ -32,13 +26,11 @@ fn corpus() -> Option<Vec<PathBuf>> {
 #[test]
 fn what_we_reject_linuxcnc_rejects() {
     let Some(files) = corpus() else {
-        println!("SKIPPED what_we_reject_linuxcnc_rejects: corpus not found");
-        eprintln!("SKIPPED what_we_reject_linuxcnc_rejects: corpus not found");
+        crate::util::skip("what_we_reject_linuxcnc_rejects: corpus not found");
         return;
     };
     let Some(rs274) = rs274() else {
-        println!("SKIPPED what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
-        eprintln!("SKIPPED what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
+        crate::util::skip("what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
         return;
     };
     let stage = Stage::builtin_default();

@@ -445,21 +445,20 @@ G1 X3 Y3
 #[test]
 fn toolpaths_match_linuxcnc() {
     let Some(rs274) = rs274() else {
-        println!("SKIPPED toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
-        eprintln!("SKIPPED toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
+        crate::util::skip("toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
         return;
     };
     let mut inputs: Vec<(String, String)> = PROGRAMS
         .iter()
         .map(|(n, s)| (n.to_string(), s.to_string()))
         .collect();
-    let corpus = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus");
-    let corpus = if corpus.is_dir() {
-        corpus
-    } else {
-        PathBuf::from("/work/shared/corpus")
-    };
-    if let Ok(dir) = std::fs::read_dir(&corpus) {
+    let corpus = crate::util::corpus_dir();
+    if corpus.is_none() {
+        crate::util::skip(
+            "toolpaths_match_linuxcnc: ../shared/corpus not found, inline programs only",
+        );
+    }
+    if let Some(Ok(dir)) = corpus.map(std::fs::read_dir) {
         for e in dir.flatten() {
             let p = e.path();
             if p.extension().is_some_and(|x| x != "md") {
@@ -505,8 +504,7 @@ fn toolpaths_match_linuxcnc() {
 #[test]
 fn our_errors_are_linuxcnc_errors() {
     let Some(rs274) = rs274() else {
-        println!("SKIPPED our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
-        eprintln!("SKIPPED our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
+        crate::util::skip("our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
         return;
     };
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad");

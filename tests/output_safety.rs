@@ -66,7 +66,7 @@ fn a_fifo_receives_the_setpoints_and_stays_a_fifo() {
         .status()
         .is_ok_and(|s| s.success())
     {
-        println!("skipped: mkfifo is not available");
+        crate::util::skip("mkfifo is not available");
         return;
     }
     let child = Command::new(BIN)
@@ -193,7 +193,7 @@ fn sigint_during_the_report_phase_commits_nothing() {
         .status()
         .is_ok_and(|s| s.success())
     {
-        println!("skipped: mkfifo is not available");
+        crate::util::skip("mkfifo is not available");
         return;
     }
     let target = dir.path().join("out.csv");

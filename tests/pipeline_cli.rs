@@ -208,7 +208,7 @@ fn peak_rss_kb(pid: u32) -> Option<u64> {
 #[test]
 fn streaming_ten_million_samples_in_bounded_memory() {
     if peak_rss_kb(std::process::id()).is_none() {
-        eprintln!("skipped: no /proc to measure memory");
+        crate::util::skip("no /proc to measure memory");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -73,7 +73,7 @@ fn point() -> impl Strategy<Value = (f64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(crate::util::proptest_config(6))]
+    #![proptest_config(crate::util::proptest_config(12))]
 
     #[test]
     fn random_beziers_pass_the_check_on_the_va_stage(

@@ -26,7 +26,7 @@ fn limits() -> impl Strategy<Value = [Option<f64>; 5]> {
 }
 
 proptest! {
-    #![proptest_config(crate::util::proptest_config(6))]
+    #![proptest_config(crate::util::proptest_config(12))]
 
     #[test]
     fn every_limit_holds_at_servo_rate(pts in points(), lim in limits()) {

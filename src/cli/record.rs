@@ -24,7 +24,7 @@ pub(crate) struct Recording<'a> {
 
 /// The complete bytes of the recording (the caller writes them atomically with its other
 /// outputs).
-pub fn encode(rec: &Recording<'_>) -> Result<Vec<u8>> {
+pub(crate) fn encode(rec: &Recording<'_>) -> Result<Vec<u8>> {
     let options = viz::RecordingOptions {
         max_points: rec.max_points,
         ..viz::RecordingOptions::default()

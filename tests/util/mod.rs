@@ -20,3 +20,18 @@ pub(crate) fn proptest_config(default_cases: u32) -> proptest::test_runner::Conf
         ..Default::default()
     }
 }
+
+/// Says on the terminal that a test skipped its work (its input is missing): written straight
+/// to the process's stderr, past the test harness's capture of `print!`/`eprint!`, so that a
+/// skip is never a silent pass.
+pub(crate) fn skip(reason: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "SKIPPED: {reason}");
+}
+
+/// `../shared/corpus/` beside the repository (real CAM programs that may not be copied into
+/// it), when present.
+pub(crate) fn corpus_dir() -> Option<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus");
+    dir.is_dir().then_some(dir)
+}
