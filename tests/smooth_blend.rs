@@ -302,3 +302,27 @@ fn real_corners_inside_a_run_are_kept_and_blended_by_p() {
     );
     assert!(worst_joint_jump(&tp, 4) < 1e-6);
 }
+
+/// `--fit` of a millimetre program: the default blend tolerance (100 nm) holds in the stage's
+/// coordinates, after scaling — not 100 nm of the program shrunk by the fit factor (here
+/// 0.0018: 0.18 nm blends, slower than stopping).
+#[test]
+fn the_default_tolerance_applies_after_fit() {
+    use nanofeed::pipeline::{JobOptions, Scaling, program_toolpath};
+    let src = "G21 G90 G64\nG1 X50 Y0 F6000\nG1 X50 Y50\nG1 X0 Y50\nG1 X0 Y0\nM2\n";
+    let stage = nanofeed::stage::Stage::builtin_default();
+    let options = JobOptions {
+        scaling: Scaling::Fit(None),
+        ..JobOptions::default()
+    };
+    let (tp, _) = program_toolpath("square_mm.ngc", src, &stage, &options).unwrap();
+    let tol_um = nanofeed::program::DEFAULT_BLEND_TOLERANCE_NM * 1e-3;
+    let dev = tp.max_deviation();
+    assert!(dev <= tol_um * (1.0 + 1e-9), "{dev} µm above the tolerance");
+    assert!(
+        dev >= 0.1 * tol_um,
+        "{dev} µm: the tolerance was shrunk by the fit"
+    );
+    // Every corner but the start and the end is blended.
+    assert_eq!(tp.deviations.len(), 3, "{:?}", tp.deviations);
+}

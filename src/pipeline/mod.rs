@@ -173,8 +173,29 @@ pub fn program_toolpath(
         stage_axes: std::array::from_fn(|k| stage.axes[k].is_some()),
         ..options.parse
     };
-    let parsed = parse_program(name, source, &parse).map_err(|d| JobError::Program(Box::new(d)))?;
-    let toolpath = scale(parsed.toolpath, stage, options.scaling)?;
+    let read = |opts: &ParseOptions| {
+        parse_program(name, source, opts).map_err(|d| JobError::Program(Box::new(d)))
+    };
+    // The default blend tolerance is the stage's (stage coordinates, after scaling): when the
+    // program is scaled by k, it is blended at tolerance / k, with the map found on the exact
+    // path (explicit G64 P/Q stay in program units and scale with the geometry).
+    let blended_and_scaled = options.scaling != Scaling::AsWritten && !parse.exact;
+    let first = read(&ParseOptions {
+        exact: parse.exact || blended_and_scaled,
+        ..parse
+    })?;
+    let map = scale_map(&first.toolpath, stage, options.scaling)?;
+    let parsed = match map {
+        Some((k, _)) if blended_and_scaled => read(&ParseOptions {
+            blend_tolerance: Some(parse.blend_tolerance_stage() / k),
+            ..parse
+        })?,
+        _ => first,
+    };
+    let toolpath = match map {
+        Some((k, b)) => crate::path::fit::transform(&parsed.toolpath, k, b),
+        None => parsed.toolpath,
+    };
     if let Err(e) = check_travel(&toolpath, stage) {
         return Err(JobError::Program(Box::new(at_line(
             name,
@@ -260,9 +281,14 @@ pub fn verify_sections(
     })
 }
 
-fn scale(toolpath: Toolpath, stage: &Stage, scaling: Scaling) -> Result<Toolpath, JobError> {
+/// The map Q = k·P + b that `scaling` asks for (`None`: as written).
+fn scale_map(
+    toolpath: &Toolpath,
+    stage: &Stage,
+    scaling: Scaling,
+) -> Result<Option<(f64, nalgebra::Vector3<f64>)>, JobError> {
     let factor = match scaling {
-        Scaling::AsWritten => return Ok(toolpath),
+        Scaling::AsWritten => return Ok(None),
         Scaling::Scale(k) => Some(k),
         Scaling::Fit(k) => k,
     };
@@ -274,19 +300,14 @@ fn scale(toolpath: Toolpath, stage: &Stage, scaling: Scaling) -> Result<Toolpath
         )));
     }
     match scaling {
-        Scaling::Fit(k) => {
-            let (k, b) = crate::path::fit::fit(&toolpath, stage, k).ok_or_else(|| {
+        Scaling::Fit(k) => crate::path::fit::fit(toolpath, stage, k)
+            .map(Some)
+            .ok_or_else(|| {
                 JobError::Scaling(
                     "--fit: the program has no extent along any stage axis".to_string(),
                 )
-            })?;
-            Ok(crate::path::fit::transform(&toolpath, k, b))
-        }
-        _ => Ok(crate::path::fit::transform(
-            &toolpath,
-            factor.unwrap_or(1.0),
-            nalgebra::Vector3::zeros(),
-        )),
+            }),
+        _ => Ok(Some((factor.unwrap_or(1.0), nalgebra::Vector3::zeros()))),
     }
 }
 
