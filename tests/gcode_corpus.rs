@@ -2,7 +2,7 @@
 //! read as `nanofeed plan FILE --fit --extra-axes tool` reads it on the built-in XY stage
 //! (interpreted, scaled into the travel, travel-checked: `pipeline::program_toolpath`), and
 //! whatever we reject, LinuxCNC's `rs274` must reject too. Planning and `check` of the same
-//! programs are measured with the release binary (table in notes/lang.md): in this debug
+//! programs are measured with the release binary (table in the README): in this debug
 //! test binary the biggest would take minutes. Skips, with a printed line, without the corpus
 //! or rs274.
 
