@@ -35,3 +35,18 @@ pub(crate) fn corpus_dir() -> Option<std::path::PathBuf> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus");
     dir.is_dir().then_some(dir)
 }
+
+/// The names in `dir`, sorted (what an output test leaves behind).
+pub(crate) fn entries(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// A path as a command-line argument.
+pub(crate) fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
