@@ -156,8 +156,15 @@ pub fn encode(data: &RecordingData, options: &RecordingOptions) -> Result<Vec<u8
     // Wall-clock log times would make every file differ and clutter the timeline list.
     rec.set_log_time_enabled(false);
     log_all(&rec, data, options)?;
-    // The memory sink holds everything once the batcher is flushed; encoding finishes the
-    // stream (end marker and footer) before the bytes are returned.
+    finish(rec, storage)
+}
+
+/// The complete recording: the memory sink holds everything once the batcher is flushed;
+/// encoding finishes the stream (end marker and footer) before the bytes are returned.
+pub(crate) fn finish(
+    rec: rerun::RecordingStream,
+    storage: rerun::sink::MemorySinkStorage,
+) -> Result<Vec<u8>, VizError> {
     rec.flush_blocking()
         .map_err(|err| VizError::Rerun(err.to_string()))?;
     let bytes = storage

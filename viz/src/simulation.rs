@@ -86,13 +86,7 @@ pub fn encode_simulation(
     )?;
     log_path(&rec, data, options)?;
     log_series(&rec, data, options)?;
-    rec.flush_blocking()
-        .map_err(|err| VizError::Rerun(err.to_string()))?;
-    let bytes = storage
-        .drain_as_bytes()
-        .map_err(|err| VizError::Rerun(err.to_string()))?;
-    rec.disconnect();
-    Ok(bytes)
+    crate::finish(rec, storage)
 }
 
 fn to_f32(p: [f64; 3]) -> [f32; 3] {
