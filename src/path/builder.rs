@@ -5,7 +5,7 @@ use super::curve::Curve;
 use super::exact_arc::ArcShape;
 use super::smooth;
 use super::toolpath::{
-    BlendMode, BlockDeviation, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
 };
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -109,6 +109,27 @@ impl ToolpathBuilder {
     /// Appends the cubic Bézier with these control points, arc-length parametrised (a degenerate one adds nothing).
     pub fn push_bezier(&mut self, control: [Vector3<f64>; 4], meta: SegmentMeta) {
         self.push(Curve::bezier(control), meta);
+    }
+
+    /// Appends the pieces of an interpolating spline as [`MotionKind::Spline`] pieces: piece i
+    /// is `piece(i)` and carries source line `lines[i]` (the line of its start point; the last
+    /// line past the end) and the tangential speed cap.
+    pub(crate) fn push_spline<C: Into<Curve>>(
+        &mut self,
+        pieces: usize,
+        lines: &[usize],
+        feed_cap: f64,
+        piece: impl Fn(usize) -> Option<C>,
+    ) {
+        for i in 0..pieces {
+            let meta = SegmentMeta {
+                line: lines.get(i).or(lines.last()).copied().unwrap_or(1),
+                kind: MotionKind::Spline,
+                feed_cap,
+                blend: BlendMode::ExactPath,
+            };
+            self.push(piece(i), meta);
+        }
     }
 
     /// An exact arc (one piece however many turns it sweeps).

@@ -26,7 +26,6 @@ use super::builder::ToolpathBuilder;
 use super::curve::Curve;
 use super::poly::Poly;
 use super::spline::{CubicSpline, EndCondition, Parametrisation, SplineError};
-use super::toolpath::{BlendMode, MotionKind, SegmentMeta};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -168,15 +167,9 @@ impl QuinticSpline {
     /// Appends every piece to `builder` as a [`MotionKind::Spline`] piece; piece i carries
     /// source line `lines[i]` and the tangential speed cap.
     pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
-        for i in 0..self.pieces() {
-            let meta = SegmentMeta {
-                line: lines.get(i).or(lines.last()).copied().unwrap_or(1),
-                kind: MotionKind::Spline,
-                feed_cap,
-                blend: BlendMode::ExactPath,
-            };
-            builder.push(Curve::poly(self.piece(i)), meta);
-        }
+        builder.push_spline(self.pieces(), lines, feed_cap, |i| {
+            Curve::poly(self.piece(i))
+        });
     }
 }
 

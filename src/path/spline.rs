@@ -30,7 +30,7 @@
 //! coordinates. The systems are strictly diagonally dominant, so no pivoting is needed.
 
 use super::builder::ToolpathBuilder;
-use super::toolpath::{BlendMode, MotionKind, SegmentMeta};
+use super::curve::Curve;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -209,15 +209,9 @@ impl CubicSpline {
     /// Appends every piece to `builder` as a [`MotionKind::Spline`] Bézier; piece i carries
     /// source line `lines[i]` (the line of its start point) and the tangential speed cap.
     pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
-        for i in 0..self.pieces() {
-            let meta = SegmentMeta {
-                line: lines.get(i).or(lines.last()).copied().unwrap_or(1),
-                kind: MotionKind::Spline,
-                feed_cap,
-                blend: BlendMode::ExactPath,
-            };
-            builder.push_bezier(self.bezier(i), meta);
-        }
+        builder.push_spline(self.pieces(), lines, feed_cap, |i| {
+            Curve::bezier(self.bezier(i))
+        });
     }
 }
 
