@@ -164,7 +164,7 @@ impl QuinticSpline {
         ])
     }
 
-    /// Appends every piece to `builder` as a [`MotionKind::Spline`] piece; piece i carries
+    /// Appends every piece to `builder` as a [`MotionKind::Spline`](crate::path::MotionKind::Spline) piece; piece i carries
     /// source line `lines[i]` and the tangential speed cap.
     pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
         builder.push_spline(self.pieces(), lines, feed_cap, |i| {

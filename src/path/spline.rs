@@ -206,7 +206,7 @@ impl CubicSpline {
         [p0, p0 + d0 * (h / 3.0), p1 - d1 * (h / 3.0), p1]
     }
 
-    /// Appends every piece to `builder` as a [`MotionKind::Spline`] Bézier; piece i carries
+    /// Appends every piece to `builder` as a [`MotionKind::Spline`](crate::path::MotionKind::Spline) Bézier; piece i carries
     /// source line `lines[i]` (the line of its start point) and the tangential speed cap.
     pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
         builder.push_spline(self.pieces(), lines, feed_cap, |i| {
