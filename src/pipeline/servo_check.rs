@@ -19,8 +19,7 @@ use crate::check::{self, CheckError, CheckReport};
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 use crate::stage::Stage;
-use crate::trajectory::{Profile, Section, Trajectory, TrajectoryError};
-use std::sync::Arc;
+use crate::trajectory::{Section, Trajectory, TrajectoryError};
 
 /// Extra slow-down on top of the measured excess, so that one round usually suffices.
 const SLOWDOWN_MARGIN: f64 = 1e-3;
@@ -83,31 +82,31 @@ pub(crate) fn verify(
     max_order: usize,
 ) -> Result<Verified, ServoCheckError> {
     let started = std::time::Instant::now();
-    let shared: Vec<Shared> = sections.into_iter().map(Shared::from).collect();
-    let mut scale = vec![1.0; shared.len()];
-    let mut unscaled: Option<Vec<f64>> = None;
+    let is_move: Vec<bool> = sections
+        .iter()
+        .map(|s| matches!(s, Section::Move(_)))
+        .collect();
+    // The time tables are built once; each round plays them time-scaled (exact, no rebuild).
+    let base = Trajectory::try_new(sections)?;
+    let durations: Vec<f64> = (0..is_move.len())
+        .map(|i| base.section_duration_s(i))
+        .collect();
+    let mut scale = vec![1.0; is_move.len()];
     let mut repairs = Vec::new();
     let period_s = stage.period_s();
     for round in 0..MAX_ROUNDS {
-        let scaled = shared
-            .iter()
-            .zip(&scale)
-            .map(|(s, &f)| s.scaled(f))
-            .collect();
-        let trajectory = Trajectory::try_new(scaled)?;
-        let durations = unscaled.get_or_insert_with(|| {
-            (0..shared.len())
-                .map(|i| trajectory.section_duration_s(i))
-                .collect()
-        });
+        let trajectory = base.time_scaled(&scale);
         let report = check_samples(&trajectory, toolpath, stage)?;
         let excesses = excesses(&report, max_order)?;
         if excesses.is_empty() {
             let planned: f64 = durations.iter().sum();
-            let stretched: f64 = (0..shared.len())
-                .map(|i| match shared[i] {
-                    Shared::Move(_) => durations[i] * scale[i],
-                    Shared::Hold { .. } => durations[i],
+            let stretched: f64 = (0..is_move.len())
+                .map(|i| {
+                    if is_move[i] {
+                        durations[i] * scale[i]
+                    } else {
+                        durations[i]
+                    }
                 })
                 .sum();
             return Ok(Verified {
@@ -305,62 +304,5 @@ impl RowSource for TrajectoryRows<'_> {
     }
     fn format(&self) -> &'static str {
         "trajectory"
-    }
-}
-
-/// A section whose profile can be reused across slow-down rounds.
-enum Shared {
-    Move(Arc<dyn Profile>),
-    Hold { u: f64, duration_s: f64 },
-}
-
-impl From<Section> for Shared {
-    fn from(s: Section) -> Self {
-        match s {
-            Section::Move(p) => Shared::Move(Arc::from(p)),
-            Section::Hold { u, duration_s } => Shared::Hold { u, duration_s },
-        }
-    }
-}
-
-impl Shared {
-    fn scaled(&self, slowdown: f64) -> Section {
-        match self {
-            Shared::Move(p) => Section::Move(Box::new(TimeScaled {
-                inner: Arc::clone(p),
-                slowdown,
-            })),
-            Shared::Hold { u, duration_s } => Section::Hold {
-                u: *u,
-                duration_s: *duration_s,
-            },
-        }
-    }
-}
-
-/// The same path speed profile played λ times slower: u̇ → u̇/λ, u⁽ⁿ⁾ → u⁽ⁿ⁾/λⁿ.
-struct TimeScaled {
-    inner: Arc<dyn Profile>,
-    slowdown: f64,
-}
-
-impl Profile for TimeScaled {
-    fn u_range(&self) -> (f64, f64) {
-        self.inner.u_range()
-    }
-    fn motion(&self, u: f64) -> UMotion {
-        let mut m = self.inner.motion(u);
-        let mut scale = 1.0;
-        for d in m.0.iter_mut() {
-            scale /= self.slowdown;
-            *d *= scale;
-        }
-        m
-    }
-    fn speed(&self, u: f64) -> f64 {
-        self.inner.speed(u) / self.slowdown
-    }
-    fn rest_exponent(&self) -> f64 {
-        self.inner.rest_exponent()
     }
 }

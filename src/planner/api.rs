@@ -12,8 +12,9 @@ pub const DEFAULT_MAX_SCANS: usize = 200;
 pub const SPANS_PER_SEGMENT: usize = 8;
 /// …at least this many where the reference optimum has a plateau…
 pub const DEFAULT_MIN_SPANS: usize = 256;
-/// …and this many where it is a single start–stop bump (a short move)…
-pub const DEFAULT_SHORT_SPANS: usize = 64;
+/// …and this many where it is a single start–stop bump (a short move; its knots are graded
+/// toward the rest ends by time, where 32 do better than 64 uniform ones did)…
+pub const DEFAULT_SHORT_SPANS: usize = 32;
 /// …and at most this many.
 pub const DEFAULT_MAX_SPANS: usize = 4096;
 
@@ -28,7 +29,7 @@ pub enum PlannerKind {
 }
 
 /// Planner settings. `knots` wins over `knot_spacing`; with neither, each section gets
-/// 8 spans per toolpath segment, clamped to [256 (64 for a short move whose optimum is one bump), 4096].
+/// 8 spans per toolpath segment, clamped to [256 (32 for a short move whose optimum is one bump), 4096].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerOptions {
     /// Mean knot spacing in u (stage units).
@@ -45,9 +46,10 @@ pub struct PlannerOptions {
     pub kind: PlannerKind,
     /// Converge on few knots first and double (off: the paper's single level).
     pub coarse_to_fine: bool,
-    /// Knots denser where the curvature is high (off: uniform).
-    pub curvature_knots: bool,
-    /// Window (smooth bump) moves after each scan.
+    /// Knots where the motion spends its time (by the reference, then by each coarser level's
+    /// profile; by curvature without a reference). Off: uniform.
+    pub graded_knots: bool,
+    /// Window (smooth bump) moves where single-knot scans stall.
     pub window_moves: bool,
     /// Warm-start the coarsest level from the reference optimum.
     pub warm_start_reference: bool,
@@ -65,7 +67,7 @@ impl Default for PlannerOptions {
             max_scans: DEFAULT_MAX_SCANS,
             kind: PlannerKind::Heuristic,
             coarse_to_fine: true,
-            curvature_knots: true,
+            graded_knots: true,
             window_moves: true,
             warm_start_reference: false,
             reference_step_u: None,

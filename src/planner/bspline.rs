@@ -182,6 +182,7 @@ const SAME_KNOT_REL: f64 = 1e-12;
 impl KnotVector {
     /// Every `step`-th break point of this vector (always keeping both ends): the coarser
     /// vector whose breaks are a subset of these, so [`KnotVector::refine`] is exact.
+    #[cfg(test)]
     pub(crate) fn coarsened(&self, step: usize) -> KnotVector {
         let br = self.breaks();
         let last = br.len() - 1;

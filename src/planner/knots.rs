@@ -1,74 +1,147 @@
-//! Where the knot break points go: uniform, or denser where the path bends.
+//! Where the knot break points go: where the motion spends its time, or where the path bends.
 //!
-//! Density ρ(u) = 1 + min(κ(u)/κ̄, `MAX_DENSITY` − 1), κ the curvature |P'×P''|/|P'|³ and κ̄ its
-//! mean over the section: straight lines and circles (κ constant) stay uniform, a tight leading
-//! edge or a small-radius blend gets up to `MAX_DENSITY`× more knots, where the speed limit
-//! curve √(a/κ) and its derivatives change fastest. Break points are equal quantiles of the
-//! cumulative density ∫ρ du (trapezoid on a fine grid of the *density*, which is only a
-//! placement weight, not a time), so they are strictly increasing and vary smoothly.
+//! By time (mixed with curvature, [`TIME_SHARE`]): break points at equal steps of t(u) = ∫du/u̇ of a profile (u, u̇) — the reference
+//! optimum for the coarsest level, the coarser level's own profile after. A move spends its
+//! time where it is slow: near its rest ends (a jerk…crackle-limited start covers only a few
+//! per cent of a short move's length in half its time) and in the bends, so that is where a
+//! knot buys the most. Measured on a 6.2 µm G1 move, built-in stage: 32 spans by time plan
+//! it 9 % faster than 64 uniform spans did, with a third of the trials.
+//!
+//! By curvature (no profile known): density ρ(u) = 1 + min(κ(u)/κ̄, `MAX_DENSITY` − 1), κ the
+//! curvature |P'×P''|/|P'|³ and κ̄ its mean over the section: straight lines and circles stay
+//! uniform, a tight leading edge gets up to `MAX_DENSITY`× more knots.
+//!
+//! Break points are equal quantiles of the cumulative weight, tabulated on a grid graded toward
+//! both ends (cosine spacing, so the steep time near a rest is resolved) and interpolated
+//! linearly, so they are strictly increasing and vary smoothly.
 
 use super::bspline::KnotVector;
 use crate::path::Toolpath;
 
 /// Highest knot density relative to the straight parts.
 pub(crate) const MAX_DENSITY: f64 = 16.0;
-/// Grid points per span of the finest level for the cumulative density.
+/// Grid points per span for the cumulative weight.
 const GRID_PER_SPAN: usize = 4;
+/// Fewest grid points for the cumulative weight.
+const MIN_GRID: usize = 64;
 
-/// The knot vectors of the coarse-to-fine levels, coarsest first: the finest is placed, each
-/// coarser one keeps every other break point of the next, so refinement is exact knot
-/// insertion.
-pub(crate) fn levels(finest: &KnotVector, coarsest_spans: usize) -> Vec<KnotVector> {
-    let mut out = vec![finest.clone()];
-    let mut step = 1;
-    while finest.spans() / (2 * step) >= coarsest_spans {
-        step *= 2;
-        out.push(finest.coarsened(step));
-    }
-    out.reverse();
-    out
-}
+/// Share of the placement weight given to time when a profile is known; the rest is the
+/// curvature weight, which keeps some knots on long fast stretches and at blends (measured on
+/// the `programs/` set: 0.9 is never slower than the old curvature placement, 1.0 was 1 %
+/// slower on the G64 square with a jerk limit).
+pub(crate) const TIME_SHARE: f64 = 0.9;
 
-/// A knot vector with `spans` spans on [a, b], uniform or curvature-weighted.
+/// A knot vector with `spans` spans on [a, b]: at equal steps of a mix of the time of `timing`
+/// (a profile (u, u̇) over the section) and the curvature weight, or by curvature alone.
 pub(crate) fn place(
     toolpath: &Toolpath,
     a: f64,
     b: f64,
     spans: usize,
-    by_curvature: bool,
+    timing: Option<&[(f64, f64)]>,
 ) -> KnotVector {
-    if !by_curvature || spans < 2 {
+    if spans < 2 {
         return KnotVector::uniform(a, b, spans);
     }
-    let grid = (spans * GRID_PER_SPAN).max(64);
-    let h = (b - a) / grid as f64;
-    let kappa: Vec<f64> = (0..=grid)
-        .map(|k| curvature(toolpath, a + h * k as f64))
+    let grid = (spans * GRID_PER_SPAN).max(MIN_GRID);
+    let us: Vec<f64> = (0..=grid)
+        .map(|k| {
+            let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / grid as f64).cos());
+            a + (b - a) * x
+        })
         .collect();
-    let mean = kappa.iter().sum::<f64>() / kappa.len() as f64;
-    if !(mean > 0.0 && mean.is_finite()) {
-        return KnotVector::uniform(a, b, spans);
-    }
-    let rho: Vec<f64> = kappa
-        .iter()
-        .map(|k| 1.0 + (k / mean).min(MAX_DENSITY - 1.0))
-        .collect();
-    let mut cum = vec![0.0; grid + 1];
-    for k in 1..=grid {
-        cum[k] = cum[k - 1] + 0.5 * (rho[k - 1] + rho[k]) * h;
-    }
-    let total = cum[grid];
+    let by_curvature = curvature_cdf(toolpath, &us);
+    let cdf = match timing.and_then(|curve| time_cdf(curve, &us)) {
+        Some(by_time) => by_time
+            .iter()
+            .zip(&by_curvature)
+            .map(|(t, k)| TIME_SHARE * t + (1.0 - TIME_SHARE) * k)
+            .collect(),
+        None => by_curvature,
+    };
     let mut interior = Vec::with_capacity(spans - 1);
     let mut k = 0;
     for q in 1..spans {
-        let target = total * q as f64 / spans as f64;
-        while cum[k + 1] < target {
+        let target = q as f64 / spans as f64;
+        while k + 2 < us.len() && cdf[k + 1] < target {
             k += 1;
         }
-        let f = (target - cum[k]) / (cum[k + 1] - cum[k]);
-        interior.push(a + h * (k as f64 + f));
+        let w = cdf[k + 1] - cdf[k];
+        let f = if w > 0.0 {
+            ((target - cdf[k]) / w).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        interior.push(us[k] + (us[k + 1] - us[k]) * f);
     }
     KnotVector::clamped(a, b, &interior)
+}
+
+/// (u, u̇) of the profile g = `c` on `kv` (u̇ = g^(1/m)) at `points` + 1 points graded toward
+/// both ends.
+pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -> Vec<(f64, f64)> {
+    let (a, b) = (kv.a(), kv.b());
+    (0..=points)
+        .map(|k| {
+            let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / points as f64).cos());
+            let u = a + (b - a) * x;
+            (u, kv.eval(c, u, 1)[0].max(0.0).powf(1.0 / m))
+        })
+        .collect()
+}
+
+/// Normalised cumulative curvature weight ∫ρ du at `us` (see the module doc).
+fn curvature_cdf(toolpath: &Toolpath, us: &[f64]) -> Vec<f64> {
+    let kappa: Vec<f64> = us.iter().map(|&u| curvature(toolpath, u)).collect();
+    let mean = kappa.iter().sum::<f64>() / kappa.len() as f64;
+    let rho: Vec<f64> = if mean > 0.0 && mean.is_finite() {
+        kappa
+            .iter()
+            .map(|k| 1.0 + (k / mean).min(MAX_DENSITY - 1.0))
+            .collect()
+    } else {
+        vec![1.0; us.len()]
+    };
+    let mut cum = vec![0.0; us.len()];
+    for k in 1..us.len() {
+        cum[k] = cum[k - 1] + 0.5 * (rho[k - 1] + rho[k]) * (us[k] - us[k - 1]);
+    }
+    let total = cum[us.len() - 1];
+    cum.iter().map(|c| c / total).collect()
+}
+
+/// Normalised cumulative time ∫du/u̇ of a reference curve at `us` (None if not finite).
+fn time_cdf(curve: &[(f64, f64)], us: &[f64]) -> Option<Vec<f64>> {
+    if curve.len() < 2 {
+        return None;
+    }
+    let mut t = vec![0.0; curve.len()];
+    for k in 1..curve.len() {
+        let (u0, v0) = curve[k - 1];
+        let (u1, v1) = curve[k];
+        let v = v0 + v1;
+        t[k] = t[k - 1] + if v > 0.0 { 2.0 * (u1 - u0) / v } else { 0.0 };
+    }
+    let total = *t.last()?;
+    if !(total > 0.0 && total.is_finite()) {
+        return None;
+    }
+    Some(
+        us.iter()
+            .map(|&u| {
+                let i = curve
+                    .partition_point(|p| p.0 <= u)
+                    .clamp(1, curve.len() - 1);
+                let (u0, u1) = (curve[i - 1].0, curve[i].0);
+                let f = if u1 > u0 {
+                    ((u - u0) / (u1 - u0)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                (t[i - 1] + f * (t[i] - t[i - 1])) / total
+            })
+            .collect(),
+    )
 }
 
 fn curvature(toolpath: &Toolpath, u: f64) -> f64 {

@@ -6,12 +6,14 @@
 //! the rest ends and starting/stopping takes finite time within every limit.
 //! The knots are raised by the paper's scan (doubling/halving search per knot, checking only the
 //! samples the knot affects, retraction x ← x₀ + ρ(x_max − x₀)), coarse-to-fine with alternating
-//! direction, window moves, knots placed by curvature; the time is the exact ∫du/u̇; the result
-//! is verified at the servo rate and repaired locally, never emitted infeasible.
+//! direction, window moves where single knots stall, knots placed where the motion spends its
+//! time; the time is the exact ∫du/u̇; the result is verified at the servo rate and repaired
+//! locally, never emitted infeasible.
 //!
 //! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …),
 //! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
-//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`knots`] (placement),
+//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`level`] (scans until
+//! stalled), [`knots`] (placement),
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
 
@@ -20,6 +22,7 @@ pub mod bspline;
 pub mod feasibility;
 pub mod joint;
 pub mod knots;
+pub mod level;
 pub mod motion;
 pub mod profile;
 pub mod repair;

@@ -45,6 +45,11 @@ impl Profile for SplineProfile {
         self.kv.eval(&self.c, u, 1)[0].max(0.0).powf(1.0 / self.m)
     }
 
+    fn breaks(&self) -> Vec<f64> {
+        let br = self.kv.breaks();
+        br[1..br.len() - 1].to_vec()
+    }
+
     fn rest_exponent(&self) -> f64 {
         self.m
     }

@@ -306,16 +306,14 @@ pub fn plan_with(
                     tolerance: options.tolerance,
                     max_scans: options.max_scans,
                     coarse_to_fine: options.coarse_to_fine,
-                    curvature_knots: options.curvature_knots,
+                    graded_knots: options.graded_knots,
                     window_moves: options.window_moves,
+                    warm_start: options.warm_start_reference,
                     period_s: ctx.period_s,
                     order_k: ctx.order_k.clamp(2, 5),
                 };
-                let warm = r
-                    .as_ref()
-                    .filter(|_| options.warm_start_reference)
-                    .map(|r| r.1.as_slice());
-                plan_section(toolpath, sec, &chk, &cfg, warm).map_err(to_error)
+                let curve = r.as_ref().map(|r| r.1.as_slice());
+                plan_section(toolpath, sec, &chk, &cfg, curve).map_err(to_error)
             })
             .collect::<Result<_, _>>()?
     } else {

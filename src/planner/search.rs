@@ -81,6 +81,9 @@ pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
     };
     let inv_m = 1.0 / st.chk.m;
     for i in order {
+        if st.known_stuck(0, i, (i, i)) {
+            continue;
+        }
         let x0 = st.c[i];
         let step0 = if x0 > 0.0 {
             WARM_STEP_REL * x0
@@ -95,13 +98,20 @@ pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
             let (u0, u1) = (x0.powf(inv_m), xmax.powf(inv_m));
             let x = (u0 + p.retract * (u1 - u0)).powf(st.chk.m).min(xmax);
             st.assign(i, &[x]);
+        } else {
+            st.mark_stuck(0, i);
         }
     }
     trials
 }
 
 /// Window moves of half-width `half` centred on every `stride`-th knot. Returns trials made.
-pub(crate) fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: usize) -> usize {
+pub(crate) fn window_scan(
+    st: &mut State,
+    p: &ScanParams,
+    (kind, half): (usize, usize),
+    stride: usize,
+) -> usize {
     let n = st.controls();
     if n < 3 || half == 0 {
         return 0;
@@ -115,6 +125,9 @@ pub(crate) fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: u
     for i in centres {
         let lo = i.saturating_sub(half).max(1);
         let hi = (i + half).min(n - 2);
+        if st.known_stuck(kind, i, (lo, hi)) {
+            continue;
+        }
         let ud0: Vec<f64> = st.c[lo..=hi].iter().map(|g| g.powf(1.0 / m)).collect();
         if ud0.iter().any(|&u| u <= 0.0) {
             continue;
@@ -142,6 +155,8 @@ pub(crate) fn window_scan(st: &mut State, p: &ScanParams, half: usize, stride: u
         });
         if dmax > 0.0 {
             st.assign(lo, &values(p.retract * dmax));
+        } else {
+            st.mark_stuck(kind, i);
         }
     }
     trials

@@ -1,19 +1,22 @@
 //! Planning one section (rest to rest): coarse-to-fine levels of the knot scan.
 //!
-//! Level ℓ has S₀·2^ℓ spans (the last exactly the requested count). The coarsest level starts
-//! cold (all interior knots 0, the paper's step 1) or from the reference optimum (control
-//! point i ← (w·min u̇_ref over the support of Nᵢ)^m, so g stays under the reference curve);
-//! each finer level starts from the coarser profile evaluated at its Greville abscissae
-//! (variation-diminishing approximation). A warm start that violates a limit is repaired
-//! locally ([`super::repair`]). Each level scans until the time improves by less than the
-//! tolerance (relative), alternating the scan direction; window moves follow every scan.
+//! Level ℓ has about S₀·2^ℓ spans (the last exactly the requested count). The knots of each
+//! level are placed where the motion spends its time ([`knots::place`]): the coarsest by the
+//! time ∫du/u̇ of the reference optimum, each finer one by the time of the coarser level's own
+//! profile, so a short move's knots crowd toward its rest ends (its jerk…crackle ramps spend
+//! most of the time on the first and last few per cent of the length). The coarsest level
+//! starts cold (all interior knots 0, the paper's step 1) or from the reference optimum
+//! (control point i ← (w·min u̇_ref over the support of Nᵢ)^m, so g stays under the reference
+//! curve); each finer level starts from the coarser profile (exact knot insertion where the
+//! knots nest, else its values at the Greville abscissae). A start that violates a limit is
+//! repaired locally ([`super::repair`]). Each level scans until stalled ([`super::level`]).
 //! The finest profile is verified densely ([`super::verify`]).
 
 use super::bspline::KnotVector;
 use super::feasibility::Checker;
 use super::knots;
+use super::level;
 use super::repair::repair_local;
-use super::search::{self, ScanParams};
 use super::state::{State, violates};
 use super::verify::{Violation, verify_and_repair};
 use crate::kinematics::UMotion;
@@ -27,10 +30,9 @@ pub(crate) const MIN_SPANS: usize = 3;
 const WARM_REPAIR_ROUNDS: usize = 8;
 /// Fraction of the reference speed used for the warm start.
 const REFERENCE_WARM_FRACTION: f64 = 0.97;
-/// Scans of a level whose time stays infinite before it gives up.
-const MAX_INFINITE_SCANS: usize = 3;
-/// Window half-widths (in knots) of the window moves, narrow to wide.
-const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
+/// Points per span of the finest level on which a coarser profile's time is tabulated for
+/// placing that level's knots.
+const TIME_TABLE_PER_SPAN: usize = 32;
 
 /// Settings for one section.
 #[derive(Debug, Clone)]
@@ -45,10 +47,12 @@ pub struct SectionConfig {
     pub max_scans: usize,
     /// Converge on few knots first and double (off: a single level).
     pub coarse_to_fine: bool,
-    /// Knots denser where the curvature is high (off: uniform).
-    pub curvature_knots: bool,
-    /// Window (smooth bump) moves after each scan.
+    /// Knots placed by time (reference, then the coarser level) or curvature (off: uniform).
+    pub graded_knots: bool,
+    /// Window (smooth bump) moves when single-knot scans stall.
     pub window_moves: bool,
+    /// Start the coarsest level from the reference optimum (a single level).
+    pub warm_start: bool,
     /// Servo period (s) at which the result is verified.
     pub period_s: f64,
     /// Highest limited derivative order k (2 … 5) of the stage.
@@ -140,7 +144,45 @@ fn from_reference(kv: &KnotVector, reference: &[(f64, f64)], m: f64) -> Vec<f64>
     c
 }
 
-/// Plans the section [a, b].
+/// Spans of the coarse-to-fine levels, coarsest first: halving from `finest` while at least
+/// [`COARSEST_SPANS`] remain.
+fn level_spans(finest: usize, coarse_to_fine: bool) -> Vec<usize> {
+    let mut out = vec![finest];
+    let mut s = finest;
+    while coarse_to_fine && s.div_ceil(2) >= COARSEST_SPANS && s > COARSEST_SPANS {
+        s = s.div_ceil(2);
+        out.push(s);
+    }
+    out.reverse();
+    out
+}
+
+/// The knots of a level with `spans` spans: by the time of the coarser level's profile when
+/// there is one, else of the reference, else by curvature (uniform when not graded).
+fn level_knots(
+    toolpath: &Toolpath,
+    (a, b): (f64, f64),
+    spans: usize,
+    cfg: &SectionConfig,
+    coarser: Option<&(KnotVector, Vec<f64>)>,
+    reference: Option<&[(f64, f64)]>,
+    m: f64,
+) -> KnotVector {
+    if !cfg.graded_knots {
+        return KnotVector::uniform(a, b, spans);
+    }
+    let own;
+    let timing = match coarser {
+        Some((kv, c)) => {
+            own = knots::profile_curve(kv, c, m, TIME_TABLE_PER_SPAN * spans);
+            Some(own.as_slice())
+        }
+        None => reference,
+    };
+    knots::place(toolpath, a, b, spans, timing)
+}
+
+/// Plans the section [a, b]; `reference` is the time-optimal curve (u, u̇) when known.
 pub(crate) fn plan_section(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
@@ -152,28 +194,27 @@ pub(crate) fn plan_section(
     let mut repairs = Vec::new();
     let mut trials = 0;
     let mut prev: Option<(KnotVector, Vec<f64>)> = None;
-    let mut global_scan = 0usize;
-    let finest = knots::place(
-        toolpath,
-        a,
-        b,
-        cfg.spans.max(MIN_SPANS),
-        cfg.curvature_knots,
-    );
-    let levels = if cfg.coarse_to_fine && reference.is_none() {
-        knots::levels(&finest, COARSEST_SPANS)
-    } else {
-        vec![finest]
-    };
+    let mut scan_no = 0usize;
+    let warm = reference.filter(|r| cfg.warm_start && !r.is_empty());
+    let finest = cfg.spans.max(MIN_SPANS);
+    let levels = level_spans(finest, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
-    for (level, kv) in levels.into_iter().enumerate() {
+    for (level, &spans) in levels.iter().enumerate() {
+        let kv = level_knots(
+            toolpath,
+            (a, b),
+            spans,
+            cfg,
+            prev.as_ref(),
+            reference,
+            chk.m,
+        );
         let n = kv.controls();
-        let spans = kv.spans();
-        let mut c = match (&prev, reference) {
+        let mut c = match (&prev, warm) {
             (Some((pkv, pc)), _) => pkv
                 .refine(pc, &kv)
                 .unwrap_or_else(|| (0..n).map(|i| pkv.eval(pc, kv.greville(i), 1)[0]).collect()),
-            (None, Some(r)) if !r.is_empty() => from_reference(&kv, r, chk.m),
+            (None, Some(r)) => from_reference(&kv, r, chk.m),
             _ => vec![0.0; n],
         };
         c[0] = 0.0;
@@ -199,40 +240,9 @@ pub(crate) fn plan_section(
             Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
             _ => speed_scale(&st),
         };
-        let params = |forward: bool| ScanParams {
-            retract: cfg.retract,
-            g_scale: scale.powf(chk.m),
-            forward,
-        };
-        let mut last = st.time();
-        let mut infinite_scans = 0;
-        for _ in 0..cfg.max_scans.max(1) {
-            let p = params(global_scan.is_multiple_of(2));
-            global_scan += 1;
-            trials += search::scan(&mut st, &p);
-            if cfg.window_moves {
-                for half in WINDOW_HALF_WIDTHS {
-                    if st.controls() > 2 * half + 2 {
-                        trials += search::window_scan(&mut st, &p, half, half.div_ceil(2));
-                    }
-                }
-            }
-            let t = st.time();
-            scans.push(ScanRec {
-                spans,
-                duration_s: t,
-                knot_ud: st.knot_ud(),
-            });
-            // A level whose time stays infinite (some knot cannot leave 0) stops after a few
-            // scans instead of running to `max_scans`: the next level or the caller decides.
-            infinite_scans = if t.is_finite() { 0 } else { infinite_scans + 1 };
-            let done = (last.is_finite() && last - t <= cfg.tolerance * last)
-                || infinite_scans >= MAX_INFINITE_SCANS;
-            last = t;
-            if done {
-                break;
-            }
-        }
+        let run = level::converge(&mut st, cfg, scale.powf(chk.m), &mut scan_no);
+        trials += run.trials;
+        scans.extend(run.scans);
         prev = Some((st.kv.clone(), st.c.clone()));
         st_final = Some(st);
     }

@@ -33,7 +33,19 @@ pub(crate) struct State<'a> {
     tq: TimeQuadrature,
     span_t: Vec<f64>,
     pub(crate) chk: &'a Checker<'a>,
+    /// Edit clock: bumped by every change of `c`.
+    clock: u64,
+    /// Clock value of the last change of each control point.
+    changed: Vec<u64>,
+    /// Per search kind (single knot, each window width) and centre: the clock at which that
+    /// search last found no raise (0: never). Its result depends only on the controls within
+    /// [`super::bspline::DEGREE`] of the ones it moves, so while none of those changed, the
+    /// same search would fail again and is skipped — an exact shortcut.
+    failed: Vec<Vec<u64>>,
 }
+
+/// Search kinds memoised in [`State`]: the single-knot search and one per window width.
+pub(crate) const SEARCH_KINDS: usize = 3;
 
 impl<'a> State<'a> {
     pub(crate) fn new(
@@ -45,6 +57,7 @@ impl<'a> State<'a> {
         let set = SampleSet::new(toolpath, &kv, chk.orders);
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
+        let n = c.len();
         State {
             kv,
             c,
@@ -52,6 +65,9 @@ impl<'a> State<'a> {
             tq,
             span_t,
             chk,
+            clock: 1,
+            changed: vec![1; n],
+            failed: vec![vec![0; n]; SEARCH_KINDS],
         }
     }
 
@@ -88,6 +104,8 @@ impl<'a> State<'a> {
     /// Sets controls lo.. to `values` and updates the affected span times.
     pub(crate) fn assign(&mut self, lo: usize, values: &[f64]) {
         self.c[lo..lo + values.len()].copy_from_slice(values);
+        self.clock += 1;
+        self.changed[lo..lo + values.len()].fill(self.clock);
         let (a, b) = self.spans_of(lo, lo + values.len() - 1);
         for s in a..=b {
             self.span_t[s] = self.tq.span_time(s, &self.c);
@@ -96,9 +114,29 @@ impl<'a> State<'a> {
 
     /// Recomputes every span time (after bulk edits of `c`).
     pub(crate) fn retime(&mut self) {
+        self.clock += 1;
+        self.changed.fill(self.clock);
         for s in 0..self.span_t.len() {
             self.span_t[s] = self.tq.span_time(s, &self.c);
         }
+    }
+
+    /// Would search `kind` moving controls lo..=hi (centred on `centre`) fail again, as it did
+    /// last time with every control it reads unchanged since?
+    pub(crate) fn known_stuck(&self, kind: usize, centre: usize, (lo, hi): (usize, usize)) -> bool {
+        let stamp = self.failed[kind][centre];
+        if stamp == 0 {
+            return false;
+        }
+        let reach = super::bspline::DEGREE;
+        let a = lo.saturating_sub(reach);
+        let b = (hi + reach).min(self.c.len() - 1);
+        self.changed[a..=b].iter().all(|&t| t <= stamp)
+    }
+
+    /// Records that search `kind` at `centre` found no raise with the current controls.
+    pub(crate) fn mark_stuck(&mut self, kind: usize, centre: usize) {
+        self.failed[kind][centre] = self.clock;
     }
 
     /// Knot speeds u̇ = c^(1/m) of all control points.

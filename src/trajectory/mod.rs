@@ -31,6 +31,13 @@ pub trait Profile: Send + Sync {
         self.motion(u).ud()
     }
 
+    /// Interior parameters where the profile's pieces meet (a spline's knots), increasing: the
+    /// time table starts with one piece per profile piece, on which u̇ is smooth. Empty (the
+    /// default): the table starts from a uniform grid graded toward the rest ends.
+    fn breaks(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// Exponent m such that g = u̇^m is linear in u at the rest ends (u̇ ∝ (u − u₀)^(1/m));
     /// lets time integration treat the singular ends of ∫du/u̇ exactly.
     fn rest_exponent(&self) -> f64;

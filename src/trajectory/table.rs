@@ -12,7 +12,9 @@
 //! integrand is smooth in τ and the singular end costs nothing (m = 2: q = 2; m = 3/2: q = 3;
 //! m = 4/3: q = 4; m = 5/4: q = 5).
 //!
-//! Pieces are halved until the rule on a piece agrees with the rule on its halves and with an
+//! The table starts from the profile's own pieces where it has them ([`Profile::breaks`]: a
+//! spline's knots, on whose spans u̇ is smooth), else from a uniform grid graded toward the rest
+//! ends. Pieces are halved until the rule on a piece agrees with the rule on its halves and with an
 //! end-point (Lobatto) rule to
 //! [`PIECE_REL_TOL`]; the table therefore grows with the profile's structure (its knots), never
 //! with the number of samples. Inversion per sample: Newton on s(τ) = s* with a bisection
@@ -20,13 +22,20 @@
 //! sample to sample.
 
 use super::Profile;
+use crate::kinematics::UMotion;
 use crate::quadrature::{gauss8, lobatto8};
+use std::sync::Arc;
 
 /// A piece is accepted when the 8-point Gauss rule, two half-rules and the 8-point Lobatto rule
 /// agree to this relative error.
 pub(crate) const PIECE_REL_TOL: f64 = 1e-13;
 /// … or to this absolute time (seconds), for pieces whose own time is negligible.
 pub(crate) const PIECE_ABS_TOL_S: f64 = 1e-15;
+/// A piece whose relative error is below this and fell by less than [`STAGNATION_RATIO`]
+/// from its parent's is accepted: its error is rounding, not the rule's.
+const ROUNDING_FLOOR_REL: f64 = 1e-9;
+/// See [`ROUNDING_FLOOR_REL`].
+const STAGNATION_RATIO: f64 = 0.5;
 /// Halvings of an initial piece stop here (2⁻⁴⁰ of the piece): kinks in u̇ (the time-optimal
 /// reference's switching points) converge only algebraically.
 const MAX_DEPTH: u32 = 40;
@@ -142,9 +151,15 @@ pub(crate) struct SolveHint {
     pub(crate) rate: f64,
 }
 
-/// The tabulated move.
+/// The tabulated move, played `slowdown` times slower than its profile (u̇ → u̇/λ, every
+/// n-th time derivative → /λⁿ, every time → ·λ): a time-scaled copy shares the profile and
+/// stretches the table's times, exact because time scaling maps t(u) to λ·t(u).
+#[derive(Clone)]
 pub(crate) struct MoveTable {
-    pub(crate) profile: Box<dyn Profile>,
+    pub(crate) profile: Arc<dyn Profile>,
+    /// λ ≥ 0: 1 plays the profile as planned.
+    pub(crate) slowdown: f64,
+    /// Pieces with their times already multiplied by `slowdown`.
     pub(crate) pieces: Vec<Piece>,
     pub(crate) duration_s: f64,
 }
@@ -156,8 +171,14 @@ impl MoveTable {
         let (u0, u1) = profile.u_range();
         let q = rest_substitution_power(profile.rest_exponent());
         let mut raw = Vec::new();
-        for (u_a, u_b, map) in initial_pieces(u0, u1, q) {
-            refine(&*profile, u_a, u_b, map, 0, &mut raw);
+        let breaks = profile.breaks();
+        let initial = if breaks.is_empty() {
+            initial_pieces(u0, u1, q)
+        } else {
+            pieces_at_breaks(u0, u1, q, &breaks)
+        };
+        for (u_a, u_b, map) in initial {
+            refine(&*profile, (u_a, u_b, map), (0, f64::INFINITY), &mut raw);
         }
         let mut t = 0.0;
         let pieces = raw
@@ -175,10 +196,43 @@ impl MoveTable {
             })
             .collect();
         MoveTable {
-            profile,
+            profile: Arc::from(profile),
+            slowdown: 1.0,
             pieces,
             duration_s: t,
         }
+    }
+
+    /// The same move played `factor` times slower again (no re-integration).
+    pub(crate) fn stretched(&self, factor: f64) -> MoveTable {
+        let pieces = self
+            .pieces
+            .iter()
+            .map(|p| Piece {
+                t_a: p.t_a * factor,
+                t_b: p.t_b * factor,
+                ..*p
+            })
+            .collect();
+        MoveTable {
+            profile: Arc::clone(&self.profile),
+            slowdown: self.slowdown * factor,
+            pieces,
+            duration_s: self.duration_s * factor,
+        }
+    }
+
+    /// `[u̇, ü, …]` at u as played (the profile's, time-scaled).
+    pub(crate) fn motion(&self, u: f64) -> UMotion {
+        let mut m = self.profile.motion(u);
+        if self.slowdown != 1.0 {
+            let mut scale = 1.0;
+            for d in m.0.iter_mut() {
+                scale /= self.slowdown;
+                *d *= scale;
+            }
+        }
+        m
     }
 
     /// Index of the piece holding move-local time t (the last for t ≥ duration).
@@ -192,8 +246,9 @@ impl MoveTable {
     pub(crate) fn solve(&self, index: usize, t: f64, hint: Option<SolveHint>) -> (f64, SolveHint) {
         let piece = &self.pieces[index];
         let profile = &*self.profile;
-        let target = piece.s_target(t);
-        let total = piece.t_b - piece.t_a;
+        // Newton works in the profile's own time (the pieces' times divided by the slowdown).
+        let target = piece.s_target(t) / self.slowdown;
+        let total = (piece.t_b - piece.t_a) / self.slowdown;
         if target <= 0.0 || target >= total {
             let tau = if target <= 0.0 { 0.0 } else { 1.0 };
             let hint = SolveHint {
@@ -296,6 +351,35 @@ fn initial_pieces(u0: f64, u1: f64, q: f64) -> Vec<(f64, f64, PieceMap)> {
     out
 }
 
+/// The starting grid of a profile made of pieces: one table piece per profile piece (u̇ is
+/// smooth on each), the first and last with the rest substitution. Breaks outside (u₀, u₁) or
+/// not increasing are skipped.
+fn pieces_at_breaks(u0: f64, u1: f64, q: f64, breaks: &[f64]) -> Vec<(f64, f64, PieceMap)> {
+    let mut points = vec![u0];
+    for &b in breaks {
+        if b > *points.last().expect("non-empty") && b < u1 {
+            points.push(b);
+        }
+    }
+    points.push(u1);
+    if points.len() < 3 {
+        return initial_pieces(u0, u1, q);
+    }
+    let last = points.len() - 2;
+    (0..=last)
+        .map(|i| {
+            let map = if i == 0 {
+                PieceMap::RestAtStart { q }
+            } else if i == last {
+                PieceMap::RestAtEnd { q }
+            } else {
+                PieceMap::Linear
+            };
+            (points[i], points[i + 1], map)
+        })
+        .collect()
+}
+
 /// q = m/(m − 1) makes the rest-end integrand smooth (see the module docs). m ≤ 1 would mean
 /// the profile never reaches rest in finite time; it is clamped so the table stays finite and
 /// the caller's duration check reports the problem.
@@ -308,13 +392,12 @@ pub(crate) fn rest_substitution_power(m: f64) -> f64 {
     }
 }
 
-/// Appends accepted pieces (u_a, u_b, map, duration) of [u_a, u_b] in order.
+/// Appends accepted pieces (u_a, u_b, map, duration) of [u_a, u_b] in order; `parent_rel` is
+/// the relative error of the piece this one was halved from (∞ for an initial piece).
 fn refine(
     profile: &dyn Profile,
-    u_a: f64,
-    u_b: f64,
-    map: PieceMap,
-    depth: u32,
+    (u_a, u_b, map): (f64, f64, PieceMap),
+    (depth, parent_rel): (u32, f64),
     out: &mut Vec<(f64, f64, PieceMap, f64)>,
 ) {
     let piece = Piece {
@@ -331,7 +414,12 @@ fn refine(
     // agree on the wrong value); the Lobatto rule's end nodes see it.
     let lobatto = lobatto8(&mut f, 0.0, 1.0);
     let err = (whole - halves).abs().max((lobatto - halves).abs());
-    let accepted = err <= PIECE_REL_TOL * halves.abs() || err <= PIECE_ABS_TOL_S;
+    let rel = err / halves.abs();
+    // Halving a smooth piece cuts the 8-point rule's error by ~2¹⁶ and a kink's by ≥ 4; an
+    // error near the rounding floor that halving no longer reduces is rounding (of u next to
+    // a rest end far from the origin), which no refinement removes.
+    let stagnant = rel <= ROUNDING_FLOOR_REL && rel >= STAGNATION_RATIO * parent_rel;
+    let accepted = err <= PIECE_REL_TOL * halves.abs() || err <= PIECE_ABS_TOL_S || stagnant;
     let resolution = MIN_PIECE_ULPS * f64::EPSILON * u_a.abs().max(u_b.abs());
     if accepted || depth >= MAX_DEPTH || !err.is_finite() || u_b - u_a <= resolution {
         out.push((u_a, u_b, map, whole));
@@ -343,6 +431,6 @@ fn refine(
         PieceMap::RestAtStart { .. } => (map, PieceMap::Linear),
         PieceMap::RestAtEnd { .. } => (PieceMap::Linear, map),
     };
-    refine(profile, u_a, u_m, left, depth + 1, out);
-    refine(profile, u_m, u_b, right, depth + 1, out);
+    refine(profile, (u_a, u_m, left), (depth + 1, rel), out);
+    refine(profile, (u_m, u_b, right), (depth + 1, rel), out);
 }

@@ -49,6 +49,7 @@ pub enum TrajectoryError {
     BadPeriod(f64),
 }
 
+#[derive(Clone)]
 enum Part {
     Move(MoveTable),
     Hold { u: f64 },
@@ -111,6 +112,41 @@ impl Trajectory {
             u_start,
             u_end,
         })
+    }
+
+    /// The same trajectory with move i played `factors[i]` times slower (u̇ → u̇/λ, an n-th
+    /// time derivative → /λⁿ; holds keep their time), without re-integrating: time scaling
+    /// maps each move's t(u) to λ·t(u) exactly. Factors must be positive and finite; a
+    /// missing factor is 1.
+    pub fn time_scaled(&self, factors: &[f64]) -> Trajectory {
+        let mut starts = Vec::with_capacity(self.parts.len() + 1);
+        let mut t = 0.0;
+        let parts = self
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(i, part)| {
+                starts.push(t);
+                let f = factors.get(i).copied().unwrap_or(1.0);
+                let scaled = match part {
+                    Part::Move(table) if f != 1.0 => Part::Move(table.stretched(f)),
+                    other => other.clone(),
+                };
+                t += match &scaled {
+                    Part::Move(table) => table.duration_s,
+                    Part::Hold { .. } => self.section_duration_s(i),
+                };
+                scaled
+            })
+            .collect();
+        starts.push(t);
+        Trajectory {
+            parts,
+            starts,
+            duration_s: t,
+            u_start: self.u_start,
+            u_end: self.u_end,
+        }
     }
 
     /// Total time from the start at rest to the end at rest (seconds).
@@ -190,7 +226,7 @@ impl Trajectory {
                     None => table.locate(local),
                 };
                 let (u, h) = table.solve(piece, local, hint);
-                ((u, table.profile.motion(u)), Some(h))
+                ((u, table.motion(u)), Some(h))
             }
         }
     }

@@ -1,0 +1,85 @@
+//! One coarse-to-fine level: scans until the traverse time stops improving.
+//!
+//! Single-knot scans (the paper's step 2–3) run while each gains more than the tolerance
+//! (relative time), alternating direction. When one stalls, one pass of window moves follows
+//! (beyond the paper: a smooth bump over 5 or 13 knots lifts knots that a neighbour pins under
+//! jerk and higher limits); if that pass gains more than the tolerance the single scans resume,
+//! otherwise the level is done. Window trials check 2–3× the samples of a single-knot trial and
+//! a window pass makes ~1.5× the trials of a scan, so they run only where single-knot raising
+//! has stalled, not after every scan. Both kinds skip a search that failed before with every
+//! control it reads unchanged since ([`State::known_stuck`]): an exact shortcut.
+
+use super::search::{self, ScanParams};
+use super::section::{ScanRec, SectionConfig};
+use super::state::State;
+
+/// Scans of a level whose time stays infinite before it gives up.
+const MAX_INFINITE_SCANS: usize = 3;
+/// Window half-widths (in knots) of the window moves, narrow to wide; search kinds 1, 2.
+const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
+
+/// What a level's scans did.
+pub(crate) struct LevelScans {
+    pub(crate) trials: usize,
+    pub(crate) scans: Vec<ScanRec>,
+}
+
+/// Scans `st` until stalled (see the module doc); `scan_no` numbers scans across levels, so
+/// the direction keeps alternating from one level to the next.
+pub(crate) fn converge(
+    st: &mut State,
+    cfg: &SectionConfig,
+    g_scale: f64,
+    scan_no: &mut usize,
+) -> LevelScans {
+    let mut out = LevelScans {
+        trials: 0,
+        scans: Vec::new(),
+    };
+    let mut infinite_scans = 0;
+    let mut windows_next = false;
+    for _ in 0..cfg.max_scans.max(1) {
+        let p = ScanParams {
+            retract: cfg.retract,
+            g_scale,
+            forward: scan_no.is_multiple_of(2),
+        };
+        *scan_no += 1;
+        let before = st.time();
+        let windows = windows_next;
+        out.trials += if windows {
+            window_pass(st, &p)
+        } else {
+            search::scan(st, &p)
+        };
+        let t = st.time();
+        out.scans.push(ScanRec {
+            spans: st.kv.spans(),
+            duration_s: t,
+            knot_ud: st.knot_ud(),
+        });
+        // A level whose time stays infinite (some knot cannot leave 0) stops after a few
+        // scans instead of running to `max_scans`: the next level or the caller decides.
+        infinite_scans = if t.is_finite() { 0 } else { infinite_scans + 1 };
+        if infinite_scans >= MAX_INFINITE_SCANS {
+            break;
+        }
+        let stalled = before.is_finite() && before - t <= cfg.tolerance * before;
+        windows_next = stalled && !windows && cfg.window_moves;
+        if stalled && !windows_next {
+            break;
+        }
+    }
+    out
+}
+
+/// One pass of window moves of every width. Returns the trials made.
+fn window_pass(st: &mut State, p: &ScanParams) -> usize {
+    let mut trials = 0;
+    for (k, half) in WINDOW_HALF_WIDTHS.into_iter().enumerate() {
+        if st.controls() > 2 * half + 2 {
+            trials += search::window_scan(st, p, (k + 1, half), half.div_ceil(2));
+        }
+    }
+    trials
+}
