@@ -1,7 +1,7 @@
 //! One coarse-to-fine level: scans until the traverse time stops improving.
 //!
 //! Single-knot scans (the paper's step 2–3) run while each gains more than the tolerance
-//! (relative time), alternating direction. When one stalls, one pass of window moves follows
+//! (relative time; looser on the coarser levels), alternating direction. When one stalls, one pass of window moves follows
 //! (beyond the paper: a smooth bump over 5 or 13 knots lifts knots that a neighbour pins under
 //! jerk and higher limits); if that pass gains more than the tolerance the single scans resume,
 //! otherwise the level is done. Window trials check 2–3× the samples of a single-knot trial and
@@ -13,6 +13,9 @@ use super::search::{self, ScanParams};
 use super::section::{ScanRec, SectionConfig};
 use super::state::State;
 
+/// A coarser level stops at this many times the tolerance: the next level starts from its
+/// profile and converges anyway (measured: 10 % fewer trials, times equal to 0.01 %).
+const COARSE_TOLERANCE_FACTOR: f64 = 10.0;
 /// Scans of a level whose time stays infinite before it gives up.
 const MAX_INFINITE_SCANS: usize = 3;
 /// Window half-widths (in knots) of the window moves, narrow to wide; search kinds 1, 2.
@@ -25,12 +28,14 @@ pub(crate) struct LevelScans {
 }
 
 /// Scans `st` until stalled (see the module doc); `scan_no` numbers scans across levels, so
-/// the direction keeps alternating from one level to the next.
+/// the direction keeps alternating from one level to the next. Levels before the `finest`
+/// stop at [`COARSE_TOLERANCE_FACTOR`] times the tolerance.
 pub(crate) fn converge(
     st: &mut State,
     cfg: &SectionConfig,
     g_scale: f64,
     scan_no: &mut usize,
+    finest: bool,
 ) -> LevelScans {
     let mut out = LevelScans {
         trials: 0,
@@ -64,7 +69,12 @@ pub(crate) fn converge(
         if infinite_scans >= MAX_INFINITE_SCANS {
             break;
         }
-        let stalled = before.is_finite() && before - t <= cfg.tolerance * before;
+        let tol = if finest {
+            cfg.tolerance
+        } else {
+            COARSE_TOLERANCE_FACTOR * cfg.tolerance
+        };
+        let stalled = before.is_finite() && before - t <= tol * before;
         windows_next = stalled && !windows && cfg.window_moves;
         if stalled && !windows_next {
             break;

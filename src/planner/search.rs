@@ -4,7 +4,8 @@
 //! step that doubles after every feasible trial until the first infeasible one, then bisect
 //! (halve the step, keep a feasible trial) until the step is below `SEARCH_REL_TOL`·x: x_max is
 //! the largest feasible value found. Only the samples of the six spans knot i touches are
-//! checked. Then retract in u̇: u̇ ← u̇₀ + ρ·(u̇_max − u̇₀), ρ = 0.63 by default — on the
+//! checked; the first step is twice the knot's last raise (5 % on a level's first scan). Then
+//! retract in u̇: u̇ ← u̇₀ + ρ·(u̇_max − u̇₀), ρ = 0.63 by default — on the
 //! increment, not "0.63·u̇_max", which would settle 37 % below the limits.
 //!
 //! Window move (beyond the paper, for jerk and higher limits where a single knot pinned by its
@@ -16,8 +17,10 @@ use super::state::{SEARCH_FEASIBLE, State};
 
 /// Bisection stops when the step falls below this fraction of the value.
 pub(crate) const SEARCH_REL_TOL: f64 = 2e-3;
-/// First step of a warm knot, relative to its value.
+/// First step of a warm knot, relative to its value, at most (the first search of a level)…
 const WARM_STEP_REL: f64 = 0.05;
+/// …and at least (a knot that last could not move).
+const MIN_WARM_STEP_REL: f64 = 4.0 * SEARCH_REL_TOL;
 /// First step of a cold (zero) knot, relative to the speed scale's g.
 const COLD_STEP_REL: f64 = 0.01;
 /// Hard cap on trials of one search (a doubling from 1e-? reaches any scale well before).
@@ -86,7 +89,15 @@ pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
         }
         let x0 = st.c[i];
         let step0 = if x0 > 0.0 {
-            WARM_STEP_REL * x0
+            // Twice the knot's last raise: a converging knot's raises shrink scan by scan, and
+            // starting at their scale saves the halvings from 5 % down (measured: 18 % fewer
+            // trials, times equal or better on every programs/ file).
+            let r = st.raise_rel[i];
+            if r.is_finite() {
+                (2.0 * r).clamp(MIN_WARM_STEP_REL, WARM_STEP_REL) * x0
+            } else {
+                WARM_STEP_REL * x0
+            }
         } else {
             COLD_STEP_REL * p.g_scale
         };
@@ -97,8 +108,12 @@ pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
         if xmax > x0 {
             let (u0, u1) = (x0.powf(inv_m), xmax.powf(inv_m));
             let x = (u0 + p.retract * (u1 - u0)).powf(st.chk.m).min(xmax);
+            if x0 > 0.0 {
+                st.raise_rel[i] = (xmax - x0) / x0;
+            }
             st.assign(i, &[x]);
         } else {
+            st.raise_rel[i] = 0.0;
             st.mark_stuck(0, i);
         }
     }

@@ -196,8 +196,8 @@ pub(crate) fn plan_section(
     let mut prev: Option<(KnotVector, Vec<f64>)> = None;
     let mut scan_no = 0usize;
     let warm = reference.filter(|r| cfg.warm_start && !r.is_empty());
-    let finest = cfg.spans.max(MIN_SPANS);
-    let levels = level_spans(finest, cfg.coarse_to_fine && warm.is_none());
+    let finest_spans = cfg.spans.max(MIN_SPANS);
+    let levels = level_spans(finest_spans, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
     for (level, &spans) in levels.iter().enumerate() {
         let kv = level_knots(
@@ -240,7 +240,8 @@ pub(crate) fn plan_section(
             Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
             _ => speed_scale(&st),
         };
-        let run = level::converge(&mut st, cfg, scale.powf(chk.m), &mut scan_no);
+        let finest = level + 1 == levels.len();
+        let run = level::converge(&mut st, cfg, scale.powf(chk.m), &mut scan_no, finest);
         trials += run.trials;
         scans.extend(run.scans);
         prev = Some((st.kv.clone(), st.c.clone()));

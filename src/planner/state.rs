@@ -42,6 +42,9 @@ pub(crate) struct State<'a> {
     /// [`super::bspline::DEGREE`] of the ones it moves, so while none of those changed, the
     /// same search would fail again and is skipped — an exact shortcut.
     failed: Vec<Vec<u64>>,
+    /// Per control point, the relative size of its last single-knot raise (the first step of
+    /// its next search).
+    pub(crate) raise_rel: Vec<f64>,
 }
 
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
@@ -68,6 +71,7 @@ impl<'a> State<'a> {
             clock: 1,
             changed: vec![1; n],
             failed: vec![vec![0; n]; SEARCH_KINDS],
+            raise_rel: vec![f64::NAN; n],
         }
     }
 
