@@ -1,6 +1,6 @@
 //! Where the knot break points go: where the motion spends its time, or where the path bends.
 //!
-//! By time (mixed with curvature, [`TIME_SHARE`]): break points at equal steps of t(u) = ∫du/u̇ of a profile (u, u̇) — the reference
+//! By time (mixed with curvature, [`time_share`]): break points at equal steps of t(u) = ∫du/u̇ of a profile (u, u̇) — the reference
 //! optimum for the coarsest level, the coarser level's own profile after. A move spends its
 //! time where it is slow: near its rest ends (a jerk…crackle-limited start covers only a few
 //! per cent of a short move's length in half its time) and in the bends, so that is where a
@@ -25,20 +25,34 @@ const GRID_PER_SPAN: usize = 4;
 /// Fewest grid points for the cumulative weight.
 const MIN_GRID: usize = 64;
 
-/// Share of the placement weight given to time when a profile is known; the rest is the
-/// curvature weight, which keeps some knots on long fast stretches and at blends (measured on
+/// Share of the placement weight given to time when a profile is known, for stages limiting
+/// jerk or higher; the rest is the curvature weight, which keeps knots at blends (measured on
 /// the `programs/` set: 0.9 is never slower than the old curvature placement, 1.0 was 1 %
-/// slower on the G64 square with a jerk limit).
+/// slower on the G64 square with a jerk limit)…
 pub(crate) const TIME_SHARE: f64 = 0.9;
+/// …and for velocity/acceleration-only stages, whose rest ends are no slow ramps but whose
+/// speed dips at blends are narrow (G64 square on stage-va: 1.0150 × the optimum with 0.9,
+/// 1.0052 with 0.5).
+pub(crate) const TIME_SHARE_VA: f64 = 0.5;
+
+/// The time share for a stage whose highest limited order is `order_k`.
+pub(crate) fn time_share(order_k: usize) -> f64 {
+    if order_k <= 2 {
+        TIME_SHARE_VA
+    } else {
+        TIME_SHARE
+    }
+}
 
 /// A knot vector with `spans` spans on [a, b]: at equal steps of a mix of the time of `timing`
-/// (a profile (u, u̇) over the section) and the curvature weight, or by curvature alone.
+/// (a profile (u, u̇) over the section, and the share of time in the weight) and the
+/// curvature weight, or by curvature alone.
 pub(crate) fn place(
     toolpath: &Toolpath,
     a: f64,
     b: f64,
     spans: usize,
-    timing: Option<&[(f64, f64)]>,
+    timing: Option<(&[(f64, f64)], f64)>,
 ) -> KnotVector {
     if spans < 2 {
         return KnotVector::uniform(a, b, spans);
@@ -51,11 +65,11 @@ pub(crate) fn place(
         })
         .collect();
     let by_curvature = curvature_cdf(toolpath, &us);
-    let cdf = match timing.and_then(|curve| time_cdf(curve, &us)) {
-        Some(by_time) => by_time
+    let cdf = match timing.and_then(|(curve, share)| Some((time_cdf(curve, &us)?, share))) {
+        Some((by_time, share)) => by_time
             .iter()
             .zip(&by_curvature)
-            .map(|(t, k)| TIME_SHARE * t + (1.0 - TIME_SHARE) * k)
+            .map(|(t, k)| share * t + (1.0 - share) * k)
             .collect(),
         None => by_curvature,
     };
@@ -151,5 +165,71 @@ fn curvature(toolpath: &Toolpath, u: f64) -> f64 {
         d[1].cross(&d[2]).norm() / (n * n * n)
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
+    use crate::units::LengthUnit;
+    use approx::assert_relative_eq;
+    use nalgebra::Vector3;
+
+    fn line(len: f64) -> Toolpath {
+        let meta = SegmentMeta {
+            line: 1,
+            kind: MotionKind::Linear,
+            feed_cap: 1e9,
+            blend: BlendMode::ExactPath,
+        };
+        let mut b = ToolpathBuilder::new(LengthUnit::Um, Vector3::zeros());
+        b.push_line(Vector3::zeros(), Vector3::new(len, 0.0, 0.0), meta);
+        b.finish(1)
+    }
+
+    /// A rest-to-rest ramp u̇ = √(2a·min(u, L − u)): time t(u) = √(2u/a) on the first half.
+    /// Each break must sit where the mixed weight 0.9·t(u)/T + 0.1·u/L reaches q/spans.
+    #[test]
+    fn breaks_at_equal_steps_of_time_mixed_with_length() {
+        let (len, a) = (10.0, 2.0);
+        let tp = line(len);
+        let n = 20_000;
+        let curve: Vec<(f64, f64)> = (0..=n)
+            .map(|k| {
+                let u = len * k as f64 / n as f64;
+                (u, (2.0 * a * u.min(len - u)).sqrt())
+            })
+            .collect();
+        let t_of = |u: f64| {
+            let half = (len / a).sqrt();
+            if u <= 0.5 * len {
+                (2.0 * u / a).sqrt()
+            } else {
+                2.0 * half - (2.0 * (len - u) / a).sqrt()
+            }
+        };
+        let total = t_of(len);
+        let spans = 16;
+        let kv = place(&tp, 0.0, len, spans, Some((&curve, TIME_SHARE)));
+        let br = kv.breaks();
+        assert_eq!(br.len(), spans + 1);
+        for (q, &u) in br.iter().enumerate().skip(1).take(spans - 1) {
+            let w = TIME_SHARE * t_of(u) / total + (1.0 - TIME_SHARE) * u / len;
+            assert_relative_eq!(w, q as f64 / spans as f64, epsilon = 2e-3);
+        }
+        // graded toward the rests: the end spans are far shorter than the middle ones
+        assert!(br[1] - br[0] < 0.25 * (br[9] - br[8]));
+        assert!(br[16] - br[15] < 0.25 * (br[9] - br[8]));
+    }
+
+    /// Without a profile a straight line (curvature 0 everywhere) gets uniform knots.
+    #[test]
+    fn no_profile_on_a_line_is_uniform() {
+        let tp = line(7.0);
+        let kv = place(&tp, 0.0, 7.0, 7, None);
+        for (i, &u) in kv.breaks().iter().enumerate() {
+            assert_relative_eq!(u, i as f64, epsilon = 1e-9);
+        }
     }
 }

@@ -179,7 +179,8 @@ fn level_knots(
         }
         None => reference,
     };
-    knots::place(toolpath, a, b, spans, timing)
+    let share = knots::time_share(cfg.order_k);
+    knots::place(toolpath, a, b, spans, timing.map(|t| (t, share)))
 }
 
 /// Plans the section [a, b]; `reference` is the time-optimal curve (u, u̇) when known.
@@ -264,4 +265,25 @@ pub(crate) fn plan_section(
         trials,
         peak_utilisation: peak,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Halving from the finest while at least `COARSEST_SPANS` remain, coarsest first.
+    #[test]
+    fn levels_halve_down_to_the_coarsest() {
+        let cases: [(usize, bool, &[usize]); 6] = [
+            (32, true, &[8, 16, 32]),
+            (256, true, &[8, 16, 32, 64, 128, 256]),
+            (100, true, &[13, 25, 50, 100]),
+            (8, true, &[8]),
+            (3, true, &[3]),
+            (256, false, &[256]),
+        ];
+        for (finest, coarse_to_fine, want) in cases {
+            assert_eq!(level_spans(finest, coarse_to_fine), want, "{finest}");
+        }
+    }
 }

@@ -174,3 +174,45 @@ proptest! {
         prop_assert_eq!(n, traj.sample_count(period));
     }
 }
+
+/// Playing a move λ times slower is exact time scaling: D → λD, u(λt) = u(t), and the n-th
+/// time derivative divides by λⁿ (a trapezoid's ü = a becomes a/λ²); holds keep their time.
+#[test]
+fn time_scaled_trajectory_is_exact_time_scaling() {
+    let (l, a, v) = (80.0, 2.0e5, 3000.0);
+    let base = Trajectory::new(vec![
+        Section::Move(Box::new(trapezoid(0.0, l, a, v))),
+        Section::Hold {
+            u: l,
+            duration_s: 0.01,
+        },
+        Section::Move(Box::new(trapezoid(l, 2.0 * l, a, v))),
+    ]);
+    let d = l / v + v / a;
+    for lambda in [1.0, 1.37, 4.0] {
+        let scaled = base.time_scaled(&[lambda, 9.0, 1.0]);
+        assert_relative_eq!(
+            scaled.section_duration_s(0),
+            lambda * d,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(scaled.section_duration_s(1), 0.01, max_relative = 1e-15);
+        assert_relative_eq!(scaled.section_duration_s(2), d, max_relative = 1e-12);
+        for k in 1..50 {
+            let t = d * k as f64 / 50.0;
+            let (u0, m0) = base.at_time(t);
+            let (u1, m1) = scaled.at_time(lambda * t);
+            assert_relative_eq!(u1, u0, epsilon = 1e-9);
+            assert_relative_eq!(
+                m1.ud(),
+                m0.ud() / lambda,
+                max_relative = 1e-8,
+                epsilon = 1e-9
+            );
+            assert_relative_eq!(m1.0[1], m0.0[1] / (lambda * lambda), epsilon = 1e-6);
+        }
+        // the second move is unchanged, shifted by the first one's stretch
+        let (u, _) = scaled.at_time(lambda * d + 0.01 + 0.5 * d);
+        assert_relative_eq!(u, base.at_time(d + 0.01 + 0.5 * d).0, epsilon = 1e-9);
+    }
+}
