@@ -31,9 +31,10 @@ const MIN_GRID: usize = 64;
 /// slower on the G64 square with a jerk limit)…
 pub(crate) const TIME_SHARE: f64 = 0.9;
 /// …and for velocity/acceleration-only stages, whose rest ends are no slow ramps but whose
-/// speed dips at blends are narrow (G64 square on stage-va: 1.0150 × the optimum with 0.9,
-/// 1.0052 with 0.5).
-pub(crate) const TIME_SHARE_VA: f64 = 0.5;
+/// speed dips at blends are narrow: G64 square on stage-va 1.0150 × the optimum with 0.9,
+/// 1.0085 with 0.7 (1.0081 before); an airfoil at 2048 knots 1.0019 with 0.9, 1.0026 with 0.7,
+/// 1.0055 with 0 (curvature alone on non-nested levels), 1.0023 before.
+pub(crate) const TIME_SHARE_VA: f64 = 0.7;
 
 /// The time share for a stage whose highest limited order is `order_k`.
 pub(crate) fn time_share(order_k: usize) -> f64 {
