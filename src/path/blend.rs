@@ -160,6 +160,12 @@ pub fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
 /// Distance from q to c over s ∈ [s0, s1]: the best grid point refined by Newton on
 /// f = (C − q)·C' (clamped to the interval).
 pub fn distance_to(c: &Curve, s0: f64, s1: f64, q: V3) -> f64 {
+    if c.degree() == Some(1) {
+        // A line: the projection, clamped (exact).
+        let (p0, d) = (c.position(0.0), c.derivatives(0.0)[1]);
+        let s = ((q - p0).dot(&d) / d.norm_squared()).clamp(s0, s1);
+        return (p0 + d * s - q).norm();
+    }
     let mut best = (f64::INFINITY, s0);
     for i in 0..=NEAREST_GRID {
         let s = s0 + (s1 - s0) * i as f64 / NEAREST_GRID as f64;
@@ -170,7 +176,7 @@ pub fn distance_to(c: &Curve, s0: f64, s1: f64, q: V3) -> f64 {
     }
     let mut s = best.1;
     for _ in 0..NEWTON_STEPS {
-        let d = c.derivatives(s);
+        let d = c.jet(s, 3);
         let r = d[0] - q;
         let (f, fp) = (r.dot(&d[1]), d[1].norm_squared() + r.dot(&d[2]));
         if fp <= 0.0 {

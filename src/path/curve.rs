@@ -167,8 +167,13 @@ impl Curve {
 
     /// `[P, P', P'', P''', P'''', P⁽⁵⁾]` at local parameter s.
     pub fn derivatives(&self, s: f64) -> [V3; 6] {
+        self.jet(s, 6)
+    }
+
+    /// The first `count` of [`Curve::derivatives`] (a polynomial computes only those).
+    pub fn jet(&self, s: f64, count: usize) -> [V3; 6] {
         let (mut d, k) = match &self.shape {
-            Shape::Poly(p) => (p.derivatives_t(s / self.len), 1.0 / self.len),
+            Shape::Poly(p) => (p.jet_t(s / self.len, count), 1.0 / self.len),
             Shape::Arc(a) => (
                 a.derivatives_phi(a.sweep * s / self.len),
                 a.sweep / self.len,
@@ -186,7 +191,7 @@ impl Curve {
     pub fn position(&self, s: f64) -> V3 {
         match &self.shape {
             Shape::Poly(p) => p.position_t(s / self.len),
-            Shape::Arc(_) => self.derivatives(s)[0],
+            Shape::Arc(a) => a.position_phi(a.sweep * s / self.len),
         }
     }
 

@@ -16,7 +16,6 @@
 //! LinuxCNC's spiral tolerance, |ρ|/r ≤ 0.1 %, of 1 on spirals).
 
 use nalgebra::Vector3;
-use std::f64::consts::FRAC_PI_2;
 
 type V3 = Vector3<f64>;
 
@@ -48,9 +47,12 @@ impl ArcShape {
     pub fn derivatives_phi(&self, phi: f64) -> [V3; 6] {
         let [ea, eb, en] = self.axes;
         let r = self.r0 + self.rho * phi;
+        // e(k) = ea·cos(θ + kπ/2) + eb·sin(θ + kπ/2): one sin_cos, then quarter turns.
+        let (s, c) = (self.theta0 + phi).sin_cos();
+        let quarter = [(c, s), (-s, c), (-c, -s), (s, -c)];
         let e = |k: usize| {
-            let (s, c) = (self.theta0 + phi + k as f64 * FRAC_PI_2).sin_cos();
-            ea * c + eb * s
+            let (ck, sk) = quarter[k % 4];
+            ea * ck + eb * sk
         };
         let mut out = [V3::zeros(); 6];
         out[0] = self.center + e(0) * r + en * (self.nu * phi);
@@ -59,6 +61,14 @@ impl ArcShape {
         }
         out[1] += en * self.nu;
         out
+    }
+
+    /// P(φ) alone (one sin_cos).
+    pub fn position_phi(&self, phi: f64) -> V3 {
+        let [ea, eb, en] = self.axes;
+        let r = self.r0 + self.rho * phi;
+        let (s, c) = (self.theta0 + phi).sin_cos();
+        self.center + (ea * c + eb * s) * r + en * (self.nu * phi)
     }
 
     /// ∫₀^φ |dP/dφ| dφ (signed like φ·Σ, i.e. non-negative for φ between 0 and Σ).
@@ -112,6 +122,19 @@ mod tests {
                     (a.derivatives_phi(phi + h)[k] - a.derivatives_phi(phi - h)[k]) / (2.0 * h);
                 assert_relative_eq!(d[k + 1], fd, epsilon = 1e-6);
             }
+        }
+    }
+
+    /// The position is the closed form r(φ)·(cos, sin)(θ₀ + φ) + ν·φ about the centre.
+    #[test]
+    fn position_is_the_closed_form() {
+        let a = spiral_helix();
+        for phi in [0.0, -0.1, -1.7, -3.9] {
+            let r = a.r0 + a.rho * phi;
+            let t = a.theta0 + phi;
+            let want = a.center + V3::new(r * t.cos(), r * t.sin(), a.nu * phi);
+            assert_relative_eq!(a.position_phi(phi), want, epsilon = 1e-12);
+            assert_relative_eq!(a.derivatives_phi(phi)[0], want, epsilon = 1e-12);
         }
     }
 

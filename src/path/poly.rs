@@ -52,19 +52,24 @@ impl Poly {
         ])
     }
 
-    /// `[P, dP/dt, …, d⁵P/dt⁵]` at t.
+    /// `[P, dP/dt, …, d⁵P/dt⁵]` at t: the Taylor coefficients at t by repeated synthetic
+    /// division (pass k leaves P⁽ᵏ⁾(t)/k! in b\[k\]), times k!.
     pub fn derivatives_t(&self, t: f64) -> [V3; 6] {
+        self.jet_t(t, 6)
+    }
+
+    /// The first `count` (≤ 6) of [`Poly::derivatives_t`], the rest zero.
+    pub fn jet_t(&self, t: f64, count: usize) -> [V3; 6] {
+        const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+        let n = self.degree;
+        let mut b = self.a;
         let mut out = [V3::zeros(); 6];
-        for (k, o) in out.iter_mut().enumerate() {
-            if k > self.degree {
-                break;
+        for (k, o) in out.iter_mut().enumerate().take((n + 1).min(count)) {
+            for j in (k..n).rev() {
+                let next = b[j + 1];
+                b[j] += next * t;
             }
-            // Horner on the k-th derivative's coefficients j!/(j−k)!·a_j.
-            let mut acc = V3::zeros();
-            for j in (k..=self.degree).rev() {
-                acc = acc * t + self.a[j] * falling(j, k);
-            }
-            *o = acc;
+            *o = b[k] * FACTORIAL[k];
         }
         out
     }
