@@ -29,6 +29,7 @@ mod planner_curves;
 mod planner_exact;
 mod planner_jerk;
 mod planner_joint;
+mod planner_neighbour;
 mod planner_property;
 mod planner_reference;
 mod planner_tiny;

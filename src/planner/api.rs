@@ -53,6 +53,9 @@ pub struct PlannerOptions {
     pub window_moves: bool,
     /// Warm-start the coarsest level from the reference optimum.
     pub warm_start_reference: bool,
+    /// Start a section from its predecessor's plan when both are similar straight moves
+    /// (`planner::neighbour`); off: every section from zero.
+    pub neighbour_start: bool,
     /// Grid step of the reference in u (default: `reference::default_grid_step` / 10).
     pub reference_step_u: Option<f64>,
 }
@@ -70,6 +73,7 @@ impl Default for PlannerOptions {
             graded_knots: true,
             window_moves: true,
             warm_start_reference: false,
+            neighbour_start: true,
             reference_step_u: None,
         }
     }

@@ -29,13 +29,14 @@ pub(crate) struct LevelScans {
 
 /// Scans `st` until stalled (see the module doc); `scan_no` numbers scans across levels, so
 /// the direction keeps alternating from one level to the next. Levels before the `finest`
-/// stop at [`COARSE_TOLERANCE_FACTOR`] times the tolerance.
+/// stop at [`COARSE_TOLERANCE_FACTOR`] times the tolerance. With a `region`, only the
+/// searches centred on controls i with `region[i]` run.
 pub(crate) fn converge(
     st: &mut State,
     cfg: &SectionConfig,
     g_scale: f64,
     scan_no: &mut usize,
-    finest: bool,
+    (finest, region): (bool, Option<&[bool]>),
 ) -> LevelScans {
     let mut out = LevelScans {
         trials: 0,
@@ -48,6 +49,7 @@ pub(crate) fn converge(
             retract: cfg.retract,
             g_scale,
             forward: scan_no.is_multiple_of(2),
+            region,
         };
         *scan_no += 1;
         let before = st.time();

@@ -12,8 +12,8 @@
 //!
 //! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …),
 //! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
-//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`level`] (scans until
-//! stalled), [`knots`] (placement),
+//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`sweep`] (their order,
+//! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement),
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
 
@@ -24,6 +24,7 @@ pub mod joint;
 pub mod knots;
 pub mod level;
 pub mod motion;
+pub mod neighbour;
 pub mod profile;
 pub mod repair;
 pub mod run;
@@ -32,6 +33,7 @@ pub mod search;
 pub mod section;
 pub mod span_time;
 pub mod state;
+pub mod sweep;
 pub mod verify;
 
 pub use api::{

@@ -105,5 +105,5 @@ pub(crate) fn lower(st: &mut State, factor: &[f64]) {
             *c *= f.powf(m);
         }
     }
-    st.retime();
+    st.retime_edited(|i| i > 0 && i + 1 < n && factor[i] < 1.0);
 }

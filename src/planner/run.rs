@@ -4,6 +4,7 @@
 use super::api::*;
 use super::feasibility::Checker;
 use super::joint::JointLimits;
+use super::neighbour;
 use super::profile::SplineProfile;
 use super::section::{SectionConfig, SectionError, SectionOutcome, plan_section};
 use crate::constraints::{Constraint, axis_limits, for_stage};
@@ -289,33 +290,36 @@ pub fn plan_with(
         });
     }
     let outcomes: Vec<SectionOutcome> = if options.kind == PlannerKind::Heuristic {
-        sections
+        let chains = if options.neighbour_start {
+            neighbour::chains(toolpath, &sections)
+        } else {
+            (0..sections.len()).map(|k| k..k + 1).collect()
+        };
+        let per_chain: Vec<Vec<SectionOutcome>> = chains
             .par_iter()
-            .zip(&reference)
-            .map(|(&sec, r)| {
-                let cfg = SectionConfig {
-                    spans: spans_for(
+            .map(|chain| {
+                let mut out: Vec<SectionOutcome> = Vec::with_capacity(chain.len());
+                for k in chain.clone() {
+                    let seed = out.last().map(|o| neighbour::Seed {
+                        kv: o.kv.clone(),
+                        c: o.c.clone(),
+                        last_raise: o.last_raise.clone(),
+                    });
+                    let o = plan_one(
                         toolpath,
-                        sec,
+                        ctx,
                         options,
-                        r.as_ref().map(|r| r.1.as_slice()),
-                        ctx.ramp_length,
-                    ),
-                    speed_hint: r.as_ref().map(|r| peak_speed(&r.1)),
-                    retract: options.retract,
-                    tolerance: options.tolerance,
-                    max_scans: options.max_scans,
-                    coarse_to_fine: options.coarse_to_fine,
-                    graded_knots: options.graded_knots,
-                    window_moves: options.window_moves,
-                    warm_start: options.warm_start_reference,
-                    period_s: ctx.period_s,
-                    order_k: ctx.order_k.clamp(2, 5),
-                };
-                let curve = r.as_ref().map(|r| r.1.as_slice());
-                plan_section(toolpath, sec, &chk, &cfg, curve).map_err(to_error)
+                        &chk,
+                        sections[k],
+                        &reference[k],
+                        seed,
+                    );
+                    out.push(o?);
+                }
+                Ok(out)
             })
-            .collect::<Result<_, _>>()?
+            .collect::<Result<_, PlanError>>()?;
+        per_chain.into_iter().flatten().collect()
     } else {
         Vec::new()
     };
@@ -323,6 +327,33 @@ pub fn plan_with(
     plan.phases.reference_s = reference_s;
     plan.phases.search_s = plan.planning_s - reference_s;
     Ok(plan)
+}
+
+/// Plans one section (from `seed`, a similar predecessor's profile, when given).
+fn plan_one(
+    toolpath: &Toolpath,
+    ctx: &PlanContext,
+    options: &PlannerOptions,
+    chk: &Checker,
+    sec: (f64, f64),
+    r: &Option<ReferenceResult>,
+    seed: Option<neighbour::Seed>,
+) -> Result<SectionOutcome, PlanError> {
+    let curve = r.as_ref().map(|r| r.1.as_slice());
+    let cfg = SectionConfig {
+        spans: spans_for(toolpath, sec, options, curve, ctx.ramp_length),
+        speed_hint: curve.map(peak_speed),
+        retract: options.retract,
+        tolerance: options.tolerance,
+        max_scans: options.max_scans,
+        coarse_to_fine: options.coarse_to_fine,
+        graded_knots: options.graded_knots,
+        window_moves: options.window_moves,
+        warm_start: options.warm_start_reference,
+        period_s: ctx.period_s,
+        order_k: ctx.order_k.clamp(2, 5),
+    };
+    plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
 }
 
 fn assemble(

@@ -17,6 +17,13 @@ pub(crate) const PER_SPAN: usize = 8;
 /// Extra samples in each end span, graded toward the rest point (u − a ∝ τ²): there u̇ ∝
 /// (u − a)^(1/m) changes fastest and the limited order-k quantity varies most.
 pub(crate) const END_SPAN_SAMPLES: usize = 16;
+/// Uniform samples per span in the spans next to the end spans (the second and third from
+/// each rest end), where the speed is still a small fraction of its peak, so the chain-rule
+/// terms of the highest order vary fastest across a span: with 8 samples per span, the dense
+/// check found crackle 4–9 % over the limit between them on short G1 moves.
+pub(crate) const PER_SPAN_NEAR_END: usize = 32;
+/// Spans at each end (after the end span) sampled at [`PER_SPAN_NEAR_END`].
+pub(crate) const NEAR_END_SPANS: usize = 2;
 /// Grid per segment for locating curvature maxima.
 const CURVATURE_GRID: usize = 24;
 
@@ -36,14 +43,22 @@ pub(crate) struct SampleSet {
 }
 
 impl SampleSet {
-    /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)).
-    pub(crate) fn new(toolpath: &Toolpath, kv: &KnotVector, nd: usize) -> Self {
+    /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)),
+    /// plus the points `extra` (where a dense check found a peak between the others).
+    pub(crate) fn new(toolpath: &Toolpath, kv: &KnotVector, nd: usize, extra: &[f64]) -> Self {
         let (a, b) = (kv.a(), kv.b());
         let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
-        for s in 0..kv.spans() {
+        let spans = kv.spans();
+        for s in 0..spans {
             let (u0, u1) = kv.span_range(s);
-            for k in 0..PER_SPAN {
-                let u = u0 + (u1 - u0) * k as f64 / PER_SPAN as f64;
+            let near_end = (1..=NEAR_END_SPANS).contains(&s.min(spans - 1 - s));
+            let per_span = if near_end {
+                PER_SPAN_NEAR_END
+            } else {
+                PER_SPAN
+            };
+            for k in 0..per_span {
+                let u = u0 + (u1 - u0) * k as f64 / per_span as f64;
                 pts.push((u, toolpath.locate(u), false));
             }
         }
@@ -59,6 +74,9 @@ impl SampleSet {
             let u = a + (first_end - a) * tau * tau;
             pts.push((u, toolpath.locate(u), false));
             let u = b - (b - last_start) * tau * tau;
+            pts.push((u, toolpath.locate(u), false));
+        }
+        for &u in extra.iter().filter(|&&u| u > a && u < b) {
             pts.push((u, toolpath.locate(u), false));
         }
         let first = toolpath.locate(a);

@@ -16,9 +16,10 @@ use super::bspline::KnotVector;
 use super::feasibility::Checker;
 use super::knots;
 use super::level;
+use super::neighbour;
 use super::repair::repair_local;
 use super::state::{State, violates};
-use super::verify::{Violation, verify_and_repair};
+use super::verify::{Violation, verify_and_repair, violations};
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 
@@ -82,6 +83,8 @@ pub(crate) struct SectionOutcome {
     pub(crate) repairs: Vec<String>,
     pub(crate) trials: usize,
     pub(crate) peak_utilisation: f64,
+    /// Per search kind, the last raise each knot's search found (for a similar successor).
+    pub(crate) last_raise: Vec<Vec<f64>>,
 }
 
 /// Why a section could not be planned.
@@ -183,14 +186,20 @@ fn level_knots(
     knots::place(toolpath, a, b, spans, timing.map(|t| (t, share)))
 }
 
-/// Plans the section [a, b]; `reference` is the time-optimal curve (u, u̇) when known.
+/// Plans the section [a, b]; `reference` is the time-optimal curve (u, u̇) when known; `seed`
+/// a similar section's profile to start from ([`super::neighbour`]), which replaces the
+/// coarse-to-fine levels by one refining level when it can be scaled to the limits.
 pub(crate) fn plan_section(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
     chk: &Checker,
     cfg: &SectionConfig,
     reference: Option<&[(f64, f64)]>,
+    seed: Option<&neighbour::Seed>,
 ) -> Result<SectionOutcome, SectionError> {
+    if let Some(st) = seed.and_then(|s| seeded_state(toolpath, (a, b), chk, s)) {
+        return refine_seeded(toolpath, st, cfg);
+    }
     let mut scans = Vec::new();
     let mut repairs = Vec::new();
     let mut trials = 0;
@@ -200,6 +209,7 @@ pub(crate) fn plan_section(
     let finest_spans = cfg.spans.max(MIN_SPANS);
     let levels = level_spans(finest_spans, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
+    let mut g_scale = 1.0;
     for (level, &spans) in levels.iter().enumerate() {
         let kv = level_knots(
             toolpath,
@@ -242,13 +252,145 @@ pub(crate) fn plan_section(
             _ => speed_scale(&st),
         };
         let finest = level + 1 == levels.len();
-        let run = level::converge(&mut st, cfg, scale.powf(chk.m), &mut scan_no, finest);
+        g_scale = scale.powf(chk.m);
+        let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
         trials += run.trials;
         scans.extend(run.scans);
         prev = Some((st.kv.clone(), st.c.clone()));
         st_final = Some(st);
     }
-    let mut st = st_final.expect("at least one level");
+    let st = st_final.expect("at least one level");
+    finish(toolpath, st, cfg, g_scale, (scans, repairs, trials))
+}
+
+/// The state of a section started from a similar section's profile (stretched onto [a, b],
+/// scaled to the limits), or None when the seed does not fit (no feasible scaling, a rest
+/// violation: the cold path reports it).
+fn seeded_state<'a>(
+    toolpath: &Toolpath,
+    (a, b): (f64, f64),
+    chk: &'a Checker<'a>,
+    seed: &neighbour::Seed,
+) -> Option<State<'a>> {
+    let kv = neighbour::stretched(&seed.kv, (a, b))?;
+    let mut st = State::new(toolpath, kv, seed.c.clone(), chk);
+    for (kind, raises) in seed.last_raise.iter().enumerate() {
+        st.set_last_found_all(kind, raises);
+    }
+    if rest_check(&st).is_err() || !neighbour::scale_to_limits(&mut st) {
+        return None;
+    }
+    repair_local(&mut st, WARM_REPAIR_ROUNDS)?;
+    Some(st)
+}
+
+/// Controls around a lowered one whose searches run again after a repair (the widest window's
+/// half-width, 6, plus the B-spline's support, 5).
+const REGION_REACH: usize = 11;
+/// Sections with at least this many controls re-search at the coarse levels' tolerance
+/// (measured on the 400-line corpus program, 4,101 controls: 14 % less CPU for 0.04 % more
+/// time, still 1.3 % faster than no re-search); smaller ones at the finest (the G64 square on
+/// stage-jerk: 0.7 % faster than at the coarse tolerance).
+const RELEARN_COARSE_CONTROLS: usize = 1024;
+/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere).
+const RELEARN_ROUNDS: usize = 3;
+/// Dense-check peaks added to the search samples at most (the worst of each span first).
+const MAX_LEARNED_SAMPLES: usize = 64;
+
+/// The profile re-searched with the dense check's peaks (and those `learned` in earlier rounds,
+/// to which this round's are added) among its samples: None when the dense
+/// check finds nothing or the peaks cannot be repaired locally (the final verification then
+/// repairs as before). A repair alone lowers a taper of knots around a peak by its whole
+/// excess; the scans that follow raise what the new samples allow back (measured: the G64
+/// square on stage-jerk 0.8 % faster than repairing alone).
+fn relearned<'a>(
+    toolpath: &Toolpath,
+    st: &State<'a>,
+    cfg: &SectionConfig,
+    g_scale: f64,
+    learned: &mut Vec<f64>,
+) -> Option<(State<'a>, level::LevelScans)> {
+    let found = violations(toolpath, st, cfg.period_s, usize::MAX);
+    let mut spans_seen = std::collections::BTreeSet::new();
+    let before = learned.len();
+    learned.extend(
+        found
+            .iter()
+            .filter(|v| v.constraint != "sampled-joint" && spans_seen.insert(st.kv.span_of(v.u)))
+            .take(MAX_LEARNED_SAMPLES)
+            .map(|v| v.u),
+    );
+    if learned.len() == before {
+        return None;
+    }
+    let mut better = State::with_samples(toolpath, st.kv.clone(), st.c.clone(), st.chk, learned);
+    // The memo stays exact: added samples only make a trial stricter, so a search that failed
+    // fails again until a control it reads changes.
+    better.adopt_memo(st);
+    repair_local(&mut better, WARM_REPAIR_ROUNDS)?;
+    let region = near_lowered(&st.c, &better.c);
+    let mut scan_no = 0;
+    let fine = better.controls() < RELEARN_COARSE_CONTROLS;
+    let run = level::converge(
+        &mut better,
+        cfg,
+        g_scale,
+        &mut scan_no,
+        (fine, Some(&region)),
+    );
+    Some((better, run))
+}
+
+/// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
+/// the B-spline's support) of one that the repair lowered: the searches a repair can affect.
+fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
+    let reach = REGION_REACH;
+    let n = before.len();
+    let mut region = vec![false; n];
+    for i in (0..n).filter(|&i| after[i] < before[i]) {
+        region[i.saturating_sub(reach)..=(i + reach).min(n - 1)].fill(true);
+    }
+    region
+}
+
+/// One level of scans from a seeded start, then verification.
+fn refine_seeded(
+    toolpath: &Toolpath,
+    mut st: State,
+    cfg: &SectionConfig,
+) -> Result<SectionOutcome, SectionError> {
+    let scale = match cfg.speed_hint {
+        Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
+        _ => speed_scale(&st),
+    };
+    let g_scale = scale.powf(st.chk.m);
+    let mut scan_no = 0;
+    let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
+    let repairs = vec![];
+    finish(toolpath, st, cfg, g_scale, (run.scans, repairs, run.trials))
+}
+
+/// Verifies the finished profile densely (repairing it) and packs the outcome. Where the dense
+/// check finds peaks between the search samples, they become search samples and the finest
+/// level scans once more from the locally repaired profile ([`relearned`]) before the final
+/// verification.
+fn finish(
+    toolpath: &Toolpath,
+    st: State,
+    cfg: &SectionConfig,
+    g_scale: f64,
+    (mut scans, mut repairs, mut trials): (Vec<ScanRec>, Vec<String>, usize),
+) -> Result<SectionOutcome, SectionError> {
+    let mut st = st;
+    let mut learned = Vec::new();
+    for _ in 0..RELEARN_ROUNDS {
+        let Some((better, run)) = relearned(toolpath, &st, cfg, g_scale, &mut learned) else {
+            break;
+        };
+        trials += run.trials;
+        scans.extend(run.scans);
+        st = better;
+    }
     let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s, cfg.order_k)
         .map_err(SectionError::Unrepairable)?;
     repairs.extend(fixes);
@@ -264,6 +406,9 @@ pub(crate) fn plan_section(
         repairs,
         trials,
         peak_utilisation: peak,
+        last_raise: (0..super::state::SEARCH_KINDS)
+            .map(|k| st.last_found_all(k).to_vec())
+            .collect(),
     })
 }
 

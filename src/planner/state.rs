@@ -42,9 +42,9 @@ pub(crate) struct State<'a> {
     /// [`super::bspline::DEGREE`] of the ones it moves, so while none of those changed, the
     /// same search would fail again and is skipped — an exact shortcut.
     failed: Vec<Vec<u64>>,
-    /// Per control point, the relative size of its last single-knot raise (the first step of
-    /// its next search).
-    pub(crate) raise_rel: Vec<f64>,
+    /// Per search kind and centre, the relative raise its last search found (NaN: none yet;
+    /// the first step of its next search).
+    last_found: Vec<Vec<f64>>,
 }
 
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
@@ -57,7 +57,18 @@ impl<'a> State<'a> {
         c: Vec<f64>,
         chk: &'a Checker<'a>,
     ) -> Self {
-        let set = SampleSet::new(toolpath, &kv, chk.orders);
+        Self::with_samples(toolpath, kv, c, chk, &[])
+    }
+
+    /// A state whose search samples include the points `extra` (u values).
+    pub(crate) fn with_samples(
+        toolpath: &Toolpath,
+        kv: KnotVector,
+        c: Vec<f64>,
+        chk: &'a Checker<'a>,
+        extra: &[f64],
+    ) -> Self {
+        let set = SampleSet::new(toolpath, &kv, chk.orders, extra);
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();
@@ -71,7 +82,7 @@ impl<'a> State<'a> {
             clock: 1,
             changed: vec![1; n],
             failed: vec![vec![0; n]; SEARCH_KINDS],
-            raise_rel: vec![f64::NAN; n],
+            last_found: vec![vec![f64::NAN; n]; SEARCH_KINDS],
         }
     }
 
@@ -91,18 +102,36 @@ impl<'a> State<'a> {
         (a, b)
     }
 
-    /// Is the excess over the spans touched by controls lo..=hi at most `cutoff`?
-    pub(crate) fn within(&self, lo: usize, hi: usize, cutoff: f64) -> bool {
+    /// Is the excess over the spans touched by controls lo..=hi at most `cutoff`, with the
+    /// control values `c` (a sweep's private copy)?
+    pub(crate) fn within_c(&self, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> bool {
         let (a, b) = self.spans_of(lo, hi);
-        self.chk.within(&self.set, &self.c, a, b, cutoff)
+        self.chk.within(&self.set, c, a, b, cutoff)
     }
 
-    /// Would control i at value x be feasible?
-    pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
-        let old = std::mem::replace(&mut self.c[i], x);
-        let ok = self.within(i, i, SEARCH_FEASIBLE);
-        self.c[i] = old;
-        ok
+    /// The relative raise search `kind` last found at `centre` (NaN: none yet).
+    pub(crate) fn last_found(&self, kind: usize, centre: usize) -> f64 {
+        self.last_found[kind][centre]
+    }
+
+    /// Remembers the raise search `kind` found at `centre` (a NaN keeps the old value).
+    pub(crate) fn set_last_found(&mut self, kind: usize, centre: usize, found: f64) {
+        if !found.is_nan() {
+            self.last_found[kind][centre] = found;
+        }
+    }
+
+    /// The last raise of search `kind` at every centre.
+    pub(crate) fn last_found_all(&self, kind: usize) -> &[f64] {
+        &self.last_found[kind]
+    }
+
+    /// Sets the last raise of search `kind` at every centre (from a similar section's plan;
+    /// ignored when the control counts differ).
+    pub(crate) fn set_last_found_all(&mut self, kind: usize, found: &[f64]) {
+        if found.len() == self.last_found[kind].len() {
+            self.last_found[kind].copy_from_slice(found);
+        }
     }
 
     /// Sets controls lo.. to `values` and updates the affected span times.
@@ -114,6 +143,33 @@ impl<'a> State<'a> {
         for s in a..=b {
             self.span_t[s] = self.tq.span_time(s, &self.c);
         }
+    }
+
+    /// Recomputes every span time after edits of the controls for which `edited(i)` holds
+    /// (only those count as changed for the memo).
+    pub(crate) fn retime_edited(&mut self, edited: impl Fn(usize) -> bool) {
+        self.clock += 1;
+        for (i, t) in self.changed.iter_mut().enumerate() {
+            if edited(i) {
+                *t = self.clock;
+            }
+        }
+        for s in 0..self.span_t.len() {
+            self.span_t[s] = self.tq.span_time(s, &self.c);
+        }
+    }
+
+    /// Takes over the search memo of `other`, a state with the same knots and controls and a
+    /// subset of these samples (more samples only make a trial stricter, so a search that
+    /// failed there fails here).
+    pub(crate) fn adopt_memo(&mut self, other: &State) {
+        if other.c.len() != self.c.len() {
+            return;
+        }
+        self.clock = other.clock;
+        self.changed.clone_from(&other.changed);
+        self.failed.clone_from(&other.failed);
+        self.last_found.clone_from(&other.last_found);
     }
 
     /// Recomputes every span time (after bulk edits of `c`).

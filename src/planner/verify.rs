@@ -12,6 +12,7 @@ use super::feasibility::order_excess;
 use super::repair::{lower, repair_tapered};
 use super::state::{SEARCH_MARGIN, State, violates};
 use crate::path::Toolpath;
+use rayon::prelude::*;
 
 /// Verification points per servo period of motion (a limit can peak for less than one servo
 /// period near a rest end, where the order-k quantity changes fastest).
@@ -21,6 +22,10 @@ const MIN_STEP_REL: f64 = 1e-7;
 /// The march never steps by less than this many ulps of u (a section of a few float spacings
 /// would otherwise never end: u + step == u).
 const MIN_STEP_ULPS: f64 = 16.0;
+/// Spans per chunk of the dense march at least…
+const MARCH_CHUNK_SPANS: usize = 64;
+/// …and chunks per section at most.
+const MAX_MARCH_CHUNKS: usize = 32;
 /// Local repair rounds before the uniform slow-down.
 const LOCAL_ROUNDS: usize = 5;
 /// Uniform slow-down rounds before giving up.
@@ -49,7 +54,6 @@ pub(crate) fn violations(
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let mut out = Vec::new();
-    let mut u = a;
     let step_min =
         ((b - a) * MIN_STEP_REL).max(MIN_STEP_ULPS * f64::EPSILON * a.abs().max(b.abs()));
     let check = |u: f64, path: &crate::kinematics::PathSample, out: &mut Vec<Violation>| {
@@ -74,11 +78,26 @@ pub(crate) fn violations(
         }
         gd[0].max(0.0).powf(1.0 / chk.m)
     };
-    while u < b {
-        let path = toolpath.sample(u);
-        let ud = check(u, &path, &mut out);
-        u += (ud * period_s / OVERSAMPLE).max(step_min);
-    }
+    // The march restarts at the start of every chunk of spans, so long sections are checked
+    // in parallel (the chunks do not depend on the number of threads).
+    let spans = st.kv.spans();
+    let chunk = spans.div_ceil(MAX_MARCH_CHUNKS).max(MARCH_CHUNK_SPANS);
+    let starts: Vec<usize> = (0..spans).step_by(chunk).collect();
+    let marched: Vec<Vec<Violation>> = starts
+        .par_iter()
+        .map(|&s0| {
+            let mut found = Vec::new();
+            let mut u = st.kv.span_range(s0).0.max(a);
+            let end = st.kv.span_range((s0 + chunk).min(spans) - 1).1.min(b);
+            while u < end {
+                let path = toolpath.sample(u);
+                let ud = check(u, &path, &mut found);
+                u += (ud * period_s / OVERSAMPLE).max(step_min);
+            }
+            found
+        })
+        .collect();
+    out.extend(marched.into_iter().flatten());
     // The section's end belongs to the piece before it: at a corner the next piece starts at
     // the same u with another direction.
     let last = super::samples::segment_before(toolpath, b);

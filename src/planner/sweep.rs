@@ -1,0 +1,200 @@
+//! The order in which a scan visits its knots, and running distant parts of it in parallel.
+//!
+//! A search at control i (single knot, or a window over i ± h) reads the controls within
+//! h + 5 of i (the samples of spans i − h − 5 … i + h) and writes i − h … i + h. So searches
+//! more than 2h + 10 controls apart are independent. A sweep over a long section (at least
+//! [`PARALLEL_MIN_CONTROLS`]) is cut into chunks of at least [`CHUNK_CONTROLS`] consecutive
+//! controls; the even-numbered chunks run in parallel, each sequentially in the scan's
+//! direction on its own copy of the controls, then the odd-numbered ones. Each chunk logs its
+//! outcomes, which are applied to the state in chunk order, so the result does not depend on
+//! the number of threads. A short section is one chunk: the paper's sequential sweep.
+
+use super::state::{SEARCH_FEASIBLE, State};
+use rayon::prelude::*;
+
+/// Search kind of the single-knot search (window widths are kinds 1, 2, …).
+pub(crate) const SINGLE: usize = 0;
+/// Controls per chunk at least: more than twice the reach of the widest window plus the
+/// B-spline's support (2·6 + 10), with room.
+pub(crate) const CHUNK_CONTROLS: usize = 64;
+/// Sections with fewer controls are swept sequentially.
+pub(crate) const PARALLEL_MIN_CONTROLS: usize = 4 * CHUNK_CONTROLS;
+/// A sweep is cut into at most about this many chunks (each copies the controls).
+const MAX_CHUNKS: usize = 32;
+
+/// What one search did, applied to the state in search order.
+enum Outcome {
+    Raised {
+        kind: usize,
+        centre: usize,
+        lo: usize,
+        values: Vec<f64>,
+        /// The raise found (relative), remembered for the next search's first step.
+        found: f64,
+    },
+    Stuck {
+        kind: usize,
+        centre: usize,
+    },
+}
+
+/// A sequential run of searches on a private copy of the controls.
+pub(crate) struct Sweep<'s, 'a> {
+    st: &'s State<'a>,
+    /// The controls as this run sees them.
+    pub(crate) c: Vec<f64>,
+    /// Controls this run has changed (their searches' memo no longer holds).
+    touched: Vec<bool>,
+    log: Vec<Outcome>,
+    trials: usize,
+}
+
+impl<'s, 'a> Sweep<'s, 'a> {
+    fn new(st: &'s State<'a>) -> Self {
+        Sweep {
+            st,
+            c: st.c.clone(),
+            touched: vec![false; st.c.len()],
+            log: Vec::new(),
+            trials: 0,
+        }
+    }
+
+    /// The rest exponent m (g = u̇^m).
+    pub(crate) fn m(&self) -> f64 {
+        self.st.chk.m
+    }
+
+    /// The relative raise search `kind` found at `centre` last time (NaN: none yet).
+    pub(crate) fn last(&self, kind: usize, centre: usize) -> f64 {
+        self.st.last_found(kind, centre)
+    }
+
+    /// Would search `kind` at `centre` (moving lo..=hi) fail again? (See `State::known_stuck`;
+    /// also false once this run changed a control it reads.)
+    pub(crate) fn known_stuck(&self, kind: usize, centre: usize, (lo, hi): (usize, usize)) -> bool {
+        let reach = super::bspline::DEGREE;
+        let a = lo.saturating_sub(reach);
+        let b = (hi + reach).min(self.c.len() - 1);
+        self.st.known_stuck(kind, centre, (lo, hi)) && !self.touched[a..=b].iter().any(|&t| t)
+    }
+
+    /// Is control i at value x feasible (one trial)?
+    pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
+        self.trials += 1;
+        let old = std::mem::replace(&mut self.c[i], x);
+        let ok = self.st.within_c(&self.c, i, i, SEARCH_FEASIBLE);
+        self.c[i] = old;
+        ok
+    }
+
+    /// Are controls lo.. at `values` feasible (one trial)?
+    pub(crate) fn feasible_values(&mut self, lo: usize, values: &[f64]) -> bool {
+        self.trials += 1;
+        let hi = lo + values.len() - 1;
+        let saved: Vec<f64> = self.c[lo..=hi].to_vec();
+        self.c[lo..=hi].copy_from_slice(values);
+        let ok = self.st.within_c(&self.c, lo, hi, SEARCH_FEASIBLE);
+        self.c[lo..=hi].copy_from_slice(&saved);
+        ok
+    }
+
+    /// Records a move: controls lo.. become `values`.
+    pub(crate) fn raise(
+        &mut self,
+        kind: usize,
+        centre: usize,
+        lo: usize,
+        values: &[f64],
+        found: f64,
+    ) {
+        self.c[lo..lo + values.len()].copy_from_slice(values);
+        self.touched[lo..lo + values.len()].fill(true);
+        self.log.push(Outcome::Raised {
+            kind,
+            centre,
+            lo,
+            values: values.to_vec(),
+            found,
+        });
+    }
+
+    /// Records a search that found no raise.
+    pub(crate) fn stuck(&mut self, kind: usize, centre: usize) {
+        self.log.push(Outcome::Stuck { kind, centre });
+    }
+}
+
+/// Runs `search` at every centre (in the given order; in parallel chunks on a long section)
+/// and applies the outcomes. Returns the trials made.
+pub(crate) fn sweep(
+    st: &mut State,
+    centres: &[usize],
+    search: impl Fn(&mut Sweep, usize) + Sync,
+) -> usize {
+    let n = st.controls();
+    let runs: Vec<(Vec<Outcome>, usize)> = if n < PARALLEL_MIN_CONTROLS {
+        let mut sw = Sweep::new(st);
+        for &i in centres {
+            search(&mut sw, i);
+        }
+        vec![(sw.log, sw.trials)]
+    } else {
+        let chunk = CHUNK_CONTROLS.max(n.div_ceil(MAX_CHUNKS));
+        let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+        for &i in centres {
+            let id = i / chunk;
+            match groups.last_mut() {
+                Some((g, members)) if *g == id => members.push(i),
+                _ => groups.push((id, vec![i])),
+            }
+        }
+        let mut trials = 0;
+        for parity in [0, 1] {
+            let phase: Vec<(Vec<Outcome>, usize)> = groups
+                .par_iter()
+                .filter(|(id, _)| id % 2 == parity)
+                .map(|(_, members)| {
+                    let mut sw = Sweep::new(st);
+                    for &i in members {
+                        search(&mut sw, i);
+                    }
+                    (sw.log, sw.trials)
+                })
+                .collect();
+            for (log, t) in phase {
+                trials += t;
+                apply(st, log);
+            }
+        }
+        return trials;
+    };
+    let mut trials = 0;
+    for (log, t) in runs {
+        trials += t;
+        apply(st, log);
+    }
+    trials
+}
+
+/// Applies a run's outcomes in the order they happened (so the memo's clock stays exact).
+fn apply(st: &mut State, log: Vec<Outcome>) {
+    for o in log {
+        match o {
+            Outcome::Raised {
+                kind,
+                centre,
+                lo,
+                values,
+                found,
+            } => {
+                st.set_last_found(kind, centre, found);
+                st.assign(lo, &values);
+            }
+            Outcome::Stuck { kind, centre } => {
+                st.set_last_found(kind, centre, 0.0);
+                st.mark_stuck(kind, centre);
+            }
+        }
+    }
+}
