@@ -133,13 +133,17 @@ impl<'a> Checker<'a> {
     /// Is the excess over spans lo..=hi at most `cutoff`? Equal to
     /// `max_util(…) <= cutoff` but compares each order's utilisation with cutoff^o (no roots)
     /// and stops at the first sample over.
+    ///
+    /// `culprit` is a sample index checked first (the one that failed the last trial of the
+    /// same search: a search's failing trials mostly fail at the same sample, so they end after
+    /// one evaluation); it is set to the sample that fails this one.
     pub(crate) fn within(
         &self,
         set: &SampleSet,
         c: &[f64],
-        lo: usize,
-        hi: usize,
+        (lo, hi): (usize, usize),
         cutoff: f64,
+        culprit: &mut usize,
     ) -> bool {
         let mut bound = [0.0f64; 6];
         let mut p = 1.0;
@@ -147,10 +151,18 @@ impl<'a> Checker<'a> {
             p *= cutoff;
             *b = p;
         }
-        for i in set.range(lo, hi) {
+        let over = |i: usize| {
             let m = self.motion(&set.g_ders(i, c));
             let u = self.by_order(&set.path[i], &m);
-            if (1..6).any(|o| u[o] > bound[o]) {
+            (1..6).any(|o| u[o] > bound[o])
+        };
+        let range = set.range(lo, hi);
+        if range.contains(culprit) && over(*culprit) {
+            return false;
+        }
+        for i in range {
+            if i != *culprit && over(i) {
+                *culprit = i;
                 return false;
             }
         }

@@ -10,7 +10,7 @@
 //! time; the time is the exact ∫du/u̇; the result is verified at the servo rate and repaired
 //! locally, never emitted infeasible.
 //!
-//! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …),
+//! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …), [`rest_power`] (u̇ = g^r),
 //! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
 //! [`feasibility`], [`state`], [`search`] (scan and window moves), [`sweep`] (their order,
 //! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement),
@@ -27,6 +27,7 @@ pub mod motion;
 pub mod neighbour;
 pub mod profile;
 pub mod repair;
+pub mod rest_power;
 pub mod run;
 pub mod samples;
 pub mod search;

@@ -13,7 +13,10 @@
 //! they are not limited, and at g = 0 exactly a term with a negative exponent is reported
 //! as 0 (documented limit: unbounded, unlimited orders are not meaningful at the rest itself).
 //!
-//! Powers are evaluated as (g^r)^j · g^(−i) with one `powf` per sample and power tables.
+//! Powers are evaluated as (g^r)^j · g^(−i) with one root per sample ([`super::rest_power`])
+//! and power tables.
+
+use super::rest_power::RestPower;
 
 /// Two exponents closer than this are equal (j·r − i is a rational with small denominators).
 const EXPONENT_EPS: f64 = 1e-12;
@@ -33,6 +36,8 @@ struct Term {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct ChainRule {
     r: f64,
+    /// How u̇ = g^r is evaluated.
+    power: RestPower,
     orders: Vec<Vec<Term>>,
 }
 
@@ -49,7 +54,11 @@ impl ChainRule {
             let next = differentiate(orders.last().expect("non-empty"), r);
             orders.push(next);
         }
-        ChainRule { r, orders }
+        ChainRule {
+            r,
+            power: RestPower::new(r),
+            orders,
+        }
     }
 
     /// `[u̇, ü, u⃛, u⁗, u⁽⁵⁾]` from `gd = [g, g', g'', g''', g'''']`; only the first `n` orders
@@ -67,7 +76,7 @@ impl ChainRule {
             }
             return out;
         }
-        let w = g.powf(self.r);
+        let w = self.power.of(g);
         let inv_g = 1.0 / g;
         // Power tables instead of `powi` per term: u̇^j (j ≤ 5), g^(−i) (i ≤ 4), (g⁽ᵏ⁾)^p (p ≤ 5).
         let w_pow = powers(w);

@@ -4,8 +4,9 @@
 //! u̇ = g^(1/m), ü = ½ d(u̇²)/du, and each higher order is u̇·d/du of the previous one. The ends
 //! are rest points (g = 0, g' > 0), so u̇ ∝ (u − u₀)^(1/m) there and the traverse time is finite.
 
-use super::bspline::KnotVector;
+use super::bspline::{KnotVector, ORDER};
 use super::motion::ChainRule;
+use super::rest_power::RestPower;
 use crate::kinematics::UMotion;
 use crate::trajectory::Profile;
 
@@ -13,20 +14,81 @@ use crate::trajectory::Profile;
 #[derive(Debug, Clone)]
 pub struct SplineProfile {
     kv: KnotVector,
-    c: Vec<f64>,
     m: f64,
     chain: ChainRule,
+    power: RestPower,
+    /// Per span, the Taylor coefficients g⁽ᵏ⁾/k! at its left end and at its right end (one-
+    /// sided): evaluated from the nearer end, so g stays exact to rounding where it goes to 0
+    /// at a rest (a sum of O(max g) terms that cancel would not).
+    taylor: Vec<[[f64; ORDER]; 2]>,
 }
 
 impl SplineProfile {
     pub(crate) fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
+        let taylor = (0..kv.spans())
+            .map(|s| {
+                let (u0, u1) = kv.span_range(s);
+                [taylor_at(&kv, &c, s, u0), taylor_at(&kv, &c, s, u1)]
+            })
+            .collect();
         SplineProfile {
             kv,
-            c,
             m,
             chain: ChainRule::new(m),
+            power: RestPower::new(1.0 / m),
+            taylor,
         }
     }
+
+    /// [g, g', …, g⁽⁴⁾] at u (inside the range) from the span's Taylor coefficients.
+    fn g_ders(&self, u: f64, nd: usize) -> [f64; ORDER] {
+        let s = self.kv.span_of(u);
+        let (u0, u1) = self.kv.span_range(s);
+        let (a, x) = if u - u0 <= u1 - u {
+            (&self.taylor[s][0], u - u0)
+        } else {
+            (&self.taylor[s][1], u - u1)
+        };
+        let mut out = [0.0; ORDER];
+        for (k, o) in out.iter_mut().enumerate().take(nd) {
+            // d^k/dx^k Σ aⱼ xʲ = Σ_{j≥k} j!/(j−k)! aⱼ x^(j−k)
+            let mut acc = 0.0;
+            for j in (k..ORDER).rev() {
+                acc = acc * x + a[j] * FALLING[j][k];
+            }
+            *o = acc;
+        }
+        out
+    }
+}
+
+/// j!/(j−k)! for j, k < 6.
+const FALLING: [[f64; ORDER]; ORDER] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+    [1.0, 2.0, 2.0, 0.0, 0.0, 0.0],
+    [1.0, 3.0, 6.0, 6.0, 0.0, 0.0],
+    [1.0, 4.0, 12.0, 24.0, 24.0, 0.0],
+    [1.0, 5.0, 20.0, 60.0, 120.0, 120.0],
+];
+
+/// Taylor coefficients g⁽ᵏ⁾(u)/k! of span s's polynomial at u.
+fn taylor_at(kv: &KnotVector, c: &[f64], s: usize, u: f64) -> [f64; ORDER] {
+    let ders = kv.basis_ders(s, u, ORDER);
+    let mut out = [0.0; ORDER];
+    let mut factorial = 1.0;
+    for (k, o) in out.iter_mut().enumerate() {
+        if k > 0 {
+            factorial *= k as f64;
+        }
+        let d: f64 = ders[k]
+            .iter()
+            .zip(&c[s..s + ORDER])
+            .map(|(n, c)| n * c)
+            .sum();
+        *o = d / factorial;
+    }
+    out
 }
 
 impl Profile for SplineProfile {
@@ -36,13 +98,13 @@ impl Profile for SplineProfile {
 
     fn motion(&self, u: f64) -> UMotion {
         let u = u.clamp(self.kv.a(), self.kv.b());
-        let gd = self.kv.eval(&self.c, u, 5);
+        let gd = self.g_ders(u, 5);
         UMotion(self.chain.motion(&gd, 5))
     }
 
     fn speed(&self, u: f64) -> f64 {
         let u = u.clamp(self.kv.a(), self.kv.b());
-        self.kv.eval(&self.c, u, 1)[0].max(0.0).powf(1.0 / self.m)
+        self.power.of(self.g_ders(u, 1)[0].max(0.0))
     }
 
     fn breaks(&self) -> Vec<f64> {
@@ -52,5 +114,42 @@ impl Profile for SplineProfile {
 
     fn rest_exponent(&self) -> f64 {
         self.m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// The Taylor form agrees with the B-spline's own evaluation on every span, and stays
+    /// exact (relative) next to both rests, where g → 0.
+    #[test]
+    fn taylor_form_matches_the_b_spline() {
+        let kv = KnotVector::clamped(2.0, 5.0, &[2.1, 2.9, 3.5, 4.7, 4.95]);
+        let c: Vec<f64> = (0..kv.controls())
+            .map(|i| {
+                if i == 0 || i + 1 == kv.controls() {
+                    0.0
+                } else {
+                    1.0 + 0.3 * i as f64
+                }
+            })
+            .collect();
+        let p = SplineProfile::new(kv.clone(), c.clone(), 1.25);
+        for k in 0..=300 {
+            let u = 2.0 + 3.0 * k as f64 / 300.0;
+            let want = kv.eval(&c, u, 5);
+            let got = p.g_ders(u, 5);
+            for d in 0..5 {
+                assert_relative_eq!(got[d], want[d], epsilon = 1e-9, max_relative = 1e-10);
+            }
+        }
+        for x in [1e-12, 1e-9, 1e-6] {
+            for u in [2.0 + x, 5.0 - x] {
+                let want = kv.eval(&c, u, 1)[0];
+                assert_relative_eq!(p.g_ders(u, 1)[0], want, max_relative = 1e-9);
+            }
+        }
     }
 }

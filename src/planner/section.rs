@@ -298,9 +298,8 @@ const RELEARN_ROUNDS: usize = 3;
 const MAX_LEARNED_SAMPLES: usize = 64;
 
 /// The profile re-searched with the dense check's peaks (and those `learned` in earlier rounds,
-/// to which this round's are added) among its samples: None when the dense
-/// check finds nothing or the peaks cannot be repaired locally (the final verification then
-/// repairs as before). A repair alone lowers a taper of knots around a peak by its whole
+/// to which this round's are added) among its samples, unless the dense check finds nothing
+/// or the peaks cannot be repaired locally (the final verification then repairs as before). A repair alone lowers a taper of knots around a peak by its whole
 /// excess; the scans that follow raise what the new samples allow back (measured: the G64
 /// square on stage-jerk 0.8 % faster than repairing alone).
 fn relearned<'a>(
@@ -309,8 +308,11 @@ fn relearned<'a>(
     cfg: &SectionConfig,
     g_scale: f64,
     learned: &mut Vec<f64>,
-) -> Option<(State<'a>, level::LevelScans)> {
+) -> Relearn<'a> {
     let found = violations(toolpath, st, cfg.period_s, usize::MAX);
+    if found.is_empty() {
+        return Relearn::Clean;
+    }
     let mut spans_seen = std::collections::BTreeSet::new();
     let before = learned.len();
     learned.extend(
@@ -321,13 +323,15 @@ fn relearned<'a>(
             .map(|v| v.u),
     );
     if learned.len() == before {
-        return None;
+        return Relearn::Stuck;
     }
     let mut better = State::with_samples(toolpath, st.kv.clone(), st.c.clone(), st.chk, learned);
     // The memo stays exact: added samples only make a trial stricter, so a search that failed
     // fails again until a control it reads changes.
     better.adopt_memo(st);
-    repair_local(&mut better, WARM_REPAIR_ROUNDS)?;
+    if repair_local(&mut better, WARM_REPAIR_ROUNDS).is_none() {
+        return Relearn::Stuck;
+    }
     let region = near_lowered(&st.c, &better.c);
     let mut scan_no = 0;
     let fine = better.controls() < RELEARN_COARSE_CONTROLS;
@@ -338,7 +342,17 @@ fn relearned<'a>(
         &mut scan_no,
         (fine, Some(&region)),
     );
-    Some((better, run))
+    Relearn::Improved(Box::new(better), run)
+}
+
+/// What one round of [`relearned`] did.
+enum Relearn<'a> {
+    /// The dense check found nothing: the profile is verified.
+    Clean,
+    /// Violations that re-searching cannot help (no new sample, or no local repair).
+    Stuck,
+    /// Re-searched with the new samples.
+    Improved(Box<State<'a>>, level::LevelScans),
 }
 
 /// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
@@ -383,17 +397,27 @@ fn finish(
 ) -> Result<SectionOutcome, SectionError> {
     let mut st = st;
     let mut learned = Vec::new();
+    let mut clean = false;
     for _ in 0..RELEARN_ROUNDS {
-        let Some((better, run)) = relearned(toolpath, &st, cfg, g_scale, &mut learned) else {
-            break;
-        };
-        trials += run.trials;
-        scans.extend(run.scans);
-        st = better;
+        match relearned(toolpath, &st, cfg, g_scale, &mut learned) {
+            Relearn::Clean => {
+                clean = true;
+                break;
+            }
+            Relearn::Stuck => break,
+            Relearn::Improved(better, run) => {
+                trials += run.trials;
+                scans.extend(run.scans);
+                st = *better;
+            }
+        }
     }
-    let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s, cfg.order_k)
-        .map_err(SectionError::Unrepairable)?;
-    repairs.extend(fixes);
+    // A profile the dense check just passed needs no second pass.
+    if !clean {
+        let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s, cfg.order_k)
+            .map_err(SectionError::Unrepairable)?;
+        repairs.extend(fixes);
+    }
     let peak = super::repair::span_excess(&st)
         .into_iter()
         .fold(0.0, f64::max);

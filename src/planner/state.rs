@@ -104,9 +104,16 @@ impl<'a> State<'a> {
 
     /// Is the excess over the spans touched by controls lo..=hi at most `cutoff`, with the
     /// control values `c` (a sweep's private copy)?
-    pub(crate) fn within_c(&self, c: &[f64], lo: usize, hi: usize, cutoff: f64) -> bool {
-        let (a, b) = self.spans_of(lo, hi);
-        self.chk.within(&self.set, c, a, b, cutoff)
+    /// `culprit`: see [`Checker::within`].
+    pub(crate) fn within_c(
+        &self,
+        c: &[f64],
+        (lo, hi): (usize, usize),
+        cutoff: f64,
+        culprit: &mut usize,
+    ) -> bool {
+        let span_range = self.spans_of(lo, hi);
+        self.chk.within(&self.set, c, span_range, cutoff, culprit)
     }
 
     /// The relative raise search `kind` last found at `centre` (NaN: none yet).

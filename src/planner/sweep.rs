@@ -47,6 +47,8 @@ pub(crate) struct Sweep<'s, 'a> {
     touched: Vec<bool>,
     log: Vec<Outcome>,
     trials: usize,
+    /// The sample that failed the last trial of the current search (checked first).
+    culprit: usize,
 }
 
 impl<'s, 'a> Sweep<'s, 'a> {
@@ -57,6 +59,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
             touched: vec![false; st.c.len()],
             log: Vec::new(),
             trials: 0,
+            culprit: usize::MAX,
         }
     }
 
@@ -83,7 +86,9 @@ impl<'s, 'a> Sweep<'s, 'a> {
     pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
         self.trials += 1;
         let old = std::mem::replace(&mut self.c[i], x);
-        let ok = self.st.within_c(&self.c, i, i, SEARCH_FEASIBLE);
+        let ok = self
+            .st
+            .within_c(&self.c, (i, i), SEARCH_FEASIBLE, &mut self.culprit);
         self.c[i] = old;
         ok
     }
@@ -94,7 +99,9 @@ impl<'s, 'a> Sweep<'s, 'a> {
         let hi = lo + values.len() - 1;
         let saved: Vec<f64> = self.c[lo..=hi].to_vec();
         self.c[lo..=hi].copy_from_slice(values);
-        let ok = self.st.within_c(&self.c, lo, hi, SEARCH_FEASIBLE);
+        let ok = self
+            .st
+            .within_c(&self.c, (lo, hi), SEARCH_FEASIBLE, &mut self.culprit);
         self.c[lo..=hi].copy_from_slice(&saved);
         ok
     }
