@@ -391,6 +391,8 @@ fn planner_options(args: &Args) -> Result<PlannerOptions> {
             PlannerChoice::Heuristic => PlannerKind::Heuristic,
             PlannerChoice::Optimal => PlannerKind::Optimal,
         },
+        // The scan history is only shown by a recording.
+        record_scans: args.rerun.is_some(),
         ..PlannerOptions::default()
     };
     if let Some(r) = args.retract {

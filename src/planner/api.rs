@@ -56,6 +56,10 @@ pub struct PlannerOptions {
     /// Start a section from its predecessor's plan when both are similar straight moves
     /// (`planner::neighbour`); off: every section from zero.
     pub neighbour_start: bool,
+    /// Keep every scan's knot speeds ([`ScanRecord::knot_ud`], for the Rerun recording's scan
+    /// history); off, they are empty and memory stays proportional to the knots, not to
+    /// knots × scans (20,000 G1 moves: 1.9 GB with them).
+    pub record_scans: bool,
     /// Grid step of the reference in u (default: `reference::default_grid_step` / 10).
     pub reference_step_u: Option<f64>,
 }
@@ -74,6 +78,7 @@ impl Default for PlannerOptions {
             window_moves: true,
             warm_start_reference: false,
             neighbour_start: true,
+            record_scans: true,
             reference_step_u: None,
         }
     }
@@ -81,7 +86,7 @@ impl Default for PlannerOptions {
 
 /// One scan (the paper's Table 1 row). With several sections, `duration_s` is the program
 /// total after that scan number (finished sections at their final time) and `knot_ud` the
-/// sections' knot speeds concatenated.
+/// sections' knot speeds concatenated (empty unless [`PlannerOptions::record_scans`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScanRecord {
     /// Scan number, from 1.

@@ -63,7 +63,11 @@ pub(crate) fn converge(
         out.scans.push(ScanRec {
             spans: st.kv.spans(),
             duration_s: t,
-            knot_ud: st.knot_ud(),
+            knot_ud: if cfg.record_scans {
+                st.knot_ud()
+            } else {
+                Vec::new()
+            },
         });
         // A level whose time stays infinite (some knot cannot leave 0) stops after a few
         // scans instead of running to `max_scans`: the next level or the caller decides.

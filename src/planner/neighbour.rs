@@ -2,7 +2,7 @@
 //! exact stops, a grid of short strokes) are planned one from the other instead of each from
 //! zero.
 //!
-//! Two sections are similar when each is a single straight piece and their lengths differ by at
+//! Two sections are similar when each is straight (line pieces only) and their lengths differ by at
 //! most [`MAX_LENGTH_RATIO`]. On a line P(u) = A + (u − a)·d, |d| = 1, every axis quantity of
 //! order o is dₓ·u⁽ᵒ⁾: the problem is one-dimensional, and a neighbouring line's optimum differs
 //! only by its length and its direction's per-axis scale. So the predecessor's profile g(x),
@@ -36,37 +36,68 @@ pub(crate) struct Seed {
 pub(crate) const MAX_LENGTH_RATIO: f64 = 1.5;
 /// Sections in one chain at most (its first is planned cold).
 pub(crate) const CHAIN_MAX: usize = 64;
+/// Planned sections a seed is chosen from (the most recent ones of the chain).
+pub(crate) const SEED_POOL: usize = 8;
 
-/// The length of [a, b] when it is a single straight piece of the toolpath.
-fn single_line(toolpath: &Toolpath, (a, b): (f64, f64)) -> Option<f64> {
+/// Pieces overlapping a section by less than this fraction of its length are its neighbours
+/// touching it (their ends differ from the section's by rounding of u).
+const TOUCH_REL: f64 = 1e-6;
+
+/// The length of [a, b] when it is straight: only line pieces (consecutive lines inside a
+/// section are collinear: a turn of more than `CORNER_ANGLE_RAD` is a rest point, hence a
+/// section end, and blends are not lines). G-code rounded to 1 nm makes many consecutive
+/// 12 nm moves exactly collinear, so a straight section often holds two or three lines.
+fn straight_length(toolpath: &Toolpath, (a, b): (f64, f64)) -> Option<f64> {
     let first = toolpath
         .locate(a)
+        .saturating_sub(1)
         .min(toolpath.segments.len().checked_sub(1)?);
+    let touch = TOUCH_REL * (b - a);
     let mut pieces = toolpath.segments[first..]
         .iter()
-        .filter(|s| s.u_end() > a && s.u_start < b);
-    let seg = pieces.next()?;
-    if pieces.next().is_some() || seg.curve.degree() != Some(1) {
+        .take_while(|s| s.u_start < b - touch)
+        .filter(|s| s.u_end() > a + touch)
+        .peekable();
+    pieces.peek()?;
+    if !pieces.all(|s| s.curve.degree() == Some(1)) {
         return None;
     }
     let len = b - a;
     (len > 0.0 && len.is_finite()).then_some(len)
 }
 
-/// Can section `next` start from the plan of section `prev`?
-pub(crate) fn similar(toolpath: &Toolpath, prev: (f64, f64), next: (f64, f64)) -> bool {
-    match (single_line(toolpath, prev), single_line(toolpath, next)) {
-        (Some(p), Some(n)) => p.max(n) <= MAX_LENGTH_RATIO * p.min(n),
-        _ => false,
-    }
+/// Consecutive runs of straight sections (and single other sections), at most [`CHAIN_MAX`]
+/// long; together they cover `sections` in order. `lengths[k]` is section k's length when it
+/// is straight.
+pub(crate) fn chains(
+    toolpath: &Toolpath,
+    sections: &[(f64, f64)],
+) -> (Vec<Range<usize>>, Vec<Option<f64>>) {
+    let lengths: Vec<Option<f64>> = sections
+        .iter()
+        .map(|&s| straight_length(toolpath, s))
+        .collect();
+    let runs = chain_runs(sections.len(), |k| {
+        lengths[k - 1].is_some() && lengths[k].is_some()
+    });
+    (runs, lengths)
 }
 
-/// Consecutive runs of sections, each (after its first) similar to its predecessor, at most
-/// [`CHAIN_MAX`] long; together they cover `sections` in order.
-pub(crate) fn chains(toolpath: &Toolpath, sections: &[(f64, f64)]) -> Vec<Range<usize>> {
-    chain_runs(sections.len(), |k| {
-        similar(toolpath, sections[k - 1], sections[k])
-    })
+/// Of the last [`SEED_POOL`] planned straight sections of a chain (their lengths, in order),
+/// the one closest in length to a straight section of length `len`, if within
+/// [`MAX_LENGTH_RATIO`]: its index in `planned`. Rounded G-code alternates lengths (one 12 nm
+/// move, then two collinear ones merged into a 25 nm section), so the predecessor alone is
+/// often no match while one two back is.
+pub(crate) fn closest(planned: &[Option<f64>], len: f64) -> Option<usize> {
+    let from = planned.len().saturating_sub(SEED_POOL);
+    planned[from..]
+        .iter()
+        .enumerate()
+        .rev()
+        .filter_map(|(i, l)| l.map(|l| (from + i, (l / len).ln().abs())))
+        .filter(|&(_, d)| d <= MAX_LENGTH_RATIO.ln())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
 }
 
 /// Runs over 0..n cut before every k where `linked(k)` (k may start from k − 1) is false and
@@ -145,6 +176,28 @@ mod tests {
         let long = chain_runs(100, |_| true);
         assert_eq!(long, vec![0..64, 64..100]);
         assert!(chain_runs(0, |_| true).is_empty());
+    }
+
+    /// The closest length within the ratio among the last `SEED_POOL`, latest on ties.
+    #[test]
+    fn closest_length_in_the_pool() {
+        // (lengths planned so far, the new length, the pick)
+        type Case<'a> = (&'a [Option<f64>], f64, Option<usize>);
+        let cases: [Case; 6] = [
+            (&[], 1.0, None),
+            (&[Some(1.0), Some(2.0)], 1.1, Some(0)),
+            (&[Some(1.0), Some(2.0), None], 1.9, Some(1)),
+            (&[Some(1.2), Some(1.2)], 1.2, Some(1)),
+            (&[Some(1.0)], 1.6, None),
+            (
+                &[Some(1.0), None, None, None, None, None, None, None, None],
+                1.0,
+                None,
+            ),
+        ];
+        for (planned, len, want) in cases {
+            assert_eq!(closest(planned, len), want, "{planned:?} {len}");
+        }
     }
 
     /// Stretching keeps the relative positions of the break points.

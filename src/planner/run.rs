@@ -290,17 +290,22 @@ pub fn plan_with(
         });
     }
     let outcomes: Vec<SectionOutcome> = if options.kind == PlannerKind::Heuristic {
-        let chains = if options.neighbour_start {
+        let (chains, lengths) = if options.neighbour_start {
             neighbour::chains(toolpath, &sections)
         } else {
-            (0..sections.len()).map(|k| k..k + 1).collect()
+            (
+                (0..sections.len()).map(|k| k..k + 1).collect(),
+                vec![None; sections.len()],
+            )
         };
         let per_chain: Vec<Vec<SectionOutcome>> = chains
             .par_iter()
             .map(|chain| {
                 let mut out: Vec<SectionOutcome> = Vec::with_capacity(chain.len());
                 for k in chain.clone() {
-                    let seed = out.last().map(|o| neighbour::Seed {
+                    let planned = &lengths[chain.start..k];
+                    let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
+                    let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
                         kv: o.kv.clone(),
                         c: o.c.clone(),
                         last_raise: o.last_raise.clone(),
@@ -350,6 +355,7 @@ fn plan_one(
         graded_knots: options.graded_knots,
         window_moves: options.window_moves,
         warm_start: options.warm_start_reference,
+        record_scans: options.record_scans,
         period_s: ctx.period_s,
         order_k: ctx.order_k.clamp(2, 5),
     };

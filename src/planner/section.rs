@@ -54,6 +54,8 @@ pub struct SectionConfig {
     pub window_moves: bool,
     /// Start the coarsest level from the reference optimum (a single level).
     pub warm_start: bool,
+    /// Keep every scan's knot speeds in its record.
+    pub record_scans: bool,
     /// Servo period (s) at which the result is verified.
     pub period_s: f64,
     /// Highest limited derivative order k (2 … 5) of the stage.

@@ -34,6 +34,15 @@ pub(crate) const PIECE_ABS_TOL_S: f64 = 1e-15;
 /// A piece whose relative error is below this and fell by less than [`STAGNATION_RATIO`]
 /// from its parent's is accepted: its error is rounding, not the rule's.
 const ROUNDING_FLOOR_REL: f64 = 1e-9;
+/// A piece is accepted when its time error moves the positions after it by at most this many
+/// ulps of u (see `refine`).
+const ROUNDING_NOISE_ULPS: f64 = 1.0;
+/// A move whose resolution ε·|u|/L is within this factor of [`PIECE_REL_TOL`] is
+/// noise-limited: pieces whose error is rounding noise are accepted (see `refine`).
+const NOISE_LIMITED_MARGIN: f64 = 64.0;
+/// Halving cuts a rule's error on a piece with a kink by at least 4×; an error that fell less
+/// is not the rule's (see `refine`).
+const KINK_RATIO: f64 = 0.25;
 /// See [`ROUNDING_FLOOR_REL`].
 const STAGNATION_RATIO: f64 = 0.5;
 /// Halvings of an initial piece stop here (2⁻⁴⁰ of the piece): kinks in u̇ (the time-optimal
@@ -177,8 +186,13 @@ impl MoveTable {
         } else {
             pieces_at_breaks(u0, u1, q, &breaks)
         };
+        // The move's own resolution: rounding of u perturbs every time by about ε·|u|/L
+        // relative; near the target tolerance, noise must not drive the refinement.
+        let resolution_rel = f64::EPSILON * u0.abs().max(u1.abs()) / (u1 - u0);
+        let noise_limited = resolution_rel * NOISE_LIMITED_MARGIN > PIECE_REL_TOL;
         for (u_a, u_b, map) in initial {
-            refine(&*profile, (u_a, u_b, map), (0, f64::INFINITY), &mut raw);
+            let at = (0, f64::INFINITY, noise_limited);
+            refine(&*profile, (u_a, u_b, map), at, &mut raw);
         }
         let mut t = 0.0;
         let pieces = raw
@@ -393,11 +407,12 @@ pub(crate) fn rest_substitution_power(m: f64) -> f64 {
 }
 
 /// Appends accepted pieces (u_a, u_b, map, duration) of [u_a, u_b] in order; `parent_rel` is
-/// the relative error of the piece this one was halved from (∞ for an initial piece).
+/// the relative error of the piece this one was halved from (∞ for an initial piece);
+/// `noise_limited`: the move is (see [`NOISE_LIMITED_MARGIN`]).
 fn refine(
     profile: &dyn Profile,
     (u_a, u_b, map): (f64, f64, PieceMap),
-    (depth, parent_rel): (u32, f64),
+    (depth, parent_rel, noise_limited): (u32, f64, bool),
     out: &mut Vec<(f64, f64, PieceMap, f64)>,
 ) {
     let piece = Piece {
@@ -419,8 +434,17 @@ fn refine(
     // error near the rounding floor that halving no longer reduces is rounding (of u next to
     // a rest end far from the origin), which no refinement removes.
     let stagnant = rel <= ROUNDING_FLOOR_REL && rel >= STAGNATION_RATIO * parent_rel;
-    let accepted = err <= PIECE_REL_TOL * halves.abs() || err <= PIECE_ABS_TOL_S || stagnant;
-    let resolution = MIN_PIECE_ULPS * f64::EPSILON * u_a.abs().max(u_b.abs());
+    // A piece's time error e moves the positions after it by about v·e = (h/T)·e = h·rel (v its
+    // mean speed, h its width, T its time): below an ulp of u when rel ≤ ε·|u|/h. An error
+    // there that halving did not cut by the factor a rule's error (≥ 4, a kink's) falls by is
+    // rounding noise (on 0.06 µm moves near u = 100 µm: 1e-9…3e-8 on the 4e-8 µm end pieces,
+    // where the halving chased it to ~560 pieces per move instead of ~60).
+    let scale = u_a.abs().max(u_b.abs());
+    let noise_rel = ROUNDING_NOISE_ULPS * f64::EPSILON * scale / (u_b - u_a);
+    let noisy = noise_limited && rel <= noise_rel && rel >= KINK_RATIO * parent_rel;
+    let accepted =
+        err <= PIECE_REL_TOL * halves.abs() || err <= PIECE_ABS_TOL_S || stagnant || noisy;
+    let resolution = MIN_PIECE_ULPS * f64::EPSILON * scale;
     if accepted || depth >= MAX_DEPTH || !err.is_finite() || u_b - u_a <= resolution {
         out.push((u_a, u_b, map, whole));
         return;
@@ -431,6 +455,16 @@ fn refine(
         PieceMap::RestAtStart { .. } => (map, PieceMap::Linear),
         PieceMap::RestAtEnd { .. } => (PieceMap::Linear, map),
     };
-    refine(profile, (u_a, u_m, left), (depth + 1, rel), out);
-    refine(profile, (u_m, u_b, right), (depth + 1, rel), out);
+    refine(
+        profile,
+        (u_a, u_m, left),
+        (depth + 1, rel, noise_limited),
+        out,
+    );
+    refine(
+        profile,
+        (u_m, u_b, right),
+        (depth + 1, rel, noise_limited),
+        out,
+    );
 }
