@@ -1,6 +1,6 @@
 //! Where the knot break points go: where the motion spends its time, or where the path bends.
 //!
-//! By time (mixed with curvature, [`time_share`]): break points at equal steps of t(u) = ∫du/u̇ of a profile (u, u̇) — the reference
+//! By time (mixed with curvature, `time_share`): break points at equal steps of t(u) = ∫du/u̇ of a profile (u, u̇) — the reference
 //! optimum for the coarsest level, the coarser level's own profile after. A move spends its
 //! time where it is slow: near its rest ends (a jerk…crackle-limited start covers only a few
 //! per cent of a short move's length in half its time) and in the bends, so that is where a

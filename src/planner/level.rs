@@ -7,7 +7,7 @@
 //! otherwise the level is done. Window trials check 2–3× the samples of a single-knot trial and
 //! a window pass makes ~1.5× the trials of a scan, so they run only where single-knot raising
 //! has stalled, not after every scan. Both kinds skip a search that failed before with every
-//! control it reads unchanged since ([`State::known_stuck`]): an exact shortcut.
+//! control it reads unchanged since (`State::known_stuck`): an exact shortcut.
 
 use super::search::{self, ScanParams};
 use super::section::{ScanRec, SectionConfig};

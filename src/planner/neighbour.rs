@@ -3,7 +3,7 @@
 //! zero.
 //!
 //! Two sections are similar when each is straight (line pieces only) and their lengths differ by at
-//! most [`MAX_LENGTH_RATIO`]. On a line P(u) = A + (u − a)·d, |d| = 1, every axis quantity of
+//! most `MAX_LENGTH_RATIO`. On a line P(u) = A + (u − a)·d, |d| = 1, every axis quantity of
 //! order o is dₓ·u⁽ᵒ⁾: the problem is one-dimensional, and a neighbouring line's optimum differs
 //! only by its length and its direction's per-axis scale. So the predecessor's profile g(x),
 //! x = (u − a)/(b − a), is stretched onto [a, b] (its knots with it) and scaled uniformly in
@@ -12,7 +12,7 @@
 //! when the predecessor was slower, lowered when faster. The finest level's scans then only
 //! refine it (measured on 2,000 G1 moves: see the README's "Planner speed").
 //!
-//! Chains are at most [`CHAIN_MAX`] sections long and start cold, so runs stay parallel and the
+//! Chains are at most `CHAIN_MAX` sections long and start cold, so runs stay parallel and the
 //! result does not depend on the number of threads.
 
 use super::bspline::KnotVector;

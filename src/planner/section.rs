@@ -1,7 +1,7 @@
 //! Planning one section (rest to rest): coarse-to-fine levels of the knot scan.
 //!
 //! Level ℓ has about S₀·2^ℓ spans (the last exactly the requested count). The knots of each
-//! level are placed where the motion spends its time ([`knots::place`]): the coarsest by the
+//! level are placed where the motion spends its time (`knots::place`): the coarsest by the
 //! time ∫du/u̇ of the reference optimum, each finer one by the time of the coarser level's own
 //! profile, so a short move's knots crowd toward its rest ends (its jerk…crackle ramps spend
 //! most of the time on the first and last few per cent of the length). The coarsest level

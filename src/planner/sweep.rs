@@ -3,7 +3,7 @@
 //! A search at control i (single knot, or a window over i ± h) reads the controls within
 //! h + 5 of i (the samples of spans i − h − 5 … i + h) and writes i − h … i + h. So searches
 //! more than 2h + 10 controls apart are independent. A sweep over a long section (at least
-//! [`PARALLEL_MIN_CONTROLS`]) is cut into chunks of at least [`CHUNK_CONTROLS`] consecutive
+//! `PARALLEL_MIN_CONTROLS`) is cut into chunks of at least `CHUNK_CONTROLS` consecutive
 //! controls; the even-numbered chunks run in parallel, each sequentially in the scan's
 //! direction on its own copy of the controls, then the odd-numbered ones. Each chunk logs its
 //! outcomes, which are applied to the state in chunk order, so the result does not depend on
