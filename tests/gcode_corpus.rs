@@ -1,10 +1,9 @@
 //! The corpus of real CAM output against LinuxCNC: every program of `../shared/corpus/` is
 //! read as `nanofeed plan FILE --fit --extra-axes tool` reads it on the built-in XY stage
 //! (interpreted, scaled into the travel, travel-checked: `pipeline::program_toolpath`), and
-//! whatever we reject, LinuxCNC's `rs274` must reject too. Planning and `check` of the same
-//! programs are measured with the release binary (table in the README): in this debug
-//! test binary the biggest would take minutes. Skips, with a printed line, without the corpus
-//! or rs274.
+//! whatever we reject, LinuxCNC's `rs274` must reject too; and everything we read plans and
+//! passes the independent check (timings with the release binary: table in the README).
+//! Skips, with a printed line, without the corpus (or, for the first test, rs274).
 
 use crate::gcode_linuxcnc::{for_linuxcnc, rs274, run};
 use nanofeed::pipeline::{JobOptions, Scaling, program_toolpath};
@@ -80,6 +79,56 @@ fn what_we_reject_linuxcnc_rejects() {
     assert!(
         accepted * 2 > files.len(),
         "only {accepted} of {} read",
+        files.len()
+    );
+}
+
+/// Every corpus program we read plans on the built-in stage as `nanofeed plan FILE --fit
+/// --extra-axes tool` plans it, and its servo-rate samples pass the independent check (the
+/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above). This is
+/// the slow half of the corpus test (about 1.5 min here): planning a 400-line program took
+/// minutes before the planner-speed work.
+#[test]
+fn every_program_we_read_plans_and_passes_check() {
+    let Some(files) = corpus() else {
+        crate::util::skip("every_program_we_read_plans_and_passes_check: corpus not found");
+        return;
+    };
+    let stage = Stage::builtin_default();
+    let options = JobOptions {
+        parse: ParseOptions {
+            stage_unit: stage.units,
+            extra_axes: ExtraAxes::Tool,
+            ..ParseOptions::default()
+        },
+        scaling: Scaling::Fit(None),
+        ..JobOptions::default()
+    };
+    let mut planned = 0;
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
+        if program_toolpath(&name, &text, &stage, &options).is_err() {
+            continue;
+        }
+        let plan = nanofeed::pipeline::plan_program(&name, &text, &stage, &options)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let report = plan.check_report();
+        assert!(report.ok, "{name}: {:?}", report.rows);
+        assert!(
+            plan.duration_s() >= plan.plan().optimal_s * (1.0 - 1e-9),
+            "{name}: faster than the optimum"
+        );
+        eprintln!(
+            "{name}: {:.3} s, {:.3} × the v/a optimum",
+            plan.duration_s(),
+            plan.duration_s() / plan.plan().optimal_s
+        );
+        planned += 1;
+    }
+    assert!(
+        planned + 1 >= files.len(),
+        "{planned} of {} planned",
         files.len()
     );
 }
