@@ -22,6 +22,19 @@ fn corpus() -> Option<Vec<PathBuf>> {
     Some(files)
 }
 
+/// The options of `nanofeed plan FILE --fit --extra-axes tool` on `stage`.
+fn fit_with_tool(stage: &Stage) -> JobOptions {
+    JobOptions {
+        parse: ParseOptions {
+            stage_unit: stage.units,
+            extra_axes: ExtraAxes::Tool,
+            ..ParseOptions::default()
+        },
+        scaling: Scaling::Fit(None),
+        ..JobOptions::default()
+    }
+}
+
 #[test]
 fn what_we_reject_linuxcnc_rejects() {
     let Some(files) = corpus() else {
@@ -33,15 +46,7 @@ fn what_we_reject_linuxcnc_rejects() {
         return;
     };
     let stage = Stage::builtin_default();
-    let options = JobOptions {
-        parse: ParseOptions {
-            stage_unit: stage.units,
-            extra_axes: ExtraAxes::Tool,
-            ..ParseOptions::default()
-        },
-        scaling: Scaling::Fit(None),
-        ..JobOptions::default()
-    };
+    let options = fit_with_tool(&stage);
     let mut accepted = 0;
     let mut disagreements = Vec::new();
     for path in &files {
@@ -95,15 +100,7 @@ fn every_program_we_read_plans_and_passes_check() {
         return;
     };
     let stage = Stage::builtin_default();
-    let options = JobOptions {
-        parse: ParseOptions {
-            stage_unit: stage.units,
-            extra_axes: ExtraAxes::Tool,
-            ..ParseOptions::default()
-        },
-        scaling: Scaling::Fit(None),
-        ..JobOptions::default()
-    };
+    let options = fit_with_tool(&stage);
     let mut planned = 0;
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
