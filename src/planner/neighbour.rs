@@ -1,15 +1,16 @@
-//! Starting a section from its predecessor's plan: runs of similar moves (a G1 polyline with
-//! exact stops, a grid of short strokes) are planned one from the other instead of each from
-//! zero.
+//! Starting a section from a recent similar section's plan: runs of straight moves (a G1
+//! polyline with exact stops, a grid of short strokes) are planned one from another instead of
+//! each from zero.
 //!
-//! Two sections are similar when each is straight (line pieces only) and their lengths differ by at
-//! most `MAX_LENGTH_RATIO`. On a line P(u) = A + (u − a)·d, |d| = 1, every axis quantity of
-//! order o is dₓ·u⁽ᵒ⁾: the problem is one-dimensional, and a neighbouring line's optimum differs
-//! only by its length and its direction's per-axis scale. So the predecessor's profile g(x),
+//! A straight section (line pieces only) starts from the one closest in length among the last
+//! `SEED_POOL` planned of its chain, if their lengths differ by at most `MAX_LENGTH_RATIO`.
+//! On a line P(u) = A + (u − a)·d, |d| = 1, every axis quantity of order o is dₓ·u⁽ᵒ⁾: the
+//! problem is one-dimensional, and a neighbouring line's optimum differs
+//! only by its length and its direction's per-axis scale. So the seed's profile g(x),
 //! x = (u − a)/(b − a), is stretched onto [a, b] (its knots with it) and scaled uniformly in
 //! time: multiplying u̇ by λ multiplies every order-o quantity by λᵒ, so with E the worst excess
 //! (max U^(1/o)) the factor λ = (1 − 2·margin)/E puts the start just under the limits — raised
-//! when the predecessor was slower, lowered when faster. The finest level's scans then only
+//! when the seed was slower, lowered when faster. The finest level's scans then only
 //! refine it (measured on 2,000 G1 moves: see the README's "Planner speed").
 //!
 //! Chains are at most `CHAIN_MAX` sections long and start cold, so runs stay parallel and the
