@@ -113,6 +113,16 @@ fn speed_scale(st: &State) -> f64 {
     if best.is_finite() { best } else { 1.0 }
 }
 
+/// The g scale of a cold knot's first step: the speed scale, capped by the reference's peak
+/// speed when known ([`SectionConfig::speed_hint`]), as g = u̇^m.
+fn cold_step_scale(st: &State, cfg: &SectionConfig) -> f64 {
+    let scale = match cfg.speed_hint {
+        Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(st)),
+        _ => speed_scale(st),
+    };
+    scale.powf(st.chk.m)
+}
+
 fn rest_check(st: &State) -> Result<(), SectionError> {
     for p in &st.set.path {
         for c in st.chk.constraints {
@@ -249,12 +259,8 @@ pub(crate) fn plan_section(
             let factor = vec![f; st.controls()];
             super::repair::lower(&mut st, &factor);
         }
-        let scale = match cfg.speed_hint {
-            Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
-            _ => speed_scale(&st),
-        };
         let finest = level + 1 == levels.len();
-        g_scale = scale.powf(chk.m);
+        g_scale = cold_step_scale(&st, cfg);
         let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
         trials += run.trials;
         scans.extend(run.scans);
@@ -375,11 +381,7 @@ fn refine_seeded(
     mut st: State,
     cfg: &SectionConfig,
 ) -> Result<SectionOutcome, SectionError> {
-    let scale = match cfg.speed_hint {
-        Some(h) if h > 0.0 && h.is_finite() => h.min(speed_scale(&st)),
-        _ => speed_scale(&st),
-    };
-    let g_scale = scale.powf(st.chk.m);
+    let g_scale = cold_step_scale(&st, cfg);
     let mut scan_no = 0;
     let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
     let repairs = vec![];
