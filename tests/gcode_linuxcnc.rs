@@ -99,6 +99,8 @@ enum Event {
     Arc([f64; 3], [usize; 3], [f64; 2], i64, f64),
     /// G5 / G5.1: end point not printed.
     Spline,
+    /// PROGRAM_STOP (M0, M1, G88).
+    Stop,
 }
 
 fn args(call: &str) -> Vec<&str> {
@@ -156,6 +158,8 @@ fn events(canon: &str) -> Vec<Event> {
             out.push(Event::Arc(end, axes, center, nums[4] as i64, scale));
         } else if call.starts_with("NURBS_FEED") {
             out.push(Event::Spline);
+        } else if call.starts_with("PROGRAM_STOP") {
+            out.push(Event::Stop);
         }
     }
     out
@@ -215,8 +219,13 @@ fn compare(name: &str, src: &str, canon: &str, compared: &mut usize) -> Vec<Stri
     let mut lc_pos = [0.0; 3];
     let mut k = 0;
     let mut their_count = 0;
+    let mut after_stop = false;
     for ev in events(canon) {
         let (lc_end, lc_len, scale, sw) = match ev {
+            Event::Stop => {
+                after_stop = true;
+                continue;
+            }
             Event::Line(end, scale) => {
                 let len = dist(lc_pos, end);
                 lc_pos = end;
@@ -237,6 +246,23 @@ fn compare(name: &str, src: &str, canon: &str, compared: &mut usize) -> Vec<Stri
             Event::Spline => (None, None, 1.0, 0.0),
         };
         their_count += 1;
+        // G88 leaves the retract to the operator at its program stop; we traverse it to the
+        // level rs274 continues from, a move rs274 does not print.
+        let retract = std::mem::take(&mut after_stop)
+            && lc_end.is_some_and(|e| {
+                let near = |m: Option<&([f64; 3], f64)>| m.is_some_and(|m| dist(m.0, e) < 1e-3);
+                !near(mine.get(k)) && near(mine.get(k + 1))
+            });
+        let mut lc_len = lc_len;
+        if retract {
+            // rs274's move starts where the retract ends (a line, as G88 is followed by the
+            // next hole's traverse or the program's next move).
+            if let (Event::Line(e, _), Some(l)) = (ev, lc_len.as_mut()) {
+                *l = dist(mine[k].0, e);
+            }
+            k += 1;
+            their_count += 1;
+        }
         let Some(&(end, len)) = mine.get(k) else {
             continue;
         };
@@ -314,6 +340,9 @@ const PROGRAMS: &[(&str, &str)] = &[
     ("owords.ngc", OWORDS),
     ("offsets.ngc", OFFSETS),
     ("canned.ngc", CANNED),
+    ("canned_more.ngc", CANNED_MORE),
+    ("canned_planes.ngc", CANNED_PLANES),
+    ("canned_levels.ngc", CANNED_LEVELS),
     ("inch_offsets.ngc", INCH_OFFSETS),
 ];
 
@@ -428,6 +457,66 @@ G0 Z5
 G91 G81 X1 Y0 Z-1 R-2 L3
 G90 G80
 G0 X0 Y0
+";
+
+/// G84, G87 (G90 and G91), G88 (its manual retract), rs274's default retract mode (G99),
+/// G98 after G99 in one series, a cycle under a work offset.
+const CANNED_MORE: &str = "G21 F100 M3 S1000
+G0 Z5
+G84 X1 Y1 Z-1 R2
+G98 G84 X2 Y2 Z-1 R2 P0.2
+G99 X3
+G98 X4
+G80
+G87 X2 Y2 Z-1 R2 I0.5 J0.25 K0
+G0 Z5
+G91 G87 X1 Y1 Z-1 R-2 I0.5 J0.25 K0.5 L2
+G90 G80
+G0 Z5
+G99 G88 X3 Y3 Z-1 R2 P0.3
+X4 Y5
+G98 G88 X5 Y5 Z-1 R2 P0.3
+G80
+G10 L2 P2 X10 Y10 Z1
+G55 G98 G82 X1 Y1 Z-1 R2 P0.1
+G54 G80
+G0 X0 Y0
+";
+
+/// Canned cycles in G18 (drilling along Y at Z X) and G19 (along X at Y Z), incremental
+/// repeats, G87's I J K in both planes.
+const CANNED_PLANES: &str = "G21 F100 M3 S1000
+G18 G0 Y5
+G98 G81 X1 Z1 Y-1 R2
+G83 X2 Z2 Y-2 R1 Q0.7
+G91 G81 X1 Z0.5 Y-1 R-2 L3
+G90 G87 X3 Z3 Y-1 R2 I0.5 J0 K0.25
+G80
+G19 G0 X5
+G99 G82 Y2 Z2 X-1 R3 P0.1
+G73 Y3 Z1 X-2 R1 Q0.6
+G87 Y4 Z4 X-1 R2 I0.5 J0.3 K0.2
+G80
+G17 G0 X0 Y0 Z5
+";
+
+/// The levels of a series: R above the initial level mid-series, G98 / G99 switches, a
+/// mode change from below R, a new series from below R, G91 relative to the initial level.
+const CANNED_LEVELS: &str = "G21 F100 M3 S1000
+G0 Z3
+G98 G81 X1 Y1 Z-1 R1
+X2 R4
+X3 R1
+G99 X4 R0.5
+G98 X5 R6
+X6 R1
+G99 G82 X7 Z-1 R2 P0.1
+G81 X8 Z-1 R1
+G91 X1 Z-1 R-1 L2
+G90 G80
+G0 Z0.5
+G81 X5 Z-1 R2
+G80
 ";
 
 /// Offsets survive a change of units.

@@ -124,15 +124,12 @@ pub fn smooth_run(
             shape: Shape::Poly(spline.piece(i)),
         })
         .collect();
+    let limit = ACCEPT_SHARE * q;
     let devs: Vec<f64> = (0..pieces.len())
-        .map(|i| piece_deviation(&pieces, &lines, i))
+        .map(|i| piece_deviation(&pieces, &lines, i, limit))
         .collect();
-    let (worst, deviation) = devs
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, 0.0), |b, (i, d)| if d > b.1 { (i, d) } else { b });
-    if deviation <= ACCEPT_SHARE * q {
+    let deviation = devs.iter().copied().fold(0.0, f64::max);
+    if deviation <= limit {
         out.push(SmoothRun {
             first: start,
             pieces,
@@ -140,15 +137,21 @@ pub fn smooth_run(
         });
         return;
     }
-    // Split at the worst piece: it stays a line unless a half takes it.
-    let cut = start + worst;
-    smooth_run(segments, start, cut, q, out);
-    smooth_run(segments, cut + 1, end, q, out);
+    // Every piece over the tolerance stays a line and the stretches between are fitted
+    // again: one pass per level keeps long runs linear (splitting only at the worst piece
+    // shaved runs one piece at a time when their ends kept failing).
+    let mut from = start;
+    for (i, _) in devs.iter().enumerate().filter(|(_, d)| **d > limit) {
+        smooth_run(segments, from, start + i, q, out);
+        from = start + i + 1;
+    }
+    smooth_run(segments, from, end, q, out);
 }
 
 /// Hausdorff-type distance between piece i and move i (with the neighbouring moves as
-/// candidates for the nearest point of the piece).
-fn piece_deviation(pieces: &[Curve], lines: &[&Curve], i: usize) -> f64 {
+/// candidates for the nearest point of the piece); once it exceeds `limit` the rest of the
+/// samples cannot matter and a lower bound is returned.
+fn piece_deviation(pieces: &[Curve], lines: &[&Curve], i: usize, limit: f64) -> f64 {
     let near = i.saturating_sub(1)..(i + 2).min(lines.len());
     let mut worst: f64 = 0.0;
     let piece = &pieces[i];
@@ -162,6 +165,9 @@ fn piece_deviation(pieces: &[Curve], lines: &[&Curve], i: usize) -> f64 {
         let p = lines[i].position(lines[i].len * f);
         let back = distance_to(piece, 0.0, piece.len, p);
         worst = worst.max(d).max(back);
+        if worst > limit {
+            break;
+        }
     }
     worst
 }

@@ -1,214 +1,245 @@
-//! Canned cycles G73, G81, G82, G83, G85, G86, G89 in the XY plane (G17), as LinuxCNC's
-//! `convert_cycle_*` run them, with G98 (retract to the old Z) / G99 (to R):
+//! Canned cycles G73, G81–G89 in any plane (G17: drilling along Z at X Y; G18: along Y at
+//! Z X; G19: along X at Y Z), as LinuxCNC 2.9's `convert_cycle_*` run them, with G98
+//! (retract to the initial level) / G99 (to R; rs274's default):
 //!
-//! 1. A series of cycle blocks (until a non-cycle motion mode or G80) remembers the initial
-//!    level: Z when it starts. If that is below R, Z first traverses up to R (which becomes the
-//!    initial level).
-//! 2. For each of the L repeats (default 1; with G91 X, Y step incrementally, R is relative to
-//!    the Z at the start and Z to R): traverse to the hole at the old level (G98: the initial
-//!    level; G99: the current Z; then the clear height), traverse Z to R, then the strokes: G81 feed to Z; G82 feed, dwell P; G83 peck by Q, back to R
-//!    between pecks and rapid down to 0.254 mm (0.010 in) above the last depth; G73 peck by Q
-//!    with a 0.254 mm chip-break retract; G85 feed in, feed out to R; G86 feed in, dwell P,
-//!    rapid out; G89 feed in, dwell P, feed out to R. Then traverse to the clear height
-//!    (G98: the initial level; G99: R). This is rs274's sequence of canonical moves.
+//! 1. A series of cycle blocks (until a non-cycle motion mode or G80) remembers its initial
+//!    level I: the position along the drilling axis when it starts. Each block: if I is
+//!    below R, the tool first traverses (along the drilling axis) up to R, and the block's
+//!    old level is R, else I. The clear level is the old level on G98, R on G99.
+//! 2. For each of the L repeats (default 1; with G91 the hole position steps incrementally,
+//!    R is relative to I and the bottom to R): traverse to the hole at the current level if
+//!    this is the first repeat and that is above R, else at the clear level; traverse to R;
+//!    run the cycle's strokes (`canned_strokes.rs`); traverse to the clear level.
 //!
-//! Z, R, P, Q are sticky between cycle blocks. On an XY stage with `--extra-axes ignore|tool`
-//! the Z strokes are zero-length; each hole is then an exact-stop rest point (and, with
-//! `tool`, the tool is on while Z is below the tool height).
+//! Words, as LinuxCNC checks them: a block that starts a cycle mode (a different cycle, or
+//! after G80 or another motion) must give the bottom (the drilling axis's word) and R, and
+//! P for G82 G86 G88 G89, Q for G73 G83, I J K for G87; within the same mode they are
+//! sticky. R below the bottom and L < 1 are errors; G84 needs the spindle turning clockwise
+//! (M3), G86–G88 turning at all. On a stage without the drilling axis (`--extra-axes
+//! ignore|tool`) the strokes are zero-length; each hole is then an exact-stop rest point
+//! (and, with `tool`, the tool is on while Z is below the tool height).
 
-use super::codes::{Cycle, Plane};
+use super::codes::{Cycle, Spindle};
 use super::interp::Interp;
 use super::modal::Block;
 use super::syntax::Word;
 use crate::diag::Diagnostic;
 use crate::path::RestKind;
+use nalgebra::Vector3;
 
-/// LinuxCNC's G73_RAPID_DELTA / G83_RAPID_DELTA, in inches.
-const PECK_CLEARANCE_INCH: f64 = 0.010;
-/// Millimetres per inch.
-const MM_PER_INCH: f64 = 25.4;
+/// The axis words, by axis index.
+const AXIS_LETTERS: [char; 3] = ['X', 'Y', 'Z'];
+/// G87's offset words, by axis index (LinuxCNC maps I J K to X Y Z in every plane).
+const OFFSET_LETTERS: [char; 3] = ['I', 'J', 'K'];
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct CycleState {
-    /// G98 (the default) true, G99 false.
+    /// G98 true, G99 (rs274's default) false.
     pub retract_old_z: bool,
-    /// Sticky Z (bottom), R, P, Q as written (program units; Z, R already absolute if G90).
-    pub z: Option<f64>,
+    /// Sticky bottom, R, P, Q, I J K as written (program units).
+    pub bottom: Option<f64>,
     pub r: Option<f64>,
     pub p: Option<f64>,
     pub q: Option<f64>,
-    /// The initial level of the current series (machine Z), `None` outside a series.
-    pub initial_z: Option<f64>,
+    pub ijk: [Option<f64>; 3],
+    /// The initial level of the current series (machine coordinate along the drilling
+    /// axis), `None` outside a series.
+    pub initial_level: Option<f64>,
+    /// The cycle mode in force (LinuxCNC's `motion_mode`), `None` outside a series.
+    pub mode: Option<Cycle>,
 }
 
-impl Default for CycleState {
-    fn default() -> Self {
-        CycleState {
-            retract_old_z: true,
-            z: None,
-            r: None,
-            p: None,
-            q: None,
-            initial_z: None,
-        }
+impl CycleState {
+    /// G80 or a non-cycle motion ends the series.
+    pub(super) fn end_series(&mut self) {
+        self.initial_level = None;
+        self.mode = None;
     }
+}
+
+/// The levels of one cycle block along the drilling axis (machine coordinates).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Levels {
+    /// The drilling axis (0 x, 1 y, 2 z).
+    pub axis: usize,
+    pub r: f64,
+    pub bottom: f64,
+    /// G98: the initial level; G99: R.
+    pub clear: f64,
 }
 
 type Res = Result<(), Diagnostic>;
 
 impl Interp<'_> {
     pub(super) fn canned_cycle(&mut self, b: &Block, c: Cycle, at: &Word) -> Res {
-        if self.plane != Plane::Xy {
-            return Err(self.error(
-                at,
-                format!(
-                    "canned cycles run in the XY plane (G17) here; the {} plane is active",
-                    self.plane.name()
-                ),
-                "not in G17",
-            ));
+        let [first, second, axis] = self.plane.axes();
+        self.require_cycle_words(b, c, at, axis)?;
+        self.check_spindle(c, at)?;
+        let st = &mut self.cycle;
+        st.bottom = b.value(AXIS_LETTERS[axis]).or(st.bottom);
+        st.r = b.value('R').or(st.r);
+        st.p = b.value('P').or(st.p);
+        st.q = b.value('Q').or(st.q);
+        for (k, letter) in OFFSET_LETTERS.into_iter().enumerate() {
+            st.ijk[k] = b.value(letter).or(st.ijk[k]);
         }
+        st.mode = Some(c);
+        let repeats = self.repeats(b)?;
+        let mut current = self.pos[axis];
+        let initial = *self.cycle.initial_level.get_or_insert(current);
+        let (r, bottom) = self.r_and_bottom(b, at, axis, initial)?;
+        let mut old = initial;
+        if old < r {
+            self.traverse(b, at, with_axis(self.pos, axis, r))?;
+            (old, current) = (r, r);
+        }
+        let clear = if self.cycle.retract_old_z { old } else { r };
+        let levels = Levels {
+            axis,
+            r,
+            bottom,
+            clear,
+        };
         let f = self.factor();
-        let zoff = self.offsets.total().z;
-        let sticky = |v: Option<f64>, old: Option<f64>| v.or(old);
-        self.cycle.z = sticky(b.value('Z'), self.cycle.z);
-        self.cycle.r = sticky(b.value('R'), self.cycle.r);
-        self.cycle.p = sticky(b.value('P'), self.cycle.p);
-        self.cycle.q = sticky(b.value('Q'), self.cycle.q);
-        let (Some(z), Some(r)) = (self.cycle.z, self.cycle.r) else {
-            return Err(self.error(
-                at,
-                "a canned cycle needs `Z` (bottom) and `R` (retract plane)",
-                "missing Z or R",
-            ));
-        };
-        let old_z = self.pos.z;
-        let (r, bottom) = if self.absolute {
-            (r * f + zoff, z * f + zoff)
-        } else {
-            (old_z + r * f, old_z + r * f + z * f)
-        };
-        let repeats = match b.word('L') {
-            Some(l) if l.value.round() < 1.0 => {
-                return Err(self.error(&l, "canned cycle repeats `L` must be at least 1", "L"));
-            }
-            Some(l) => l.value.round() as usize,
-            None => 1,
-        };
-        let peck = match c {
-            Cycle::G73 | Cycle::G83 => match self.cycle.q {
-                Some(q) if q > 0.0 => Some(q * f),
-                _ => return Err(self.error(at, "G73 / G83 need a positive peck depth `Q`", "Q")),
-            },
-            _ => None,
-        };
-        let dwell = self.cycle.p.unwrap_or(0.0);
-        let clearance = self.peck_clearance();
-        let mut initial = self.cycle.initial_z.unwrap_or(self.pos.z);
-        if initial < r {
-            let mut up = self.pos;
-            up.z = r;
-            self.traverse(b, at, up)?;
-            initial = r;
-        }
-        self.cycle.initial_z = Some(initial);
-        let clear_z = if self.cycle.retract_old_z { initial } else { r };
-        let mut old_z = if self.cycle.retract_old_z {
-            initial
-        } else {
-            self.pos.z
-        };
-        let hole0 = self.pos;
+        let start = self.pos;
         for k in 1..=repeats {
             let mut hole = self.pos;
             let offs = self.offsets.total();
-            for (i, letter) in ['X', 'Y'].into_iter().enumerate() {
-                if let Some(v) = b.value(letter) {
+            for i in [first, second] {
+                if let Some(v) = b.value(AXIS_LETTERS[i]) {
                     hole[i] = if self.absolute {
                         v * f + offs[i]
                     } else {
-                        hole0[i] + v * f * k as f64
+                        start[i] + v * f * k as f64
                     };
                 }
             }
-            hole.z = old_z;
-            self.traverse(b, at, hole)?;
-            old_z = clear_z;
-            if self.pos.z != r {
-                self.traverse(b, at, with_z(hole, r))?;
-            }
-            self.cycle_strokes(b, c, at, hole, r, bottom, peck, clearance, dwell)?;
-            if self.dropped[2] {
+            // The first hole is approached at the current level when that is above R, later
+            // ones (and a first one from below R) at the clear level.
+            let approach = if k == 1 && current > r {
+                current
+            } else {
+                clear
+            };
+            self.traverse(b, at, with_axis(hole, axis, approach))?;
+            self.traverse(b, at, with_axis(hole, axis, r))?;
+            self.cycle_strokes(b, c, at, hole, levels)?;
+            if self.dropped[axis] {
                 // The strokes took no path: the hole is still a stop.
                 self.builder.rest(RestKind::ExactStop, b.line);
             }
-            self.traverse(b, at, with_z(hole, clear_z))?;
+            self.traverse(b, at, with_axis(hole, axis, clear))?;
         }
         Ok(())
     }
 
-    fn peck_clearance(&self) -> f64 {
-        let inch = self.units == crate::units::LengthUnit::Inch;
-        let program_units = if inch {
-            PECK_CLEARANCE_INCH
-        } else {
-            PECK_CLEARANCE_INCH * MM_PER_INCH
-        };
-        program_units * self.factor()
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn cycle_strokes(
-        &mut self,
-        b: &Block,
-        c: Cycle,
-        at: &Word,
-        hole: nalgebra::Vector3<f64>,
-        r: f64,
-        bottom: f64,
-        peck: Option<f64>,
-        clearance: f64,
-        dwell: f64,
-    ) -> Res {
-        let at_z = |z| with_z(hole, z);
+    /// LinuxCNC's checks of the words a block that starts a cycle mode must give.
+    fn require_cycle_words(&self, b: &Block, c: Cycle, at: &Word, axis: usize) -> Res {
+        if self.cycle.mode == Some(c) {
+            return Ok(());
+        }
+        let letter = AXIS_LETTERS[axis];
+        let mut needed = vec![
+            (letter, "the bottom of the hole"),
+            ('R', "the retract plane"),
+        ];
         match c {
-            Cycle::G81 => self.feed_to(b, at, at_z(bottom))?,
-            Cycle::G82 | Cycle::G86 => {
-                self.feed_to(b, at, at_z(bottom))?;
-                self.builder
-                    .rest(RestKind::Dwell { seconds: dwell }, b.line);
-            }
-            Cycle::G85 => {
-                self.feed_to(b, at, at_z(bottom))?;
-                self.feed_to(b, at, at_z(r))?;
-            }
-            Cycle::G89 => {
-                self.feed_to(b, at, at_z(bottom))?;
-                self.builder
-                    .rest(RestKind::Dwell { seconds: dwell }, b.line);
-                self.feed_to(b, at, at_z(r))?;
-            }
-            Cycle::G73 | Cycle::G83 => {
-                let delta = peck.expect("checked by the caller");
-                let mut depth = r - delta;
-                while depth > bottom {
-                    self.feed_to(b, at, at_z(depth))?;
-                    if c == Cycle::G83 {
-                        self.traverse(b, at, at_z(r))?;
-                        self.traverse(b, at, at_z(depth + clearance))?;
-                    } else {
-                        self.traverse(b, at, at_z(depth + clearance))?;
-                    }
-                    depth -= delta;
-                }
-                self.feed_to(b, at, at_z(bottom))?;
-            }
+            Cycle::G82 | Cycle::G86 | Cycle::G88 | Cycle::G89 => needed.push(('P', "the dwell")),
+            Cycle::G73 | Cycle::G83 => needed.push(('Q', "the peck depth")),
+            Cycle::G87 => needed
+                .extend(OFFSET_LETTERS.map(|l| (l, "the offsets and the top of the back bore"))),
+            Cycle::G81 | Cycle::G84 | Cycle::G85 => {}
         }
-        Ok(())
+        match needed.into_iter().find(|(l, _)| !b.has(*l)) {
+            None => Ok(()),
+            Some((l, what)) => Err(self.error(
+                at,
+                format!(
+                    "{} needs `{l}` ({what}) on the block that starts it (after G80 or \
+                     another motion mode)",
+                    cycle_name(c)
+                ),
+                &format!("no {l}"),
+            )),
+        }
+    }
+
+    /// G84 taps with the spindle turning clockwise; G86–G88 need it turning.
+    fn check_spindle(&self, c: Cycle, at: &Word) -> Res {
+        let problem = match (c, self.spindle) {
+            (Cycle::G84, Spindle::CounterClockwise) => "the spindle turns counter-clockwise (M4)",
+            (Cycle::G84 | Cycle::G86 | Cycle::G87 | Cycle::G88, Spindle::Stopped) => {
+                "the spindle is not turning (no M3 / M4 in force)"
+            }
+            _ => return Ok(()),
+        };
+        let needs = if c == Cycle::G84 { "M3" } else { "M3 or M4" };
+        Err(self.error(
+            at,
+            format!("{} needs {needs}: {problem}", cycle_name(c)),
+            "spindle not turning",
+        ))
+    }
+
+    fn repeats(&self, b: &Block) -> Result<usize, Diagnostic> {
+        match b.word('L') {
+            Some(l) if l.value.round() < 1.0 => {
+                Err(self.error(&l, "canned cycle repeats `L` must be at least 1", "L"))
+            }
+            Some(l) => Ok(l.value.round() as usize),
+            None => Ok(1),
+        }
+    }
+
+    /// R and the bottom in machine coordinates along the drilling axis: absolute (G90), or
+    /// R relative to the series' initial level and the bottom relative to R (G91).
+    fn r_and_bottom(
+        &self,
+        b: &Block,
+        at: &Word,
+        axis: usize,
+        initial: f64,
+    ) -> Result<(f64, f64), Diagnostic> {
+        let letter = AXIS_LETTERS[axis];
+        // Required on the first block of a mode and sticky after, so always present.
+        let (Some(bottom), Some(r)) = (self.cycle.bottom, self.cycle.r) else {
+            return Err(self.error(at, format!("a canned cycle needs `{letter}` and `R`"), ""));
+        };
+        let f = self.factor();
+        let (r, bottom) = if self.absolute {
+            let off = self.offsets.total()[axis];
+            (r * f + off, bottom * f + off)
+        } else {
+            (initial + r * f, initial + r * f + bottom * f)
+        };
+        if r < bottom {
+            let w = b.word('R').unwrap_or(*at);
+            return Err(self.error(
+                &w,
+                format!("the retract plane `R` is below the bottom `{letter}` of the cycle"),
+                &format!("R < {letter}"),
+            ));
+        }
+        Ok((r, bottom))
     }
 }
 
-fn with_z(mut p: nalgebra::Vector3<f64>, z: f64) -> nalgebra::Vector3<f64> {
-    p.z = z;
+pub(super) fn cycle_name(c: Cycle) -> &'static str {
+    match c {
+        Cycle::G73 => "G73",
+        Cycle::G81 => "G81",
+        Cycle::G82 => "G82",
+        Cycle::G83 => "G83",
+        Cycle::G84 => "G84",
+        Cycle::G85 => "G85",
+        Cycle::G86 => "G86",
+        Cycle::G87 => "G87",
+        Cycle::G88 => "G88",
+        Cycle::G89 => "G89",
+    }
+}
+
+pub(super) fn with_axis(mut p: Vector3<f64>, axis: usize, v: f64) -> Vector3<f64> {
+    p[axis] = v;
     p
 }

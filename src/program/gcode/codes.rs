@@ -35,12 +35,26 @@ pub(crate) enum Cycle {
     G82,
     /// G83: peck drilling.
     G83,
+    /// G84: right-hand tapping (feed in, dwell, feed out with the spindle reversed).
+    G84,
     /// G85: boring, feed out.
     G85,
     /// G86: boring, spindle stop, rapid out.
     G86,
+    /// G87: back boring.
+    G87,
+    /// G88: boring, dwell, program stop for a manual retract.
+    G88,
     /// G89: boring, dwell, feed out.
     G89,
+}
+
+/// The spindle's state (M3, M4, M5, M19): G84, G86, G87 and G88 check it as LinuxCNC does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Spindle {
+    Stopped,
+    Clockwise,
+    CounterClockwise,
 }
 
 impl Motion {
@@ -204,8 +218,11 @@ pub(crate) fn classify_g(t: i64) -> Result<GInfo, String> {
         810 => m(1, Motion(self::Motion::Cycle(Cycle::G81))),
         820 => m(1, Motion(self::Motion::Cycle(Cycle::G82))),
         830 => m(1, Motion(self::Motion::Cycle(Cycle::G83))),
+        840 => m(1, Motion(self::Motion::Cycle(Cycle::G84))),
         850 => m(1, Motion(self::Motion::Cycle(Cycle::G85))),
         860 => m(1, Motion(self::Motion::Cycle(Cycle::G86))),
+        870 => m(1, Motion(self::Motion::Cycle(Cycle::G87))),
+        880 => m(1, Motion(self::Motion::Cycle(Cycle::G88))),
         890 => m(1, Motion(self::Motion::Cycle(Cycle::G89))),
         610 => m(13, PathControl(self::PathControl::ExactPath)),
         611 => m(13, PathControl(self::PathControl::ExactStop)),
@@ -234,6 +251,8 @@ pub(crate) enum MEffect {
     Pause,
     /// M2, M30: end of program.
     End,
+    /// M3, M4, M5, M19 (orienting stops it): the spindle state canned cycles check.
+    Spindle(Spindle),
     Ignored(&'static str),
 }
 
@@ -263,7 +282,9 @@ pub(crate) fn classify_m(n: i64) -> Result<MInfo, String> {
     match n {
         0 | 1 | 60 => m(4, Pause),
         2 | 30 => m(4, End),
-        3..=5 | 19 => m(7, Ignored("there is no spindle")),
+        3 => m(7, Spindle(self::Spindle::Clockwise)),
+        4 => m(7, Spindle(self::Spindle::CounterClockwise)),
+        5 | 19 => m(7, Spindle(self::Spindle::Stopped)),
         6 | 61 => m(6, Ignored("there is no tool changer")),
         7..=9 => m(8, Ignored("there is no coolant")),
         48..=53 => m(9, Ignored("feed and speed overrides are not modelled")),

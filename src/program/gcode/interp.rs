@@ -5,7 +5,7 @@
 //! State at the start: position (0, 0, 0) in machine coordinates, every offset 0 (so program
 //! and machine coordinates agree until G92, G10 or G54–G59.3 change that; whether the path is
 //! inside the stage's travel is checked later, against the stage), G21 millimetres, G90,
-//! G91.1, G17, G94, G54, G98, no motion mode, no feed, G64 continuous mode with the default
+//! G91.1, G17, G94, G54, G99 (rs274's default retract mode), no motion mode, no feed, G64 continuous mode with the default
 //! blend tolerance (LinuxCNC's default mode; `ParseOptions::exact` turns blending off). Coordinates are
 //! converted to the stage unit as they are read, so G20/G21 may change anywhere.
 //!
@@ -17,7 +17,7 @@
 //! every switch is a [`RestKind::Tool`] rest point.
 
 use super::canned::CycleState;
-use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane};
+use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane, Spindle};
 use super::modal::Block;
 use super::offsets::Offsets;
 use super::params::Params;
@@ -64,6 +64,9 @@ pub(crate) struct Interp<'s> {
     /// The tool state with `--extra-axes tool`.
     pub(super) tool_on: Option<bool>,
     pub(super) cycle: CycleState,
+    /// M3 / M4 / M5: there is no spindle, but G84 and G86–G88 refuse to run without one
+    /// turning, as LinuxCNC does.
+    pub(super) spindle: Spindle,
     /// G53 on the current block.
     pub(super) machine_block: bool,
 }
@@ -112,6 +115,7 @@ impl<'s> Interp<'s> {
             }),
             tool_on: None,
             cycle: CycleState::default(),
+            spindle: Spindle::Stopped,
             machine_block: false,
         }
         .with_initial_tool()
@@ -213,8 +217,16 @@ impl<'s> Interp<'s> {
             }
         }
         for (w, n, info) in &b.m {
-            if let MEffect::Ignored(why) = info.effect {
-                self.warn_once(format!("M{n}"), w, format!("M{n} ignored: {why}"));
+            match info.effect {
+                MEffect::Ignored(why) => {
+                    self.warn_once(format!("M{n}"), w, format!("M{n} ignored: {why}"));
+                }
+                MEffect::Spindle(state) => {
+                    self.spindle = state;
+                    let why = "there is no spindle (its state is kept for the canned cycles)";
+                    self.warn_once(format!("M{n}"), w, format!("M{n} ignored: {why}"));
+                }
+                _ => {}
             }
         }
         if let Some(w) = b.word('F') {
@@ -260,7 +272,7 @@ impl<'s> Interp<'s> {
         self.check_users(b, mode)?;
         if let Some(m) = mode {
             if !matches!(m, Motion::Cycle(_)) {
-                self.cycle.initial_z = None;
+                self.cycle.end_series();
             }
             self.motion = Some(m);
             let at = motion_here.map_or_else(|| b.axis_word().unwrap(), |(w, _)| w);
@@ -270,7 +282,7 @@ impl<'s> Interp<'s> {
             match info.effect {
                 MEffect::Pause => self.builder.rest(RestKind::Pause, b.line),
                 MEffect::End => self.ended = true,
-                MEffect::Ignored(_) => {}
+                MEffect::Ignored(_) | MEffect::Spindle(_) => {}
             }
         }
         Ok(())
@@ -351,7 +363,7 @@ impl<'s> Interp<'s> {
                     if matches!(self.motion, Some(Motion::Cycle(_))) {
                         self.motion = None;
                     }
-                    self.cycle.initial_z = None;
+                    self.cycle.end_series();
                 }
                 GEffect::Plane(p) => self.plane = p,
                 GEffect::Units(u) => self.units = u,
@@ -384,23 +396,30 @@ impl<'s> Interp<'s> {
             mode,
             Some(Motion::Cycle(codes::Cycle::G73 | codes::Cycle::G83))
         );
+        let back_bore = mode == Some(Motion::Cycle(codes::Cycle::G87));
         let g10 = b.has_g(100);
         let g64 = b.has_g(640);
+        // M19 R (angle) Q (timeout) P (direction).
+        let orient = b.has_m(19);
         let io = b.m.iter().any(|(_, n, _)| (62..=66).contains(n));
         let rules: [(char, bool, &str); 6] = [
-            ('I', arc || spline, "G2, G3, G5 or G5.1"),
-            ('J', arc || spline, "G2, G3, G5 or G5.1"),
-            ('K', arc, "G2 or G3"),
-            ('R', arc || cycle || g10, "G2, G3, G10 or a canned cycle"),
+            ('I', arc || spline || back_bore, "G2, G3, G5, G5.1 or G87"),
+            ('J', arc || spline || back_bore, "G2, G3, G5, G5.1 or G87"),
+            ('K', arc || back_bore, "G2, G3 or G87"),
+            (
+                'R',
+                arc || cycle || g10 || orient,
+                "G2, G3, G10, M19 or a canned cycle",
+            ),
             (
                 'P',
-                arc || cubic || g64 || io || g10 || cycle || b.has_g(40),
-                "G2, G3, G4, G5, G10, G64, a canned cycle or M62–M66",
+                arc || cubic || g64 || io || g10 || cycle || orient || b.has_g(40),
+                "G2, G3, G4, G5, G10, G64, a canned cycle, M19 or M62–M66",
             ),
             (
                 'Q',
-                cubic || g64 || peck || b.has_m(66),
-                "G5, G64, G73, G83 or M66",
+                cubic || g64 || peck || orient || b.has_m(66),
+                "G5, G64, G73, G83, M19 or M66",
             ),
         ];
         for (letter, used, users) in rules {

@@ -6,7 +6,7 @@
 //! `modal` (a line's evaluated words checked as a block against the modal groups in
 //! `codes`; `unsupported` names features that are not implemented), `interp` (modal
 //! state machine → [`crate::path::ToolpathBuilder`]) with `offsets` (G92, G54–G59.3, G10,
-//! G28/G30), `canned` (G73, G81–G89) and the geometry in `arc` and `bezier`.
+//! G28/G30), `canned` and `canned_strokes` (G73, G81–G89) and the geometry in `arc` and `bezier`.
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in
@@ -17,6 +17,7 @@ pub(crate) mod arc;
 mod axes;
 pub(crate) mod bezier;
 mod canned;
+mod canned_strokes;
 pub(crate) mod codes;
 mod eval;
 pub(crate) mod grammar;

@@ -215,7 +215,7 @@ mod tests {
             ("G0 G1 X1", 4, "modal group 1 (motion)"),
             ("G20 G21", 5, "modal group 6 (units)"),
             ("M3 M4", 4, "M3 and M4"),
-            ("G84 X1", 1, "canned cycle G84"),
+            ("G76 X1", 1, "lathe canned cycle G76"),
             ("G5.2 X1", 1, "NURBS"),
             ("G12", 1, "unknown G code G12"),
             ("G1.23", 1, "malformed G code"),

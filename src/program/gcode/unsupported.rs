@@ -15,8 +15,6 @@ pub(crate) fn unsupported_g(t: i64) -> String {
         382..=385 => "probing",
         520 => "local coordinate offset",
         740 | 760 => "lathe canned cycle",
-        840 => "rigid tapping canned cycle",
-        870 | 880 => "canned cycle (back boring / manual retract)",
         930 => "inverse-time feed mode",
         950 => "feed-per-revolution mode",
         _ => return format!("unknown G code {code}"),
@@ -41,7 +39,7 @@ mod tests {
     #[test]
     fn names_the_feature() {
         let table = [
-            (840, "canned cycle G84 is not supported"),
+            (760, "lathe canned cycle G76 is not supported"),
             (52, "NURBS motion G5.2 is not supported"),
             (930, "inverse-time feed mode G93 is not supported"),
             (382, "probing G38.2"),
