@@ -75,6 +75,7 @@ fn stage(jerk: Option<f64>) -> Stage {
         blend_tolerance: None,
         axes: [Some(axis.clone()), Some(axis), None],
         extra_axes: None,
+        homes: Default::default(),
     }
 }
 

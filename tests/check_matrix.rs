@@ -80,6 +80,7 @@ fn stage_at(peaks: [f64; 5], factor: f64) -> Stage {
         feed: None,
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
         extra_axes: None,
+        homes: Default::default(),
         blend_tolerance: None,
     }
 }
@@ -350,6 +351,7 @@ fn a_limit_below_the_rounding_at_high_rates_is_unverifiable() {
         feed: None,
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
         extra_axes: None,
+        homes: Default::default(),
         blend_tolerance: None,
     };
     let report = check(&text, &stage).unwrap();

@@ -108,6 +108,27 @@ fn bad_values_name_and_locate_the_key() {
             "axes.x.jerk must be positive, got -1",
             "7:8",
         ),
+        (
+            "sample_rate_hz = 20000",
+            "sample_rate_hz = 20000\ng28_position = [1.0, 2.0]",
+            "g28_position",
+            "g28_position must be [x, y, z], got 2 numbers",
+            "3:16",
+        ),
+        (
+            "sample_rate_hz = 20000",
+            "sample_rate_hz = 20000\ng30_position = [150.0, 0.0, 0.0]",
+            "g30_position",
+            "x = 150 is not a finite position inside the travel (travel of x: [0, 100])",
+            "3:16",
+        ),
+        (
+            "sample_rate_hz = 20000",
+            "sample_rate_hz = 20000\ng30_position = [50.0, nan, 0.0]",
+            "g30_position",
+            "y = NaN is not a finite position",
+            "3:16",
+        ),
     ];
     for (from, to, key, msg, at) in table {
         let (text, got_key) = broken(from, to);
@@ -222,4 +243,31 @@ fn stage_errors_convert_to_plain_diagnostics() {
     let d: nanofeed::diag::Diagnostic = err.into();
     assert_eq!(d.location.line, 5);
     assert_eq!(d.render(nanofeed::diag::Severity::Error), text);
+}
+
+/// G28 and G30 go to the stage file's positions (machine coordinates, stage units) until
+/// G28.1 / G30.1 store new ones; without the keys they go to the origin.
+#[test]
+fn g28_and_g30_go_to_the_stage_files_positions() {
+    use nanofeed::pipeline::{JobOptions, program_toolpath};
+    let text = GOOD.replace(
+        "sample_rate_hz = 20000",
+        "sample_rate_hz = 20000\ng28_position = [20.0, 0.0, 0.0]\ng30_position = [70.0, 0.0, 0.0]",
+    );
+    let stage = Stage::from_toml("homes.toml", &text).unwrap();
+    assert_eq!(stage.homes.g28, [20.0, 0.0, 0.0]);
+    // mm program on a µm stage: X0.05 is 50 µm.
+    let ends = |stage: &Stage, src: &str| -> Vec<f64> {
+        let (path, _) = program_toolpath("h.ngc", src, stage, &JobOptions::default()).unwrap();
+        path.segments.iter().map(|s| s.curve.end().x).collect()
+    };
+    let src = "G21 G0 X0.05\nG28\nG0 X0.09\nG30\nG28 X0.04\nG0 X0.01\nG28.1\nG0 X0.06\nG28\nM2\n";
+    let got = ends(&stage, src);
+    let want = [50.0, 20.0, 90.0, 70.0, 40.0, 20.0, 10.0, 60.0, 10.0];
+    assert_eq!(got.len(), want.len(), "{got:?}");
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() < 1e-9, "{got:?} vs {want:?}");
+    }
+    let origin = Stage::from_toml("good.toml", GOOD).unwrap();
+    assert_eq!(ends(&origin, "G21 G0 X0.05\nG28\nM2\n"), [50.0, 0.0]);
 }

@@ -171,6 +171,7 @@ pub fn program_toolpath(
     let parse = ParseOptions {
         stage_unit: stage.units,
         stage_axes: std::array::from_fn(|k| stage.axes[k].is_some()),
+        homes: [stage.homes.g28, stage.homes.g30],
         ..options.parse
     };
     let read = |opts: &ParseOptions| {

@@ -33,6 +33,10 @@ pub struct ParseOptions {
     pub blend_tolerance: Option<f64>,
     /// No blending or smoothing anywhere: every corner stops (`--exact`).
     pub exact: bool,
+    /// The stored G28 and G30 positions at the start (#5161–#5163, #5181–#5183), machine
+    /// coordinates in stage units (the pipeline sets them from the stage's `g28_position` /
+    /// `g30_position`; the origin by default).
+    pub homes: [[f64; 3]; 2],
 }
 
 /// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
@@ -92,6 +96,7 @@ impl Default for ParseOptions {
             max_loop_iterations: DEFAULT_MAX_LOOP_ITERATIONS,
             blend_tolerance: None,
             exact: false,
+            homes: [[0.0; 3]; 2],
         }
     }
 }

@@ -51,6 +51,7 @@ impl Stage {
             blend_tolerance: None,
             axes: [Some(axis.clone()), Some(axis), None],
             extra_axes: None,
+            homes: super::Homes::default(),
         }
     }
 }

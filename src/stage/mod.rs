@@ -12,11 +12,13 @@
 
 pub mod control;
 mod default;
+mod homes;
 pub(crate) mod piezo;
 mod toml;
 
 pub use self::toml::StageError;
 pub use control::{Control, ControlKind};
+pub use homes::Homes;
 pub use piezo::{Piezo, SecondMode};
 
 use crate::units::LengthUnit;
@@ -42,6 +44,8 @@ pub struct Stage {
     pub axes: [Option<Axis>; 3],
     /// `extra_axes`: what programs' axes this stage lacks do (`--extra-axes` overrides it).
     pub extra_axes: Option<crate::program::ExtraAxes>,
+    /// `g28_position` / `g30_position`: where G28 and G30 go (default: the origin).
+    pub homes: Homes,
 }
 
 /// One axis: travel and limits on the time derivatives of its position.

@@ -7,6 +7,8 @@
 //! feed = 4000.0             # optional cap on the tangential speed, > 0
 //! extra_axes = "tool"       # optional: "error" | "ignore" | "tool" (program axes not here)
 //! blend_tolerance = 0.01    # optional G64 default path tolerance (stage units), > 0
+//! g28_position = [0.0, 0.0, 0.0]  # optional G28 / G30 positions (machine, stage units),
+//! g30_position = [50.0, 50.0, 0.0] # inside the travel of the stage's axes; default 0
 //! [axes.x]                  # x, y, z; at least one; an absent axis must not move
 //! travel = [0.0, 100.0]     # min < max
 //! velocity = 3000.0         # > 0
@@ -33,6 +35,7 @@
 //! to hold its preload (preload ≤ blocked force), reach the travel maximum (free stroke longer
 //! than the extension from `retracted_at` to it) and hold the carriage at both travel ends.
 
+use super::homes::Homes;
 use super::piezo::{Piezo, SecondMode};
 use super::{AXIS_NAMES, Axis, Stage};
 use crate::diag::{Diagnostic, Severity};
@@ -78,6 +81,8 @@ struct RawStage {
     feed: Option<Spanned<f64>>,
     extra_axes: Option<Spanned<String>>,
     blend_tolerance: Option<Spanned<f64>>,
+    g28_position: Option<Spanned<Vec<f64>>>,
+    g30_position: Option<Spanned<Vec<f64>>>,
     axes: Spanned<RawAxes>,
 }
 
@@ -312,6 +317,12 @@ impl Stage {
             .as_ref()
             .map(|v| parse_extra_axes(&ctx, v))
             .transpose()?;
+        let homes = Homes::parse(
+            &ctx,
+            raw.g28_position.as_ref(),
+            raw.g30_position.as_ref(),
+            &axes,
+        )?;
         Ok(Stage {
             units,
             sample_rate_hz,
@@ -319,6 +330,7 @@ impl Stage {
             blend_tolerance,
             axes,
             extra_axes,
+            homes,
         })
     }
 }

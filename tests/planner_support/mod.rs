@@ -140,6 +140,7 @@ pub(crate) fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
         blend_tolerance: None,
         axes: [Some(axis.clone()), Some(axis), None],
         extra_axes: None,
+        homes: Default::default(),
     }
 }
 

@@ -109,7 +109,7 @@ impl<'s> Interp<'s> {
             last_line: 1,
             ended: false,
             params: Params::default(),
-            offsets: Offsets::default(),
+            offsets: Offsets::with_homes(opts.homes),
             dropped: std::array::from_fn(|k| {
                 !opts.stage_axes[k] && opts.extra_axes != ExtraAxes::Error
             }),

@@ -8,7 +8,8 @@
 //! - G92 X… shifts so that the current point has the given coordinates; G92.1 clears the shift
 //!   and its stored copy (#5211–#5219), G92.2 clears the shift only, G92.3 restores it.
 //! - G28 / G30 traverse (through the point the axis words give, if any) to the stored
-//!   position #5161… / #5181… (machine coordinates; 0 until G28.1 / G30.1 stores the current
+//!   position #5161… / #5181… (machine coordinates; the stage file's `g28_position` /
+//!   `g30_position`, else 0, until G28.1 / G30.1 stores the current
 //!   point, as on a LinuxCNC machine with an empty parameter file); with axis words only those
 //!   axes move. G53 takes the block's coordinates as machine coordinates.
 //!
@@ -60,6 +61,15 @@ impl Default for Offsets {
 }
 
 impl Offsets {
+    /// No offsets; G28 / G30 stored at `homes` (machine coordinates, stage units).
+    pub(super) fn with_homes(homes: [[f64; 3]; 2]) -> Self {
+        Offsets {
+            g28: Vector3::from(homes[0]),
+            g30: Vector3::from(homes[1]),
+            ..Offsets::default()
+        }
+    }
+
     /// machine − program.
     pub(super) fn total(&self) -> Vector3<f64> {
         self.active
