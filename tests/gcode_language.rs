@@ -124,3 +124,48 @@ fn offsets_compose() {
     let src = "G10 L2 P1 X25.4\nG20\nG1 X[#5221 + #5220]\n";
     assert!((end(src)[0] - 76.2).abs() < 1e-12, "{:?}", end(src));
 }
+
+/// A canned-cycle block's holes × pecks count against the loop cap (a tiny Q or a huge L
+/// would generate moves without bound): at the cap it runs, one more is a located error.
+#[test]
+fn canned_cycle_pecks_and_repeats_count_against_the_loop_cap() {
+    let capped = |cap: u64| ParseOptions {
+        max_loop_iterations: cap,
+        ..options()
+    };
+    // Depth 2 from R1 to Z-1 in pecks of 0.5: 4 pecks per hole, 3 holes.
+    let pecks = "G21 F100 M3\nG0 Z5\nG91 G83 X1 Z-2 R-4 Q0.5 L3\n";
+    let p = parse_program("t.ngc", pecks, &capped(12)).unwrap_or_else(|d| panic!("{d}"));
+    let e = p.toolpath.segments.last().unwrap().curve.end();
+    assert!(
+        (e.x - 3.0).abs() < 1e-12 && (e.z - 1.0).abs() < 1e-12,
+        "{e:?}"
+    );
+    let d = parse_program("t.ngc", pecks, &capped(11)).unwrap_err();
+    assert_eq!((d.location.line, d.location.col), (3, 20), "{d}");
+    assert!(
+        d.message
+            .contains("3 × 4 pecks, more than the loop cap of 11"),
+        "{d}"
+    );
+    let repeats = "G21 F100\nG0 Z5\nG91 G81 X1 Z-1 R-1 L1e3\n".replace("1e3", "1000000000");
+    let d = parse_program("t.ngc", &repeats, &options()).unwrap_err();
+    assert_eq!((d.location.line, d.location.col), (3, 20), "{d}");
+    assert!(d.message.contains("1000000000 repeats"), "{d}");
+}
+
+/// Found by the `gcode` fuzz target (a timeout): 20,000 G83 pecks, each a rest, made the
+/// toolpath builder's per-joint rest lookup quadratic. It must plan its exact-stop holes as
+/// a straight sequence of moves.
+#[test]
+fn many_pecks_build_a_toolpath() {
+    let src = "G21 F6000 M3\nG0 Z10\nG83 X1 Z0 R10 Q0.0005\nG80\nM2\n";
+    let p = parse_program("t.ngc", src, &ParseOptions::default()).unwrap_or_else(|d| panic!("{d}"));
+    // Traverse to the hole, 20,000 pecks of feed + retract + return (the last without), the
+    // final feed and the retract.
+    assert!(
+        p.toolpath.segments.len() > 3 * 19_999,
+        "{}",
+        p.toolpath.segments.len()
+    );
+}

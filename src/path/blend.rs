@@ -23,6 +23,7 @@
 //! The blend's measured deviation is recorded per block line.
 
 use super::curve::Curve;
+use super::nearest::Nearest;
 use super::poly::hermite9;
 use super::toolpath::Segment;
 use nalgebra::Vector3;
@@ -43,9 +44,6 @@ pub const DEVIATION_SAMPLES: usize = 48;
 /// distance between samples of a smooth blend exceeds the sampled maximum by far less (second
 /// order in the sample spacing, ≈ 5e-4 relative at 48 samples).
 pub const ACCEPT_SHARE: f64 = 0.99;
-/// Grid points on a removed part for the nearest-point search before Newton.
-const NEAREST_GRID: usize = 32;
-const NEWTON_STEPS: usize = 30;
 /// Shrink steps before a joint is left unblended.
 const MAX_SHRINKS: usize = 80;
 /// A blend shorter than this fraction of the shorter neighbour is not worth a piece.
@@ -138,16 +136,18 @@ pub fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
     };
     // Both ways (the Hausdorff distance): the blend from the removed parts, and the removed
     // parts (a corner's tip) from the blend.
+    let (near_a, near_b) = (Nearest::new(a, s_a, a.len), Nearest::new(b, 0.0, cut_out));
+    let near_blend = Nearest::new(&curve, 0.0, l);
     let mut deviation: f64 = 0.0;
     for i in 1..DEVIATION_SAMPLES {
         let f = i as f64 / DEVIATION_SAMPLES as f64;
         let q = curve.position(l * f);
-        let d = distance_to(a, s_a, a.len, q).min(distance_to(b, 0.0, cut_out, q));
-        let back_a = distance_to(&curve, 0.0, l, a.position(s_a + cut_in * f));
-        let back_b = distance_to(&curve, 0.0, l, b.position(cut_out * f));
+        let d = near_a.distance(q).min(near_b.distance(q));
+        let back_a = near_blend.distance(a.position(s_a + cut_in * f));
+        let back_b = near_blend.distance(b.position(cut_out * f));
         deviation = deviation.max(d).max(back_a).max(back_b);
     }
-    let tip = distance_to(&curve, 0.0, l, a.end());
+    let tip = near_blend.distance(a.end());
     deviation = deviation.max(tip);
     Blend {
         cut_in,
@@ -155,40 +155,6 @@ pub fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
         curve,
         deviation,
     }
-}
-
-/// Distance from q to c over s ∈ [s0, s1]: the best grid point refined by Newton on
-/// f = (C − q)·C' (clamped to the interval).
-pub fn distance_to(c: &Curve, s0: f64, s1: f64, q: V3) -> f64 {
-    if c.degree() == Some(1) {
-        // A line: the projection, clamped (exact).
-        let (p0, d) = (c.position(0.0), c.derivatives(0.0)[1]);
-        let s = ((q - p0).dot(&d) / d.norm_squared()).clamp(s0, s1);
-        return (p0 + d * s - q).norm();
-    }
-    let mut best = (f64::INFINITY, s0);
-    for i in 0..=NEAREST_GRID {
-        let s = s0 + (s1 - s0) * i as f64 / NEAREST_GRID as f64;
-        let d = (c.position(s) - q).norm();
-        if d < best.0 {
-            best = (d, s);
-        }
-    }
-    let mut s = best.1;
-    for _ in 0..NEWTON_STEPS {
-        let d = c.jet(s, 3);
-        let r = d[0] - q;
-        let (f, fp) = (r.dot(&d[1]), d[1].norm_squared() + r.dot(&d[2]));
-        if fp <= 0.0 {
-            break;
-        }
-        let next = (s - f / fp).clamp(s0, s1);
-        if next == s {
-            break;
-        }
-        s = next;
-    }
-    best.0.min((c.position(s) - q).norm())
 }
 
 #[cfg(test)]

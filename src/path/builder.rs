@@ -179,19 +179,24 @@ impl ToolpathBuilder {
 }
 
 impl ToolpathBuilder {
-    /// True when only corner rests (or none) sit at the joint before segment k.
-    fn only_corners_at(&self, k: usize) -> bool {
-        self.rest_before_segment
-            .iter()
-            .zip(&self.rest_points)
-            .filter(|(i, _)| **i == k)
-            .all(|(_, r)| matches!(r.kind, RestKind::Corner { .. }))
+    /// Per joint k (before segment k, 0 ..= n): true when only corner rests (or none) sit
+    /// there. One pass over the rest points (asking per joint was quadratic: 50,000 G83 pecks
+    /// took 10 s).
+    fn only_corner_joints(&self) -> Vec<bool> {
+        let mut only = vec![true; self.segments.len() + 1];
+        for (&k, r) in self.rest_before_segment.iter().zip(&self.rest_points) {
+            if !matches!(r.kind, RestKind::Corner { .. }) {
+                only[k] = false;
+            }
+        }
+        only
     }
 
     /// G64 Q: runs of G1 moves sampling a smooth shape become C4 quintic pieces
     /// ([`super::smooth`]); the corners inside a run stop being rests.
     fn smooth_runs(&mut self, default: f64) {
-        let runs = smooth::candidate_runs(&self.segments, default, |k| self.only_corners_at(k));
+        let only_corners = self.only_corner_joints();
+        let runs = smooth::candidate_runs(&self.segments, default, |k| only_corners[k]);
         let mut done = Vec::new();
         for (start, end, q) in runs {
             smooth::smooth_run(&self.segments, start, end, q, &mut done);
@@ -238,14 +243,14 @@ impl ToolpathBuilder {
     }
 
     /// The tolerance that applies at the joint before segment k, if it may be blended.
-    fn joint_tolerance(&self, k: usize, default: f64) -> Option<f64> {
+    fn joint_tolerance(&self, k: usize, default: f64, only_corners: &[bool]) -> Option<f64> {
         let (a, b) = (&self.segments[k - 1], &self.segments[k]);
         let BlendMode::Blend { p_tolerance, .. } = a.meta.blend else {
             return None;
         };
         let tol = p_tolerance.unwrap_or(default);
         (tol > 0.0
-            && self.only_corners_at(k)
+            && only_corners[k]
             && blend::turn(a, b) < MAX_BLEND_TURN_RAD
             && blend::needs_blend(a, b))
         .then_some(tol)
@@ -255,9 +260,10 @@ impl ToolpathBuilder {
     /// two runs they separated become one.
     fn blend_joints(&mut self, default: f64) {
         let n = self.segments.len();
+        let only_corners = self.only_corner_joints();
         let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
         for (k, slot) in blends.iter_mut().enumerate().take(n).skip(1) {
-            let Some(tol) = self.joint_tolerance(k, default) else {
+            let Some(tol) = self.joint_tolerance(k, default, &only_corners) else {
                 continue;
             };
             let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
@@ -266,7 +272,10 @@ impl ToolpathBuilder {
         if blends.iter().all(Option::is_none) {
             return;
         }
-        let run_start: Vec<bool> = (0..n).map(|i| self.run_starts.contains(&i)).collect();
+        let mut run_start = vec![false; n];
+        for &i in self.run_starts.iter().filter(|&&i| i < n) {
+            run_start[i] = true;
+        }
         let mut segments = Vec::with_capacity(n * 2);
         let mut new_index = Vec::with_capacity(n + 1);
         let mut run_starts = Vec::new();

@@ -8,6 +8,7 @@ pub mod cubic;
 pub mod curve;
 pub mod exact_arc;
 pub mod fit;
+pub mod nearest;
 pub mod poly;
 pub mod quintic;
 pub mod smooth;

@@ -12,8 +12,8 @@
 //! its piece (both ways: a Hausdorff distance). A run whose deviation exceeds Q is split in two
 //! at its worst piece and each half is tried again; moves that cannot be smoothed stay lines.
 
-use super::blend::distance_to;
 use super::curve::{Curve, Shape};
+use super::nearest::Nearest;
 use super::quintic::QuinticSpline;
 use super::spline::{EndCondition, Parametrisation};
 use super::toolpath::{BlendMode, MotionKind, Segment};
@@ -152,18 +152,21 @@ pub fn smooth_run(
 /// candidates for the nearest point of the piece); once it exceeds `limit` the rest of the
 /// samples cannot matter and a lower bound is returned.
 fn piece_deviation(pieces: &[Curve], lines: &[&Curve], i: usize, limit: f64) -> f64 {
-    let near = i.saturating_sub(1)..(i + 2).min(lines.len());
+    let near: Vec<Nearest> = (i.saturating_sub(1)..(i + 2).min(lines.len()))
+        .map(|j| Nearest::new(lines[j], 0.0, lines[j].len))
+        .collect();
     let mut worst: f64 = 0.0;
     let piece = &pieces[i];
+    let near_piece = Nearest::new(piece, 0.0, piece.len);
     for k in 0..=DEVIATION_SAMPLES {
         let f = k as f64 / DEVIATION_SAMPLES as f64;
         let q = piece.position(piece.len * f);
         let d = near
-            .clone()
-            .map(|j| distance_to(lines[j], 0.0, lines[j].len, q))
+            .iter()
+            .map(|n| n.distance(q))
             .fold(f64::INFINITY, f64::min);
         let p = lines[i].position(lines[i].len * f);
-        let back = distance_to(piece, 0.0, piece.len, p);
+        let back = near_piece.distance(p);
         worst = worst.max(d).max(back);
         if worst > limit {
             break;

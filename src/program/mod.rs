@@ -25,7 +25,8 @@ pub struct ParseOptions {
     pub tool_z: f64,
     /// Which of X, Y, Z the stage has (the pipeline sets it from the stage; all by default).
     pub stage_axes: [bool; 3],
-    /// Most iterations one O-word loop may run before it is reported as endless.
+    /// Most iterations one O-word loop may run before it is reported as endless; also the
+    /// most holes × pecks one canned-cycle block may generate.
     pub max_loop_iterations: u64,
     /// Path tolerance of G64 without P and of programs that set no path-control mode
     /// (LinuxCNC's default is continuous mode), in stage units; `None`:

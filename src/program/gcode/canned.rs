@@ -66,6 +66,8 @@ pub(super) struct Levels {
     pub bottom: f64,
     /// G98: the initial level; G99: R.
     pub clear: f64,
+    /// G73 / G83: the peck depth Q (machine units, > 0).
+    pub peck: Option<f64>,
 }
 
 type Res = Result<(), Diagnostic>;
@@ -94,11 +96,14 @@ impl Interp<'_> {
             (old, current) = (r, r);
         }
         let clear = if self.cycle.retract_old_z { old } else { r };
+        let peck = self.peck_depth(c, at)?;
+        self.check_cycle_size(b, at, repeats, peck.map(|q| (r - bottom) / q))?;
         let levels = Levels {
             axis,
             r,
             bottom,
             clear,
+            peck,
         };
         let f = self.factor();
         let start = self.pos;
@@ -181,12 +186,55 @@ impl Interp<'_> {
         ))
     }
 
+    /// G73 / G83's peck depth Q in stage units: positive.
+    fn peck_depth(&self, c: Cycle, at: &Word) -> Result<Option<f64>, Diagnostic> {
+        match (c, self.cycle.q) {
+            (Cycle::G73 | Cycle::G83, Some(q)) if q > 0.0 => Ok(Some(q * self.factor())),
+            (Cycle::G73 | Cycle::G83, _) => {
+                Err(self.error(at, "G73 / G83 need a positive peck depth `Q`", "Q"))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// The block's holes × pecks must stay within the loop cap (`max_loop_iterations`): a
+    /// tiny Q or a huge L would otherwise generate moves without bound.
+    fn check_cycle_size(
+        &self,
+        b: &Block,
+        at: &Word,
+        repeats: usize,
+        pecks: Option<f64>,
+    ) -> Result<(), Diagnostic> {
+        let cap = self.opts.max_loop_iterations as f64;
+        let total = repeats as f64 * pecks.map_or(1.0, |p| p.ceil().max(1.0));
+        if total <= cap {
+            return Ok(());
+        }
+        let (w, what) = match pecks {
+            Some(p) => (
+                b.word('Q').unwrap_or(*at),
+                format!("{repeats} × {:.0} pecks", p.ceil()),
+            ),
+            None => (b.word('L').unwrap_or(*at), format!("{repeats} repeats")),
+        };
+        Err(self.error(
+            &w,
+            format!(
+                "this canned cycle would run {what}, more than the loop cap of {cap:.0} \
+                 (`max_loop_iterations`)"
+            ),
+            "too many",
+        ))
+    }
+
     fn repeats(&self, b: &Block) -> Result<usize, Diagnostic> {
         match b.word('L') {
             Some(l) if l.value.round() < 1.0 => {
                 Err(self.error(&l, "canned cycle repeats `L` must be at least 1", "L"))
             }
-            Some(l) => Ok(l.value.round() as usize),
+            // Saturating: an absurd L is caught by the loop cap, not wrapped.
+            Some(l) => Ok(l.value.round().min(u32::MAX as f64) as usize),
             None => Ok(1),
         }
     }

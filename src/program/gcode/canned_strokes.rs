@@ -76,9 +76,8 @@ impl Interp<'_> {
 
     fn pecks(&mut self, b: &Block, c: Cycle, at: &Word, hole: Vector3<f64>, lv: Levels) -> Res {
         let at_level = |v| with_axis(hole, lv.axis, v);
-        let delta = match self.cycle.q {
-            Some(q) if q > 0.0 => q * self.factor(),
-            _ => return Err(self.error(at, "G73 / G83 need a positive peck depth `Q`", "Q")),
+        let Some(delta) = lv.peck else {
+            return Err(self.error(at, "G73 / G83 need a positive peck depth `Q`", "Q"));
         };
         let clearance = self.peck_clearance();
         let mut depth = lv.r - delta;
