@@ -237,7 +237,8 @@ fn a_dwell_of_two_billion_rows_is_refused_before_planning() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("g4.ngc:3:") && stderr(&out).contains("--max-samples"));
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-    // A lower cap refuses a short plan after planning, before anything is written.
+    // A lower cap refuses a short plan (here already from its feed bound), before anything is
+    // written.
     let out = plan_text(
         dir.path(),
         "l.ngc",
@@ -250,6 +251,22 @@ fn a_dwell_of_two_billion_rows_is_refused_before_planning() {
         "{}",
         stderr(&out)
     );
+}
+
+/// A 10 µm move at F0.000000001 (mm/min) lasts 6·10⁸ s: refused before planning from its
+/// length over its feed (planning it took minutes in the search), naming its line.
+#[test]
+fn a_crawling_feed_is_refused_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "G21 G90\nG0 X0.01\nG1 X0.02 F0.000000001\nM2\n";
+    let out = plan_text(dir.path(), "f.ngc", text.as_bytes(), &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("f.ngc:3:") && err.contains("6.000000e8 s"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
 #[test]
@@ -367,7 +384,6 @@ fn full_stage_plans_at_ten_megahertz() {
 
 /// Moves far below the float spacing of the parameter and sub-nm moves.
 #[test]
-#[ignore = "needs the planner fix for tiny sections (issue 9)"]
 fn nanometre_and_smaller_moves_plan_or_are_refused_in_bounded_time() {
     let dir = tempfile::tempdir().unwrap();
     for text in [

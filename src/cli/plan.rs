@@ -170,7 +170,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     // from being planned and sampled before it is refused.
     let (toolpath, _) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
-    check_dwell_samples(&args, &toolpath, &stage)?;
+    check_sample_bound(&args, &toolpath, &stage)?;
     if let Some(h) = args.knot_spacing {
         let spans = toolpath.length() / h;
         if spans > MAX_KNOTS as f64 {
@@ -348,24 +348,42 @@ fn commit_all(mut pending: Vec<(PathBuf, Output)>) -> Result<()> {
     Ok(())
 }
 
-/// Refuses, before planning, a program whose dwells alone need more than `--max-samples`
-/// samples (`G4 P100000` is 2·10⁹ rows at 20 kHz).
-fn check_dwell_samples(args: &Args, toolpath: &Toolpath, stage: &Stage) -> Result<()> {
+/// Refuses, before planning, a program whose dwells and feeds alone need more than
+/// `--max-samples` samples: `G4 P100000` is 2·10⁹ rows at 20 kHz, and a 10 µm move at
+/// `F0.000000001` (mm/min) lasts 6·10⁸ s. Each move takes at least its length over its feed
+/// cap (the F word's, or the stage's `feed`); the bound is checked in program order, so the
+/// error names the line where it is crossed.
+fn check_sample_bound(args: &Args, toolpath: &Toolpath, stage: &Stage) -> Result<()> {
+    let stage_feed = stage.feed.unwrap_or(f64::INFINITY);
+    let mut rests = toolpath.rest_points.iter().peekable();
     let mut total_s = 0.0;
-    for rest in &toolpath.rest_points {
+    let over = |total_s: f64, line: usize, what: &str| -> Result<()> {
+        let samples = total_s * stage.sample_rate_hz;
+        if samples > args.max_samples as f64 {
+            bail!(
+                "{}:{line}: the {what} up to this line last at least {total_s:.6e} s, \
+                 {samples:.3e} samples at {} Hz: more than --max-samples {}",
+                args.program,
+                stage.sample_rate_hz,
+                args.max_samples
+            );
+        }
+        Ok(())
+    };
+    for seg in &toolpath.segments {
+        while let Some(rest) = rests.next_if(|r| r.u <= seg.u_start) {
+            if let RestKind::Dwell { seconds } = rest.kind {
+                total_s += seconds;
+                over(total_s, rest.line, "dwells and moves")?;
+            }
+        }
+        total_s += seg.curve.arc_length() / seg.meta.feed_cap.min(stage_feed);
+        over(total_s, seg.meta.line, "moves (at their feed) and dwells")?;
+    }
+    for rest in rests {
         if let RestKind::Dwell { seconds } = rest.kind {
             total_s += seconds;
-            let samples = total_s * stage.sample_rate_hz;
-            if samples > args.max_samples as f64 {
-                bail!(
-                    "{}:{}: the dwells up to this line last {total_s} s, {samples:.3e} samples \
-                     at {} Hz: more than --max-samples {}",
-                    args.program,
-                    rest.line,
-                    stage.sample_rate_hz,
-                    args.max_samples
-                );
-            }
+            over(total_s, rest.line, "dwells and moves")?;
         }
     }
     Ok(())

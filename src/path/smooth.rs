@@ -9,8 +9,9 @@
 //!
 //! The result is measured, not assumed: [`DEVIATION_SAMPLES`] points of every spline piece
 //! against the move it replaces and its neighbours, and as many points of every move against
-//! its piece (both ways: a Hausdorff distance). A run whose deviation exceeds Q is split in two
-//! at its worst piece and each half is tried again; moves that cannot be smoothed stay lines.
+//! its piece (both ways: a Hausdorff distance). In a run whose deviation exceeds Q every piece
+//! over it stays a line and the stretches between are tried again; moves that cannot be
+//! smoothed stay lines.
 
 use super::curve::{Curve, Shape};
 use super::nearest::Nearest;
