@@ -169,3 +169,33 @@ fn many_pecks_build_a_toolpath() {
         p.toolpath.segments.len()
     );
 }
+
+/// LinuxCNC runs canned cycles in exact-path mode whatever the mode in force: in G64 a
+/// series of G85 holes is lines only (no blend piece, every corner a rest), while the G1
+/// corner after the cycle is blended again. (Found by the `gcode` fuzz target: blending the
+/// 25,000 corners of `G85 L6311` took 14 s.)
+#[test]
+fn canned_cycles_are_not_blended() {
+    use nanofeed::path::{RestKind, blend::BLEND_DEGREE};
+    // (The approach is G61: the joint into a cycle follows the mode of the move before it.)
+    let src = "G21 F100 M3\nG61 G0 Z5\nG64 P0.001 G91 G85 X1 Y1 Z-1 R-2 L40\nG90 G80\n\
+               G1 X50 Y0\nG1 X50 Y10\nM2\n";
+    let p = parse_program("t.ngc", src, &ParseOptions::default()).unwrap_or_else(|d| panic!("{d}"));
+    let segs = &p.toolpath.segments;
+    let blends = |r: std::ops::Range<usize>| {
+        segs[r]
+            .iter()
+            .filter(|s| s.curve.degree() == Some(BLEND_DEGREE))
+            .count()
+    };
+    let cycle_end = segs.iter().rposition(|s| s.meta.line == 3).unwrap() + 1;
+    assert_eq!(blends(0..cycle_end), 0);
+    let corners = p
+        .toolpath
+        .rest_points
+        .iter()
+        .filter(|r| r.line == 3 && matches!(r.kind, RestKind::Corner { .. }));
+    // Per hole (G99: the clear level is R): over at R, in, out: three corners.
+    assert!(corners.count() >= 3 * 40 - 1);
+    assert_eq!(blends(cycle_end..segs.len()), 1, "the G1 corner is blended");
+}

@@ -14,12 +14,13 @@
 //! Words, as LinuxCNC checks them: a block that starts a cycle mode (a different cycle, or
 //! after G80 or another motion) must give the bottom (the drilling axis's word) and R, and
 //! P for G82 G86 G88 G89, Q for G73 G83, I J K for G87; within the same mode they are
-//! sticky. R below the bottom and L < 1 are errors; G84 needs the spindle turning clockwise
+//! sticky. The moves run in exact-path mode (G61, LinuxCNC's rule: no blending inside a
+//! cycle). R below the bottom and L < 1 are errors; G84 needs the spindle turning clockwise
 //! (M3), G86–G88 turning at all. On a stage without the drilling axis (`--extra-axes
 //! ignore|tool`) the strokes are zero-length; each hole is then an exact-stop rest point
 //! (and, with `tool`, the tool is on while Z is below the tool height).
 
-use super::codes::{Cycle, Spindle};
+use super::codes::{Cycle, PathControl, Spindle};
 use super::interp::Interp;
 use super::modal::Block;
 use super::syntax::Word;
@@ -73,7 +74,16 @@ pub(super) struct Levels {
 type Res = Result<(), Diagnostic>;
 
 impl Interp<'_> {
+    /// One cycle block. Its moves run in exact-path mode (G61) whatever the mode in force,
+    /// as LinuxCNC's cycles do: no corner of a cycle is blended.
     pub(super) fn canned_cycle(&mut self, b: &Block, c: Cycle, at: &Word) -> Res {
+        let mode = std::mem::replace(&mut self.path, PathControl::ExactPath);
+        let done = self.cycle_block(b, c, at);
+        self.path = mode;
+        done
+    }
+
+    fn cycle_block(&mut self, b: &Block, c: Cycle, at: &Word) -> Res {
         let [first, second, axis] = self.plane.axes();
         self.require_cycle_words(b, c, at, axis)?;
         self.check_spindle(c, at)?;
