@@ -199,3 +199,24 @@ fn canned_cycles_are_not_blended() {
     assert!(corners.count() >= 3 * 40 - 1);
     assert_eq!(blends(cycle_end..segs.len()), 1, "the G1 corner is blended");
 }
+
+/// Nested loops are bounded together: each of these runs 20 times, 420 in all, within a cap
+/// of 25 per loop but not of 25 in all; with a cap of 420 it runs. (Found by the `gcode` fuzz
+/// target: a mutated corpus program with two nested `do` loops ran for minutes.)
+#[test]
+fn nested_loops_count_against_one_cap() {
+    let capped = |cap: u64| ParseOptions {
+        max_loop_iterations: cap,
+        ..options()
+    };
+    let src = "#1=0\no1 while [#1 LT 20]\n#2=0\no2 while [#2 LT 20]\nG91 G1 X1 F1\n#2=[#2+1]\n\
+               o2 endwhile\n#1=[#1+1]\no1 endwhile\n";
+    let p = parse_program("t.ngc", src, &capped(420)).unwrap_or_else(|d| panic!("{d}"));
+    assert_eq!(p.toolpath.segments.len(), 400);
+    let d = parse_program("t.ngc", src, &capped(25)).unwrap_err();
+    assert!(
+        d.message.contains("ran more than 25 iterations in all"),
+        "{d}"
+    );
+    assert_eq!(d.location.line, 4, "{d}");
+}

@@ -5,8 +5,9 @@
 //! Each O-line maps to the next line to run. Forward searches for a matching line (the end of
 //! a loop, the next branch, a subroutine defined later) are cached per (line, target kinds), so
 //! a loop costs O(1) per iteration after its first and interpreting is linear in the executed
-//! blocks. A loop that runs more than `max_loop_iterations` times, and a call deeper than
-//! [`MAX_CALL_DEPTH`], are errors located at its O-word.
+//! blocks. A loop that runs more than `max_loop_iterations` times, loops that run more than
+//! that many in all (nested loops multiply: 10⁴ × 10⁴ is no endless loop but as good as one),
+//! and a call deeper than [`MAX_CALL_DEPTH`], are errors located at the loop's O-word.
 
 use super::interp::Interp;
 use super::lines::Lines;
@@ -46,6 +47,8 @@ pub(super) struct Flow {
     /// into later: LinuxCNC's "found in illegal location").
     searched: std::collections::HashSet<OName>,
     found: HashMap<(usize, u16), Option<usize>>,
+    /// Iterations of all loops so far: nested loops are bounded together, not only each.
+    total_iterations: u64,
 }
 
 type Next = Result<usize, Diagnostic>;
@@ -118,24 +121,28 @@ impl Flow {
 
     fn count_iteration(&mut self, lines: &mut Lines, interp: &Interp) -> Result<(), Diagnostic> {
         let cap = interp.opts.max_loop_iterations;
+        self.total_iterations += 1;
         if let Some(Frame::Loop {
             iterations, start, ..
         }) = self.frames.last_mut()
         {
             *iterations += 1;
-            if *iterations > cap {
-                let start = *start;
-                let line = lines.get(start)?;
-                let text = match &line.body {
-                    super::syntax::LineBody::OWord(o) => o.text,
-                    _ => "",
-                };
-                return Err(interp.error_at(
-                    text,
-                    format!("loop ran more than {cap} iterations (an endless loop?)"),
-                    "this loop",
-                ));
-            }
+            let message = if *iterations > cap {
+                format!("loop ran more than {cap} iterations (an endless loop?)")
+            } else if self.total_iterations > cap {
+                format!(
+                    "the program's loops ran more than {cap} iterations in all (nested loops \
+                     multiply: the cap bounds them together)"
+                )
+            } else {
+                return Ok(());
+            };
+            let line = lines.get(*start)?;
+            let text = match &line.body {
+                super::syntax::LineBody::OWord(o) => o.text,
+                _ => "",
+            };
+            return Err(interp.error_at(text, message, "this loop"));
         }
         Ok(())
     }
