@@ -21,6 +21,14 @@ fn end(src: &str) -> [f64; 3] {
     [e.x, e.y, e.z]
 }
 
+/// [`options`] with another loop cap.
+fn capped(cap: u64) -> ParseOptions {
+    ParseOptions {
+        max_loop_iterations: cap,
+        ..options()
+    }
+}
+
 fn error(src: &str) -> (usize, usize, String) {
     let d = parse_program("t.ngc", src, &options()).expect_err(src);
     (d.location.line, d.location.col, d.message)
@@ -88,10 +96,6 @@ G1 X#2 Y#1
 
 #[test]
 fn the_iteration_cap_is_exact() {
-    let capped = |cap: u64| ParseOptions {
-        max_loop_iterations: cap,
-        ..options()
-    };
     // A repeat of 5 runs 4 more times after its first pass.
     let src = "o1 repeat [5]\nG91 G1 X1 F1\no1 endrepeat\n";
     assert!(parse_program("t.ngc", src, &capped(4)).is_ok());
@@ -129,10 +133,6 @@ fn offsets_compose() {
 /// would generate moves without bound): at the cap it runs, one more is a located error.
 #[test]
 fn canned_cycle_pecks_and_repeats_count_against_the_loop_cap() {
-    let capped = |cap: u64| ParseOptions {
-        max_loop_iterations: cap,
-        ..options()
-    };
     // Depth 2 from R1 to Z-1 in pecks of 0.5: 4 pecks per hole, 3 holes.
     let pecks = "G21 F100 M3\nG0 Z5\nG91 G83 X1 Z-2 R-4 Q0.5 L3\n";
     let p = parse_program("t.ngc", pecks, &capped(12)).unwrap_or_else(|d| panic!("{d}"));
@@ -205,10 +205,6 @@ fn canned_cycles_are_not_blended() {
 /// target: a mutated corpus program with two nested `do` loops ran for minutes.)
 #[test]
 fn nested_loops_count_against_one_cap() {
-    let capped = |cap: u64| ParseOptions {
-        max_loop_iterations: cap,
-        ..options()
-    };
     let src = "#1=0\no1 while [#1 LT 20]\n#2=0\no2 while [#2 LT 20]\nG91 G1 X1 F1\n#2=[#2+1]\n\
                o2 endwhile\n#1=[#1+1]\no1 endwhile\n";
     let p = parse_program("t.ngc", src, &capped(420)).unwrap_or_else(|d| panic!("{d}"));
