@@ -88,8 +88,3 @@ impl<'c> Nearest<'c> {
         best.0.min((c.position(s) - q).norm())
     }
 }
-
-/// The distance from q to c over [s₀, s₁] for one query (see [`Nearest`] for many).
-pub fn distance_to(c: &Curve, s0: f64, s1: f64, q: V3) -> f64 {
-    Nearest::new(c, s0, s1).distance(q)
-}

@@ -282,7 +282,7 @@ impl Interp<'_> {
     }
 }
 
-pub(super) fn cycle_name(c: Cycle) -> &'static str {
+fn cycle_name(c: Cycle) -> &'static str {
     match c {
         Cycle::G73 => "G73",
         Cycle::G81 => "G81",
