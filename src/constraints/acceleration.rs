@@ -7,19 +7,22 @@
 
 use super::{
     Constraint, UNBOUNDED, axis_acceleration, axis_limits, intersect, linear_ddu_interval,
-    max_ratio,
+    max_ratio, reciprocals,
 };
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
 pub(crate) struct Acceleration {
     limits: [Option<f64>; 3],
+    /// 1/limit per axis.
+    inverse_limits: [Option<f64>; 3],
 }
 
 impl Acceleration {
     pub(crate) fn new(stage: &Stage) -> Self {
         Acceleration {
             limits: axis_limits(stage, 2),
+            inverse_limits: reciprocals(&axis_limits(stage, 2)),
         }
     }
 }
@@ -33,7 +36,7 @@ impl Constraint for Acceleration {
     }
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
         let a = axis_acceleration(sample, motion.0[0], motion.0[1]);
-        max_ratio(&a, &self.limits)
+        max_ratio(&a, &self.inverse_limits)
     }
     fn ddu_bounds(&self, sample: &PathSample, ud: f64) -> Option<(f64, f64)> {
         let x = ud * ud;

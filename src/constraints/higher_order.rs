@@ -10,7 +10,7 @@
 //! Orders above 2 involve derivatives of u above ü, so they have no ü interval (the
 //! time-optimal reference ignores them; the smooth planner checks them).
 
-use super::{Constraint, axis_limits, max_ratio};
+use super::{Constraint, axis_limits, max_ratio, reciprocals};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 use crate::stage::Stage;
 use nalgebra::Vector3;
@@ -18,7 +18,8 @@ use nalgebra::Vector3;
 /// The limit on one derivative order n ∈ {3, 4, 5} of every axis that limits it.
 pub struct AxisOrderLimit {
     order: usize,
-    limits: [Option<f64>; 3],
+    /// 1/limit per axis that limits this order.
+    inverse_limits: [Option<f64>; 3],
 }
 
 impl AxisOrderLimit {
@@ -32,7 +33,10 @@ impl AxisOrderLimit {
         limits
             .iter()
             .any(Option::is_some)
-            .then_some(AxisOrderLimit { order, limits })
+            .then_some(AxisOrderLimit {
+                order,
+                inverse_limits: reciprocals(&limits),
+            })
     }
 }
 
@@ -48,7 +52,10 @@ impl Constraint for AxisOrderLimit {
         self.order
     }
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
-        max_ratio(&axis_derivatives(sample, motion)[self.order], &self.limits)
+        max_ratio(
+            &axis_derivatives(sample, motion)[self.order],
+            &self.inverse_limits,
+        )
     }
     fn uses_axis_derivatives(&self) -> bool {
         true
@@ -59,6 +66,6 @@ impl Constraint for AxisOrderLimit {
         _motion: &UMotion,
         axis: &[Vector3<f64>; 6],
     ) -> f64 {
-        max_ratio(&axis[self.order], &self.limits)
+        max_ratio(&axis[self.order], &self.inverse_limits)
     }
 }

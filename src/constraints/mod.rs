@@ -102,11 +102,18 @@ pub fn axis_acceleration(sample: &PathSample, ud: f64, udd: f64) -> Vector3<f64>
     sample.d[2] * (ud * ud) + sample.d[1] * udd
 }
 
-/// max over limited axes of |value_k| / limit_k (0 when nothing is limited).
-pub(crate) fn max_ratio(values: &Vector3<f64>, limits: &[Option<f64>; 3]) -> f64 {
+/// max over limited axes of |value_k| / limit_k (0 when nothing is limited), from the
+/// reciprocals of the limits ([`reciprocals`]: a product per axis instead of a division, in
+/// the search's innermost loop).
+pub(crate) fn max_ratio(values: &Vector3<f64>, inverse_limits: &[Option<f64>; 3]) -> f64 {
     (0..3)
-        .filter_map(|k| limits[k].map(|l| values[k].abs() / l))
+        .filter_map(|k| inverse_limits[k].map(|inv| values[k].abs() * inv))
         .fold(0.0, f64::max)
+}
+
+/// 1/limit_k per axis (`None` where unlimited).
+pub(crate) fn reciprocals(limits: &[Option<f64>; 3]) -> [Option<f64>; 3] {
+    limits.map(|l| l.map(|l| 1.0 / l))
 }
 
 /// The per-axis limits of one derivative order (1 = velocity … 5 = crackle); absent axes and

@@ -3,18 +3,21 @@
 //! Order 1: it bounds u̇ only, so its ü interval is all of ℝ when u̇|P'_k| ≤ V_k on every
 //! axis, else empty.
 
-use super::{Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, max_ratio};
+use super::{Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, max_ratio, reciprocals};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
 pub(crate) struct Velocity {
     limits: [Option<f64>; 3],
+    /// 1/limit per axis.
+    inverse_limits: [Option<f64>; 3],
 }
 
 impl Velocity {
     pub(crate) fn new(stage: &Stage) -> Self {
         Velocity {
             limits: axis_limits(stage, 1),
+            inverse_limits: reciprocals(&axis_limits(stage, 1)),
         }
     }
 }
@@ -27,7 +30,7 @@ impl Constraint for Velocity {
         1
     }
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
-        max_ratio(&axis_velocity(sample, motion.ud()), &self.limits)
+        max_ratio(&axis_velocity(sample, motion.ud()), &self.inverse_limits)
     }
     /// min over limited axes of V_k / |P'_k|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {

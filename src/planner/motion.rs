@@ -13,8 +13,14 @@
 //! they are not limited, and at g = 0 exactly a term with a negative exponent is reported
 //! as 0 (documented limit: unbounded, unlimited orders are not meaningful at the rest itself).
 //!
-//! Powers are evaluated as (g^r)^j · g^(−i) with one root per sample ([`super::rest_power`])
-//! and power tables.
+//! Every term of order n has j = n and i = p₁ + p₂ + p₃ + p₄ (each d/du adds one factor g⁽ᵏ⁾
+//! and one 1/g, or raises a g⁽ᵏ⁾ to g⁽ᵏ⁺¹⁾), so with the normalised derivatives
+//! a = g'/g, b = g''/g, c = g'''/g, d = g''''/g each order is u̇ⁿ times a fixed polynomial:
+//! - u⃛ = u̇³(k₁a² + k₂b), u⁗ = u̇⁴(k₃a³ + k₄ab + k₅c),
+//! - u⁽⁵⁾ = u̇⁵(k₆a⁴ + k₇a²b + k₈b² + k₉ac + k₁₀d)
+//!
+//! with the coefficients kᵢ generated once per m: one root per sample ([`super::rest_power`]),
+//! one division and about thirty products.
 
 use super::rest_power::RestPower;
 
@@ -39,6 +45,42 @@ pub(crate) struct ChainRule {
     /// How u̇ = g^r is evaluated.
     power: RestPower,
     orders: Vec<Vec<Term>>,
+    /// Coefficient of each monomial of a = g'/g … d = g''''/g, in [`MONOMIALS`] order.
+    mono: [f64; MONOMIALS.len()],
+}
+
+/// The monomials (powers of g', g'', g''', g'''') of orders ü … u⁽⁵⁾, in the order
+/// [`ChainRule::motion`] evaluates them: ü: a; u⃛: a², b; u⁗: a³, ab, c; u⁽⁵⁾: a⁴, a²b, b², ac, d.
+const MONOMIALS: [[u8; 4]; 11] = [
+    [1, 0, 0, 0],
+    [2, 0, 0, 0],
+    [0, 1, 0, 0],
+    [3, 0, 0, 0],
+    [1, 1, 0, 0],
+    [0, 0, 1, 0],
+    [4, 0, 0, 0],
+    [2, 1, 0, 0],
+    [0, 2, 0, 0],
+    [1, 0, 1, 0],
+    [0, 0, 0, 1],
+];
+
+/// The coefficients of [`MONOMIALS`] from the generated terms (each term of order n has j = n
+/// and i = Σp, see the module doc).
+fn monomial_coefficients(orders: &[Vec<Term>]) -> [f64; MONOMIALS.len()] {
+    let mut out = [0.0; MONOMIALS.len()];
+    for (o, terms) in orders.iter().enumerate().skip(1) {
+        for t in terms {
+            debug_assert_eq!(t.j as usize, o + 1);
+            debug_assert_eq!(t.i, t.p.iter().map(|&p| p as i32).sum::<i32>());
+            let slot = MONOMIALS
+                .iter()
+                .position(|m| *m == t.p)
+                .expect("every chain-rule term of order ≤ 5 is a listed monomial");
+            out[slot] += t.coeff;
+        }
+    }
+    out
 }
 
 impl ChainRule {
@@ -57,6 +99,7 @@ impl ChainRule {
         ChainRule {
             r,
             power: RestPower::new(r),
+            mono: monomial_coefficients(&orders),
             orders,
         }
     }
@@ -78,38 +121,33 @@ impl ChainRule {
         }
         let w = self.power.of(g);
         let inv_g = 1.0 / g;
-        // Power tables instead of `powi` per term: u̇^j (j ≤ 5), g^(−i) (i ≤ 4), (g⁽ᵏ⁾)^p (p ≤ 5).
-        let w_pow = powers(w);
-        let inv_pow = powers(inv_g);
-        let d_pow: [[f64; MAX_POWER + 1]; 4] =
-            std::array::from_fn(|k| powers(gd.get(k + 1).copied().unwrap_or(0.0)));
-        for (o, terms) in self.orders.iter().enumerate().take(n) {
-            let mut sum = 0.0;
-            for t in terms {
-                let mut v = t.coeff * w_pow[t.j as usize] * inv_pow[t.i as usize];
-                for (k, &p) in t.p.iter().enumerate() {
-                    if p > 0 {
-                        v *= d_pow[k][p as usize];
-                    }
-                }
-                sum += v;
-            }
-            out[o] = sum;
+        let d = |k: usize| gd.get(k).copied().unwrap_or(0.0) * inv_g;
+        let (a, b, c, e) = (d(1), d(2), d(3), d(4));
+        let k = &self.mono;
+        let a2 = a * a;
+        out[0] = w;
+        if n < 2 {
+            return out;
         }
+        let w2 = w * w;
+        out[1] = w2 * (k[0] * a);
+        if n < 3 {
+            return out;
+        }
+        let w3 = w2 * w;
+        out[2] = w3 * (k[1] * a2 + k[2] * b);
+        if n < 4 {
+            return out;
+        }
+        let w4 = w2 * w2;
+        out[3] = w4 * (k[3] * a2 * a + k[4] * a * b + k[5] * c);
+        if n < 5 {
+            return out;
+        }
+        out[4] =
+            w4 * w * (k[6] * a2 * a2 + k[7] * a2 * b + k[8] * b * b + k[9] * a * c + k[10] * e);
         out
     }
-}
-
-/// Highest power any chain-rule term of order ≤ 5 takes of u̇, 1/g or a derivative of g.
-const MAX_POWER: usize = 5;
-
-/// [1, x, x², …, x⁵].
-fn powers(x: f64) -> [f64; MAX_POWER + 1] {
-    let mut out = [1.0; MAX_POWER + 1];
-    for k in 1..=MAX_POWER {
-        out[k] = out[k - 1] * x;
-    }
-    out
 }
 
 fn dprod(t: &Term, gd: &[f64]) -> f64 {
@@ -186,6 +224,32 @@ mod tests {
             assert_relative_eq!(m[1], 6.0 * t, epsilon = 1e-12, max_relative = 1e-12);
             assert_relative_eq!(m[2], 6.0, epsilon = 1e-10, max_relative = 1e-10);
             assert_relative_eq!(m[3], 0.0, epsilon = 1e-9);
+        }
+    }
+
+    /// The monomial form equals the sum of the generated terms c·g^(j·r − i)·Π g⁽ᵏ⁾^pₖ, for
+    /// every rest exponent m = k/(k−1) and a general one, on values of both signs.
+    #[test]
+    fn monomials_match_the_generated_terms() {
+        let gds = [
+            [0.7, 1.3, -2.1, 0.4, 5.0],
+            [1e-6, 2.0, 3.0, -4.0, 0.5],
+            [42.0, -0.01, 0.2, 9.0, -3.0],
+        ];
+        for m in [2.0, 1.5, 4.0 / 3.0, 1.25, 1.7] {
+            let cr = ChainRule::new(m);
+            for gd in gds {
+                let got = cr.motion(&gd, 5);
+                for (o, terms) in cr.orders.iter().enumerate() {
+                    let want: f64 = terms
+                        .iter()
+                        .map(|t| {
+                            t.coeff * gd[0].powf(t.j as f64 * cr.r - t.i as f64) * dprod(t, &gd)
+                        })
+                        .sum();
+                    assert_relative_eq!(got[o], want, max_relative = 1e-11, epsilon = 1e-300);
+                }
+            }
         }
     }
 

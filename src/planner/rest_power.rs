@@ -1,18 +1,33 @@
 //! u̇ = g^r for the rest exponents r = 1/m = (k − 1)/k, without `powf` where a cheaper exact
-//! route exists: r = ½ is √g, ¾ is (√√g)³, ⅔ is (∛g)², and ⅘ is g·g^(−⅕) with the inverse fifth
-//! root by Newton's iteration z ← z·(6 − g·z⁵)/5 (no division) from a bit-level first guess (the
-//! exponent divided by −5, centred: within 3.5 %; the error squares each step, 4 steps reach the rounding
-//! of f64). This is the one transcendental per constraint sample in the search (perf: `pow` was
-//! 18 % of a plan).
+//! route exists: r = ½ is √g, ¾ is (√√g)³, ⅔ is (∛g)², and ⅘ is g·g^(−⅕). The inverse fifth
+//! root splits g = 2^e·f (f ∈ [1, 2)) and e = 5q + ρ (ρ ∈ 0 … 4): g^(−⅕) = 2^(−q)·2^(−ρ/5)·f^(−⅕),
+//! the last factor from a quartic (Chebyshev interpolant on [1, 2], relative error 2.2e-5), then
+//! two Newton steps z ← z·(6 − g·z⁵)/5 (no division; the error e becomes ≈ 3e², so
+//! 2.2e-5 → 1.5e-9 → 6e-18, below the rounding of f64). This is the one transcendental per
+//! constraint sample in the search (perf: `pow` was 18 % of a plan; four Newton steps from a
+//! bit-level guess were 16 %).
 //!
 //! Preconditions: g > 0 and finite; other values (and subnormal g) go through `powf`.
 
-/// Newton steps for the inverse fifth root (relative error after each: 3.5e-2 → 4e-3 → 4e-5 →
-/// 5e-9 → ε).
-const FIFTH_ROOT_STEPS: usize = 4;
-/// The bit-level guess of g^(−1/5) is 0 … 7.3 % high (the mantissa's log₂ is linearised);
-/// this factor centres it to ±3.5 %.
-const GUESS_CENTRE: f64 = 0.9647;
+/// Newton steps for the inverse fifth root after the polynomial guess.
+const FIFTH_ROOT_STEPS: usize = 2;
+/// f^(−1/5) ≈ Σ cᵢ fⁱ on [1, 2] (the degree-4 Chebyshev interpolant, monomial coefficients;
+/// relative error at most 2.2e-5).
+const FIFTH_ROOT_POLY: [f64; 5] = [
+    1.378_285_49,
+    -0.641_219,
+    0.360_634_67,
+    -0.111_968_68,
+    0.014_245_37,
+];
+/// 2^(−ρ/5), ρ = 0 … 4.
+const FIFTH_ROOT_OF_HALF_POWERS: [f64; 5] = [
+    1.0,
+    0.870_550_563_296_123,
+    0.757_858_283_255_199,
+    0.659_753_955_386_447,
+    0.574_349_177_498_517,
+];
 /// Two exponents closer than this are the same.
 const EXPONENT_EPS: f64 = 1e-12;
 
@@ -81,11 +96,16 @@ impl RestPower {
 
 /// g^(−1/5) for a positive normal g.
 fn inverse_fifth_root(g: f64) -> f64 {
-    // The bit pattern is ≈ 2^52·(1023 + log₂ g): multiplying log₂ g by −1/5 is multiplying the
-    // offset from 1.0's pattern by −1/5.
-    let one = 1.0f64.to_bits() as i64;
-    let bits = g.to_bits() as i64;
-    let mut z = GUESS_CENTRE * f64::from_bits((one - (bits - one) / 5) as u64);
+    const MANTISSA: u64 = (1 << 52) - 1;
+    let bits = g.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let f = f64::from_bits((bits & MANTISSA) | 1.0f64.to_bits());
+    let (q, rho) = (e.div_euclid(5), e.rem_euclid(5) as usize);
+    let two_to_minus_q = f64::from_bits(((1023 - q) as u64) << 52);
+    let [c0, c1, c2, c3, c4] = FIFTH_ROOT_POLY;
+    let f2 = f * f;
+    let poly = (c0 + c1 * f) + f2 * ((c2 + c3 * f) + f2 * c4);
+    let mut z = two_to_minus_q * FIFTH_ROOT_OF_HALF_POWERS[rho] * poly;
     for _ in 0..FIFTH_ROOT_STEPS {
         let z2 = z * z;
         z *= 0.2 * (6.0 - g * (z2 * z2 * z));
@@ -110,6 +130,21 @@ mod tests {
             let p = RestPower::new(r);
             for g in gs {
                 assert_relative_eq!(p.of(g), g.powf(r), max_relative = 1e-13);
+            }
+        }
+    }
+
+    /// The inverse fifth root is exact to rounding across whole binades and every residue of
+    /// the exponent mod 5 (the polynomial guess and its Newton steps): g·z⁵ = 1 to the few ulps
+    /// of the product itself. (`powf(-0.2)` is no reference here: −0.2 is not exact in f64, and
+    /// at g = 2^±1000 that alone moves the result by 8e-15.)
+    #[test]
+    fn inverse_fifth_root_is_exact_across_binades() {
+        for e in [-1000, -7, -1, 0, 1, 2, 3, 4, 5, 700] {
+            for k in 0..2000 {
+                let g = (1.0 + k as f64 / 2000.0) * 2f64.powi(e);
+                let z = inverse_fifth_root(g);
+                assert_relative_eq!(g * z.powi(5), 1.0, max_relative = 2e-15);
             }
         }
     }
