@@ -12,6 +12,7 @@
 
 use super::joint::JointLimits;
 use super::motion::ChainRule;
+use super::rest_power::RestPower;
 use super::samples::SampleSet;
 use crate::constraints::Constraint;
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
@@ -24,6 +25,12 @@ pub(crate) struct Checker<'a> {
     /// Number of motion orders computed (u̇ … u⁽ⁿ⁾), = number of g derivatives needed.
     pub orders: usize,
     pub m: f64,
+    /// u̇ = g^(1/m) and g = u̇^m without `powf` (the search converts a knot's g for every
+    /// window trial).
+    to_speed: RestPower,
+    to_g: RestPower,
+    /// Orders of the constraints, cached (a virtual call per constraint per sample otherwise).
+    order_of: Vec<usize>,
     /// Indices of the constraints that scale with speed (order ≥ 1). Position-only limits
     /// (travel) are checked before the search and by the dense verification, not per trial.
     speed_dependent: Vec<usize>,
@@ -54,9 +61,27 @@ impl<'a> Checker<'a> {
             chain: ChainRule::new(m),
             orders: orders.clamp(1, 5),
             m,
+            to_speed: RestPower::new(1.0 / m),
+            to_g: RestPower::new(m),
+            order_of: constraints.iter().map(|c| c.order().min(5)).collect(),
             speed_dependent,
             needs_axis,
         }
+    }
+
+    /// u̇ = g^(1/m) (g ≥ 0).
+    pub(crate) fn speed_of(&self, g: f64) -> f64 {
+        self.to_speed.of(g)
+    }
+
+    /// g = u̇^m (u̇ ≥ 0).
+    pub(crate) fn g_of(&self, speed: f64) -> f64 {
+        self.to_g.of(speed)
+    }
+
+    /// How g = u̇^m is evaluated.
+    pub(crate) fn g_power(&self) -> RestPower {
+        self.to_g
     }
 
     pub(crate) fn motion(&self, gd: &[f64]) -> UMotion {
@@ -75,7 +100,7 @@ impl<'a> Checker<'a> {
         for &i in &self.speed_dependent {
             let c = &self.constraints[i];
             let u = c.utilisation_with(path, m, &axis);
-            let o = c.order().min(5);
+            let o = self.order_of[i];
             by_order[o] = if u.is_nan() {
                 f64::INFINITY
             } else {
@@ -83,6 +108,24 @@ impl<'a> Checker<'a> {
             };
         }
         by_order
+    }
+
+    /// Calls `each(constraint, utilisation)` for every constraint (travel included) at one
+    /// sample, the axis derivatives computed once for all (the dense check's per-point work).
+    pub(crate) fn each_utilisation(
+        &self,
+        path: &PathSample,
+        m: &UMotion,
+        mut each: impl FnMut(&dyn Constraint, f64),
+    ) {
+        let axis = if self.needs_axis {
+            axis_derivatives(path, m)
+        } else {
+            [path.d[0]; 6]
+        };
+        for c in self.constraints {
+            each(c.as_ref(), c.utilisation_with(path, m, &axis));
+        }
     }
 
     /// Excess max_c U_c^(1/o_c) of the speed-dependent constraints at one sample.

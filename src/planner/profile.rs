@@ -41,7 +41,7 @@ impl SplineProfile {
     }
 
     /// [g, g', …, g⁽⁴⁾] at u (inside the range) from the span's Taylor coefficients.
-    fn g_ders(&self, u: f64, nd: usize) -> [f64; ORDER] {
+    pub(crate) fn g_ders(&self, u: f64, nd: usize) -> [f64; ORDER] {
         let s = self.kv.span_of(u);
         let (u0, u1) = self.kv.span_range(s);
         let (a, x) = if u - u0 <= u1 - u {

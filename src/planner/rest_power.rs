@@ -1,5 +1,6 @@
-//! u̇ = g^r for the rest exponents r = 1/m = (k − 1)/k, without `powf` where a cheaper exact
-//! route exists: r = ½ is √g, ¾ is (√√g)³, ⅔ is (∛g)², and ⅘ is g·g^(−⅕). The inverse fifth
+//! u̇ = g^r for the rest exponents r = 1/m = (k − 1)/k, and back g = u̇^m, without `powf` where
+//! a cheaper exact route exists: r = ½ is √g, ¾ is (√√g)³, ⅔ is (∛g)², ⅘ is g·g^(−⅕), and
+//! m = 2, 3/2, 4/3, 5/4 are u̇², u̇·√u̇, u̇·∛u̇, u̇·√√u̇. The inverse fifth
 //! root splits g = 2^e·f (f ∈ [1, 2)) and e = 5q + ρ (ρ ∈ 0 … 4): g^(−⅕) = 2^(−q)·2^(−ρ/5)·f^(−⅕),
 //! the last factor from a quartic (Chebyshev interpolant on [1, 2], relative error 2.2e-5), then
 //! two Newton steps z ← z·(6 − g·z⁵)/5 (no division; the error e becomes ≈ 3e², so
@@ -42,6 +43,14 @@ pub(crate) enum RestPower {
     ThreeQuarters,
     /// r = 4/5.
     FourFifths,
+    /// r = 2 (g = u̇^m for m = 2 …).
+    Two,
+    /// r = 3/2.
+    ThreeHalves,
+    /// r = 4/3.
+    FourThirds,
+    /// r = 5/4.
+    FiveQuarters,
     /// Any other r.
     General(f64),
 }
@@ -58,6 +67,14 @@ impl RestPower {
             RestPower::ThreeQuarters
         } else if near(0.8) {
             RestPower::FourFifths
+        } else if near(2.0) {
+            RestPower::Two
+        } else if near(1.5) {
+            RestPower::ThreeHalves
+        } else if near(4.0 / 3.0) {
+            RestPower::FourThirds
+        } else if near(1.25) {
+            RestPower::FiveQuarters
         } else {
             RestPower::General(r)
         }
@@ -79,6 +96,10 @@ impl RestPower {
                 q * q * q
             }
             RestPower::FourFifths => g * inverse_fifth_root(g),
+            RestPower::Two => g * g,
+            RestPower::ThreeHalves => g * g.sqrt(),
+            RestPower::FourThirds => g * g.cbrt(),
+            RestPower::FiveQuarters => g * g.sqrt().sqrt(),
             RestPower::General(r) => g.powf(r),
         }
     }
@@ -89,6 +110,10 @@ impl RestPower {
             RestPower::TwoThirds => 2.0 / 3.0,
             RestPower::ThreeQuarters => 0.75,
             RestPower::FourFifths => 0.8,
+            RestPower::Two => 2.0,
+            RestPower::ThreeHalves => 1.5,
+            RestPower::FourThirds => 4.0 / 3.0,
+            RestPower::FiveQuarters => 1.25,
             RestPower::General(r) => r,
         }
     }
@@ -122,7 +147,7 @@ mod tests {
     /// off by |ln g|·δr, δr the rounding of 2/3 in f64, ≈ 1e-14 at g = 1e100).
     #[test]
     fn routes_match_powf() {
-        let rs = [0.5, 2.0 / 3.0, 0.75, 0.8, 0.3];
+        let rs = [0.5, 2.0 / 3.0, 0.75, 0.8, 0.3, 2.0, 1.5, 4.0 / 3.0, 1.25];
         let gs = [
             1e-300, 3.7e-200, 1e-20, 2.2e-9, 0.01, 0.5, 1.0, 7.0, 1e5, 4.4e100, 1e300,
         ];
@@ -149,17 +174,18 @@ mod tests {
         }
     }
 
-    /// The exponents of the rest exponents m = k/(k−1), k = 2 … 5, get their exact routes.
+    /// The rest exponents m = k/(k−1), k = 2 … 5, and their inverses get their exact routes.
     #[test]
     fn rest_exponents_get_their_routes() {
         let cases = [
-            (2.0, RestPower::Half),
-            (1.5, RestPower::TwoThirds),
-            (4.0 / 3.0, RestPower::ThreeQuarters),
-            (1.25, RestPower::FourFifths),
+            (2.0, RestPower::Half, RestPower::Two),
+            (1.5, RestPower::TwoThirds, RestPower::ThreeHalves),
+            (4.0 / 3.0, RestPower::ThreeQuarters, RestPower::FourThirds),
+            (1.25, RestPower::FourFifths, RestPower::FiveQuarters),
         ];
-        for (m, want) in cases {
-            assert_eq!(RestPower::new(1.0 / m), want, "m = {m}");
+        for (m, speed, back) in cases {
+            assert_eq!(RestPower::new(1.0 / m), speed, "m = {m}");
+            assert_eq!(RestPower::new(m), back, "m = {m}");
         }
     }
 

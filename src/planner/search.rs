@@ -125,9 +125,8 @@ fn single_knot(sw: &mut Sweep, p: &ScanParams, i: usize) {
     let tol = (SEARCH_REL_TOL, step0 * SEARCH_REL_TOL);
     let xmax = largest_feasible(x0, step0, tol, |x| sw.feasible_single(i, x));
     if xmax > x0 {
-        let m = sw.m();
-        let (u0, u1) = (x0.powf(1.0 / m), xmax.powf(1.0 / m));
-        let x = (u0 + p.retract * (u1 - u0)).powf(m).min(xmax);
+        let (u0, u1) = (sw.speed_of(x0), sw.speed_of(xmax));
+        let x = sw.g_of(u0 + p.retract * (u1 - u0)).min(xmax);
         let raise = if x0 > 0.0 { (xmax - x0) / x0 } else { f64::NAN };
         sw.raise(SINGLE, i, i, &[x], raise);
     } else {
@@ -159,8 +158,7 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
     if sw.known_stuck(kind, i, (lo, hi)) {
         return;
     }
-    let m = sw.m();
-    let ud0: Vec<f64> = sw.c[lo..=hi].iter().map(|g| g.powf(1.0 / m)).collect();
+    let ud0: Vec<f64> = sw.c[lo..=hi].iter().map(|&g| sw.speed_of(g)).collect();
     if ud0.iter().any(|&u| u <= 0.0) {
         return;
     }
@@ -170,12 +168,16 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
             (0.5 * std::f64::consts::PI * x).cos().powi(2)
         })
         .collect();
-    let values = |d: f64| -> Vec<f64> {
-        ud0.iter()
-            .zip(&bump)
-            .map(|(u, b)| (u * (1.0 + d * b)).powf(m))
-            .collect()
+    let to_g = sw.g_power();
+    let values = |d: f64, out: &mut Vec<f64>| {
+        out.clear();
+        out.extend(
+            ud0.iter()
+                .zip(&bump)
+                .map(|(u, b)| to_g.of(u * (1.0 + d * b))),
+        );
     };
+    let mut trial = Vec::with_capacity(ud0.len());
     // Twice the last bump found here, as for single knots (measured: 18–25 % fewer trials).
     let last = sw.last(kind, i);
     let step0 = if last.is_finite() {
@@ -184,9 +186,13 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
         WINDOW_STEP0
     };
     let tol = (WINDOW_REL_TOL, WINDOW_ABS_TOL);
-    let dmax = largest_feasible(0.0, step0, tol, |d| sw.feasible_values(lo, &values(d)));
+    let dmax = largest_feasible(0.0, step0, tol, |d| {
+        values(d, &mut trial);
+        sw.feasible_values(lo, &trial)
+    });
     if dmax > 0.0 {
-        sw.raise(kind, i, lo, &values(p.retract * dmax), dmax);
+        values(p.retract * dmax, &mut trial);
+        sw.raise(kind, i, lo, &trial, dmax);
     } else {
         sw.stuck(kind, i);
     }

@@ -11,6 +11,7 @@
 //! basis values at the quadrature nodes and a trial re-evaluates six spans in O(1).
 
 use super::bspline::{KnotVector, ORDER};
+use super::rest_power::RestPower;
 use crate::quadrature::gauss_legendre_01;
 
 /// Gauss–Legendre points per span (exact for polynomials of degree 2·NODES − 1).
@@ -28,7 +29,8 @@ pub(crate) struct SpanNodes {
 #[derive(Debug, Clone)]
 pub(crate) struct TimeQuadrature {
     spans: Vec<SpanNodes>,
-    r: f64,
+    /// u̇ = g^r, r = 1/m (the integrand is 1/u̇).
+    speed: RestPower,
 }
 
 impl TimeQuadrature {
@@ -62,7 +64,10 @@ impl TimeQuadrature {
                 SpanNodes { basis, weight }
             })
             .collect();
-        TimeQuadrature { spans, r: 1.0 / m }
+        TimeQuadrature {
+            spans,
+            speed: RestPower::new(1.0 / m),
+        }
     }
 
     /// Time to traverse span s with control points c (∞ if g ≤ 0 at a node).
@@ -75,7 +80,7 @@ impl TimeQuadrature {
             if g <= 0.0 {
                 return f64::INFINITY;
             }
-            t += w * g.powf(-self.r);
+            t += w / self.speed.of(g);
         }
         t
     }

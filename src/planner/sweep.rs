@@ -9,6 +9,7 @@
 //! outcomes, which are applied to the state in chunk order, so the result does not depend on
 //! the number of threads. A short section is one chunk: the paper's sequential sweep.
 
+use super::rest_power::RestPower;
 use super::state::{SEARCH_FEASIBLE, State};
 use rayon::prelude::*;
 
@@ -63,9 +64,19 @@ impl<'s, 'a> Sweep<'s, 'a> {
         }
     }
 
-    /// The rest exponent m (g = u̇^m).
-    pub(crate) fn m(&self) -> f64 {
-        self.st.chk.m
+    /// u̇ = g^(1/m).
+    pub(crate) fn speed_of(&self, g: f64) -> f64 {
+        self.st.chk.speed_of(g)
+    }
+
+    /// g = u̇^m.
+    pub(crate) fn g_of(&self, speed: f64) -> f64 {
+        self.st.chk.g_of(speed)
+    }
+
+    /// How g = u̇^m is evaluated (a copy, for closures that also borrow the sweep).
+    pub(crate) fn g_power(&self) -> RestPower {
+        self.st.chk.g_power()
     }
 
     /// The relative raise search `kind` found at `centre` last time (NaN: none yet).

@@ -9,6 +9,7 @@
 //! their most conservative scaling). A profile that still fails is an error, never emitted.
 
 use super::feasibility::order_excess;
+use super::profile::SplineProfile;
 use super::repair::{lower, repair_tapered};
 use super::state::{SEARCH_MARGIN, State, violates};
 use crate::path::Toolpath;
@@ -56,11 +57,13 @@ pub(crate) fn violations(
     let mut out = Vec::new();
     let step_min =
         ((b - a) * MIN_STEP_REL).max(MIN_STEP_ULPS * f64::EPSILON * a.abs().max(b.abs()));
+    // The emitted form of the profile (per-span Taylor coefficients): cheaper per point than
+    // the B-spline basis, and what the setpoints are computed from.
+    let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
     let check = |u: f64, path: &crate::kinematics::PathSample, out: &mut Vec<Violation>| {
-        let gd = st.kv.eval(&st.c, u, chk.orders);
+        let gd = profile.g_ders(u.clamp(a, b), chk.orders);
         let m = chk.motion(&gd);
-        for c in chk.constraints {
-            let x = c.utilisation(path, &m);
+        chk.each_utilisation(path, &m, |c, x| {
             if violates(x) {
                 let mut by_order = [0.0; 6];
                 by_order[c.order().clamp(1, 5)] = x;
@@ -75,8 +78,8 @@ pub(crate) fn violations(
                     constraint: c.name(),
                 });
             }
-        }
-        gd[0].max(0.0).powf(1.0 / chk.m)
+        });
+        m.ud()
     };
     // The march restarts at the start of every chunk of spans, so long sections are checked
     // in parallel (the chunks do not depend on the number of threads).
