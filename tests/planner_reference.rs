@@ -22,6 +22,25 @@ fn heuristic_is_above_the_reference_on_a_circle() {
     assert!(!p.reference.is_empty());
 }
 
+/// Without recording, the plan keeps neither the reference curve nor the scans' knot speeds
+/// (memory proportional to the knots), and its times are those of the recorded plan.
+#[test]
+fn reference_curve_is_kept_only_for_recordings() {
+    let tp = circle(v3(50.0, 50.0), 30.0, 8);
+    let st = stage([Some(3000.0), Some(2.0e5), None, None, None], 20_000.0);
+    let recorded = plan(&tp, &st, &PlannerOptions::default()).expect("plan");
+    let options = PlannerOptions {
+        record_scans: false,
+        ..PlannerOptions::default()
+    };
+    let bare = plan(&tp, &st, &options).expect("plan");
+    assert!(bare.reference.is_empty());
+    assert!(bare.scans.iter().all(|s| s.knot_ud.is_empty()));
+    assert!(recorded.scans.iter().any(|s| !s.knot_ud.is_empty()));
+    assert_eq!(bare.duration_s, recorded.duration_s);
+    assert_eq!(bare.optimal_s, recorded.optimal_s);
+}
+
 #[test]
 fn optimal_kind_returns_the_reference() {
     let (len, v, a) = (100.0, 3000.0, 2.0e5);

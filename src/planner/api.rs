@@ -57,8 +57,9 @@ pub struct PlannerOptions {
     /// (`planner::neighbour`); off: every section from zero.
     pub neighbour_start: bool,
     /// Keep every scan's knot speeds ([`ScanRecord::knot_ud`], for the Rerun recording's scan
-    /// history); off, they are empty and memory stays proportional to the knots, not to
-    /// knots × scans (20,000 G1 moves: 1.9 GB with them).
+    /// history) and the reference curve ([`Plan::reference`]); off, they are empty and memory
+    /// stays proportional to the knots, not to knots × scans (20,000 G1 moves: 1.9 GB with
+    /// them).
     pub record_scans: bool,
     /// Grid step of the reference in u (default: `reference::default_grid_step` / 10).
     pub reference_step_u: Option<f64>,
@@ -146,7 +147,7 @@ pub struct Plan {
     pub knots: Vec<(f64, f64)>,
     /// The planned duration after each scan.
     pub scans: Vec<ScanRecord>,
-    /// (u, u̇) of the optimum.
+    /// (u, u̇) of the optimum (empty unless [`PlannerOptions::record_scans`]).
     pub reference: Vec<(f64, f64)>,
     /// Repairs applied after the search, described.
     pub repairs: Vec<String>,

@@ -17,8 +17,10 @@ use crate::trajectory::{Profile, Section};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// The time-optimal reference of one section: (duration, curve (u, u̇), profile).
-pub(crate) type ReferenceResult = (f64, Vec<(f64, f64)>, Box<dyn Profile>);
+/// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
+/// is kept only when it is the plan (`PlannerKind::Optimal`): on a 20,000-move program the
+/// profiles alone were 200 MB.
+pub(crate) type ReferenceResult = (f64, Vec<(f64, f64)>, Option<Box<dyn Profile>>);
 /// Computes the reference for (toolpath, section, constraints, grid step).
 pub(crate) type ReferenceFn =
     dyn Fn(&Toolpath, (f64, f64), &[Box<dyn Constraint>], f64) -> ReferenceResult + Send + Sync;
@@ -104,7 +106,11 @@ fn optimal_reference(
     step_u: f64,
 ) -> ReferenceResult {
     let r = reference::optimal(toolpath, section, constraints, step_u);
-    (r.duration_s(), r.curve().to_vec(), reference::boxed(r))
+    (
+        r.duration_s(),
+        r.curve().to_vec(),
+        Some(reference::boxed(r)),
+    )
 }
 
 fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
@@ -278,7 +284,9 @@ pub fn plan_with(
                 let step = options
                     .reference_step_u
                     .unwrap_or_else(|| reference_step(toolpath, (a, b), ctx.ramp_length));
-                f(toolpath, (a, b), &ctx.constraints, step)
+                let (t, curve, profile) = f(toolpath, (a, b), &ctx.constraints, step);
+                let keep = options.kind == PlannerKind::Optimal;
+                (t, curve, profile.filter(|_| keep))
             })
         })
         .collect();
@@ -328,7 +336,14 @@ pub fn plan_with(
     } else {
         Vec::new()
     };
-    let mut plan = assemble(toolpath, &sections, outcomes, reference, m, started)?;
+    let mut plan = assemble(
+        toolpath,
+        &sections,
+        outcomes,
+        reference,
+        (m, options.record_scans),
+        started,
+    )?;
     plan.phases.reference_s = reference_s;
     plan.phases.search_s = plan.planning_s - reference_s;
     Ok(plan)
@@ -367,7 +382,7 @@ fn assemble(
     sections: &[(f64, f64)],
     outcomes: Vec<SectionOutcome>,
     reference: Vec<Option<ReferenceResult>>,
-    m: f64,
+    (m, keep_curve): (f64, bool),
     started: Instant,
 ) -> Result<Plan, PlanError> {
     let optimal_moves: f64 = reference
@@ -403,14 +418,16 @@ fn assemble(
             knots.extend(o.knots.iter().copied());
             repairs.extend(o.repairs.iter().map(|s| format!("section {k}: {s}")));
             timeline.push(Section::Move(Box::new(SplineProfile::new(o.kv, o.c, m))));
-            if let Some(r) = r {
+            if let Some(r) = r.filter(|_| keep_curve) {
                 ref_curve.extend(r.1);
             }
         } else {
             let r = r.expect("optimal needs the reference");
             moves_s += r.0;
             ref_curve.extend(r.1.iter().copied());
-            timeline.push(Section::Move(r.2));
+            timeline.push(Section::Move(
+                r.2.expect("the optimal plan keeps its profiles"),
+            ));
         }
     }
     holds_at(toolpath, &mut consumed, f64::INFINITY, &mut timeline);

@@ -296,7 +296,7 @@ pub(crate) fn context_with_reference(stage: &Stage) -> nanofeed::planner::PlanCo
             (
                 t,
                 curve,
-                Box::new(CurveProfile(sec)) as Box<dyn nanofeed::trajectory::Profile>,
+                Some(Box::new(CurveProfile(sec)) as Box<dyn nanofeed::trajectory::Profile>),
             )
         },
     ));
