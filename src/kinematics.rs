@@ -7,7 +7,8 @@
 //! - s = P⁗u̇⁴ + 6P'''u̇²ü + P''(3ü² + 4u̇u⃛) + P'u⁗
 //! - c = P⁽⁵⁾u̇⁵ + 10P⁗u̇³ü + P'''(15u̇ü² + 10u̇²u⃛) + P''(10üu⃛ + 5u̇u⁗) + P'u⁽⁵⁾
 //!
-//! Cubic toolpaths have P⁗ = P⁽⁵⁾ = 0; the formulas keep them for generality.
+//! Cubic toolpaths have P⁗ = P⁽⁵⁾ = 0 and lines also P'' = P''' = 0; those terms are skipped
+//! there (exact arcs have all five).
 
 use nalgebra::Vector3;
 
@@ -37,22 +38,29 @@ impl UMotion {
     }
 }
 
-/// Axis derivatives `[x, v, a, j, s, c]` (position up to crackle) at a sample.
+/// Axis derivatives `[x, v, a, j, s, c]` (position up to crackle) at a sample. The terms of
+/// path derivatives that are zero are skipped (lines have P'' = P''' = 0, cubic pieces
+/// P⁗ = P⁽⁵⁾ = 0): the search evaluates this at every sample of every trial.
 pub fn axis_derivatives(s: &PathSample, m: &UMotion) -> [Vector3<f64>; 6] {
     let [p0, p1, p2, p3, p4, p5] = s.d;
     let [u1, u2, u3, u4, u5] = m.0;
+    let zero = Vector3::zeros();
+    let higher = p4 != zero || p5 != zero;
+    if !higher && p2 == zero && p3 == zero {
+        return [p0, p1 * u1, p1 * u2, p1 * u3, p1 * u4, p1 * u5];
+    }
     let v = p1 * u1;
     let a = p2 * (u1 * u1) + p1 * u2;
     let j = p3 * (u1 * u1 * u1) + p2 * (3.0 * u1 * u2) + p1 * u3;
-    let snap = p4 * u1.powi(4)
-        + p3 * (6.0 * u1 * u1 * u2)
-        + p2 * (3.0 * u2 * u2 + 4.0 * u1 * u3)
-        + p1 * u4;
-    let crackle = p5 * u1.powi(5)
-        + p4 * (10.0 * u1.powi(3) * u2)
-        + p3 * (15.0 * u1 * u2 * u2 + 10.0 * u1 * u1 * u3)
+    let mut snap = p3 * (6.0 * u1 * u1 * u2) + p2 * (3.0 * u2 * u2 + 4.0 * u1 * u3) + p1 * u4;
+    let mut crackle = p3 * (15.0 * u1 * u2 * u2 + 10.0 * u1 * u1 * u3)
         + p2 * (10.0 * u2 * u3 + 5.0 * u1 * u4)
         + p1 * u5;
+    if higher {
+        let u1_3 = u1 * u1 * u1;
+        snap += p4 * (u1_3 * u1);
+        crackle += p5 * (u1_3 * u1 * u1) + p4 * (10.0 * u1_3 * u2);
+    }
     [p0, v, a, j, snap, crackle]
 }
 
@@ -95,6 +103,63 @@ mod tests {
                 assert_relative_eq!(got[1][k], fd1[k], epsilon = 1e-5, max_relative = 1e-5);
                 assert_relative_eq!(got[2][k], fd2[k], epsilon = 1e-4, max_relative = 1e-4);
                 assert_relative_eq!(got[3][k], fd3[k], epsilon = 1e-3, max_relative = 1e-3);
+            }
+        }
+    }
+
+    /// The full Faà di Bruno sums, term by term (the reference for the shortcuts).
+    fn full(s: &PathSample, m: &UMotion) -> [Vector3<f64>; 6] {
+        let [p0, p1, p2, p3, p4, p5] = s.d;
+        let [u1, u2, u3, u4, u5] = m.0;
+        [
+            p0,
+            p1 * u1,
+            p2 * u1.powi(2) + p1 * u2,
+            p3 * u1.powi(3) + p2 * (3.0 * u1 * u2) + p1 * u3,
+            p4 * u1.powi(4)
+                + p3 * (6.0 * u1 * u1 * u2)
+                + p2 * (3.0 * u2 * u2 + 4.0 * u1 * u3)
+                + p1 * u4,
+            p5 * u1.powi(5)
+                + p4 * (10.0 * u1.powi(3) * u2)
+                + p3 * (15.0 * u1 * u2 * u2 + 10.0 * u1 * u1 * u3)
+                + p2 * (10.0 * u2 * u3 + 5.0 * u1 * u4)
+                + p1 * u5,
+        ]
+    }
+
+    /// Lines (P'' … P⁽⁵⁾ = 0), cubic pieces (P⁗ = P⁽⁵⁾ = 0), a piece with only P⁽⁵⁾ and a
+    /// general one: the skipped terms change nothing.
+    #[test]
+    fn skipped_terms_are_exact() {
+        let v = |a: f64, b: f64, c: f64| Vector3::new(a, b, c);
+        let zero = Vector3::zeros();
+        let general = [
+            v(1.0, 2.0, 3.0),
+            v(0.6, -0.8, 0.0),
+            v(3.0, -1.0, 2.0),
+            v(-7.0, 0.5, 1.0),
+            v(11.0, 4.0, -2.0),
+            v(-5.0, 9.0, 0.3),
+        ];
+        let shapes = [
+            [general[0], general[1], zero, zero, zero, zero],
+            [general[0], general[1], general[2], general[3], zero, zero],
+            [general[0], general[1], zero, zero, zero, general[5]],
+            general,
+        ];
+        let m = UMotion([2.5, -40.0, 3e3, -2e5, 7e6]);
+        for d in shapes {
+            let s = PathSample {
+                u: 0.3,
+                d,
+                feed_cap: f64::INFINITY,
+            };
+            let (got, want) = (axis_derivatives(&s, &m), full(&s, &m));
+            for o in 0..6 {
+                for k in 0..3 {
+                    assert_relative_eq!(got[o][k], want[o][k], max_relative = 1e-14);
+                }
             }
         }
     }

@@ -31,9 +31,11 @@ impl Constraint for Feed {
         1
     }
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
-        let speed = sample.d[1].norm() * motion.ud().abs();
         let cap = self.cap(sample);
-        if cap.is_infinite() { 0.0 } else { speed / cap }
+        if cap.is_infinite() {
+            return 0.0;
+        }
+        sample.d[1].norm() * motion.ud().abs() / cap
     }
     /// cap / |P'|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {

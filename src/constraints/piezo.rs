@@ -50,8 +50,8 @@ impl Constraint for PiezoForce {
                 return f64::INFINITY;
             }
             let f = p.required_force_n(x, v[k], a[k], self.metres_per_unit);
-            let half = 0.5 * f_max;
-            worst = worst.max((f - half).abs() / half);
+            // |F − F_max/2| / (F_max/2), one division
+            worst = worst.max((2.0 * f - f_max).abs() / f_max);
         }
         worst
     }

@@ -2,24 +2,28 @@
 //! a cheaper exact route exists: r = ½ is √g, ¾ is (√√g)³, ⅔ is (∛g)², ⅘ is g·g^(−⅕), and
 //! m = 2, 3/2, 4/3, 5/4 are u̇², u̇·√u̇, u̇·∛u̇, u̇·√√u̇. The inverse fifth
 //! root splits g = 2^e·f (f ∈ [1, 2)) and e = 5q + ρ (ρ ∈ 0 … 4): g^(−⅕) = 2^(−q)·2^(−ρ/5)·f^(−⅕),
-//! the last factor from a quartic (Chebyshev interpolant on [1, 2], relative error 2.2e-5), then
-//! two Newton steps z ← z·(6 − g·z⁵)/5 (no division; the error e becomes ≈ 3e², so
-//! 2.2e-5 → 1.5e-9 → 6e-18, below the rounding of f64). This is the one transcendental per
-//! constraint sample in the search (perf: `pow` was 18 % of a plan; four Newton steps from a
-//! bit-level guess were 16 %).
+//! the last factor from a degree-9 polynomial in f − 1.5 (Chebyshev interpolant, relative error
+//! 2e-9, evaluated by Estrin's scheme: four dependent steps, not nine), then one Newton step
+//! z ← z·(6 − g·z⁵)/5 (no division; the error e becomes ≈ 3e², 2e-9 → 1.1e-17, below the
+//! rounding of f64). This is the one transcendental per constraint sample in the search (perf:
+//! `pow` was 18 % of a plan; four Newton steps from a bit-level guess 16 %, two after a quartic
+//! 15–18 %).
 //!
 //! Preconditions: g > 0 and finite; other values (and subnormal g) go through `powf`.
 
-/// Newton steps for the inverse fifth root after the polynomial guess.
-const FIFTH_ROOT_STEPS: usize = 2;
-/// f^(−1/5) ≈ Σ cᵢ fⁱ on [1, 2] (the degree-4 Chebyshev interpolant, monomial coefficients;
-/// relative error at most 2.2e-5).
-const FIFTH_ROOT_POLY: [f64; 5] = [
-    1.378_285_49,
-    -0.641_219,
-    0.360_634_67,
-    -0.111_968_68,
-    0.014_245_37,
+/// f^(−1/5) ≈ Σ cᵢ (f − 1.5)ⁱ on [1, 2] (the degree-9 Chebyshev interpolant in monomial
+/// form; relative error at most 2e-9).
+const FIFTH_ROOT_POLY: [f64; 10] = [
+    0.922_107_912_823_562_7,
+    -0.122_947_722_362_893_8,
+    0.049_178_820_764_421,
+    -0.024_042_943_914_278_19,
+    0.012_831_476_135_818_32,
+    -0.007_186_135_338_003_387,
+    0.004_056_048_443_476_358_5,
+    -0.002_392_275_831_698_498_4,
+    0.001_873_697_829_432_785_6,
+    -0.001_142_955_916_293_431,
 ];
 /// 2^(−ρ/5), ρ = 0 … 4.
 const FIFTH_ROOT_OF_HALF_POWERS: [f64; 5] = [
@@ -127,15 +131,16 @@ fn inverse_fifth_root(g: f64) -> f64 {
     let f = f64::from_bits((bits & MANTISSA) | 1.0f64.to_bits());
     let (q, rho) = (e.div_euclid(5), e.rem_euclid(5) as usize);
     let two_to_minus_q = f64::from_bits(((1023 - q) as u64) << 52);
-    let [c0, c1, c2, c3, c4] = FIFTH_ROOT_POLY;
-    let f2 = f * f;
-    let poly = (c0 + c1 * f) + f2 * ((c2 + c3 * f) + f2 * c4);
-    let mut z = two_to_minus_q * FIFTH_ROOT_OF_HALF_POWERS[rho] * poly;
-    for _ in 0..FIFTH_ROOT_STEPS {
-        let z2 = z * z;
-        z *= 0.2 * (6.0 - g * (z2 * z2 * z));
-    }
-    z
+    let [c0, c1, c2, c3, c4, c5, c6, c7, c8, c9] = FIFTH_ROOT_POLY;
+    let t = f - 1.5;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let low = (c0 + c1 * t) + t2 * (c2 + c3 * t);
+    let mid = (c4 + c5 * t) + t2 * (c6 + c7 * t);
+    let poly = low + t4 * (mid + t4 * (c8 + c9 * t));
+    let z = two_to_minus_q * FIFTH_ROOT_OF_HALF_POWERS[rho] * poly;
+    let z2 = z * z;
+    z * (0.2 * (6.0 - g * (z2 * z2 * z)))
 }
 
 #[cfg(test)]
