@@ -19,7 +19,7 @@
 
 pub mod api;
 pub mod bspline;
-pub mod feasibility;
+mod feasibility;
 pub mod joint;
 pub mod knots;
 pub mod level;

@@ -108,6 +108,7 @@ fn single_knot(sw: &mut Sweep, p: &ScanParams, i: usize) {
     if sw.known_stuck(SINGLE, i, (i, i)) {
         return;
     }
+    sw.begin(SINGLE, i);
     let x0 = sw.c[i];
     let step0 = if x0 > 0.0 {
         // Twice the knot's last raise: a converging knot's raises shrink scan by scan, and
@@ -158,6 +159,7 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
     if sw.known_stuck(kind, i, (lo, hi)) {
         return;
     }
+    sw.begin(kind, i);
     let ud0: Vec<f64> = sw.c[lo..=hi].iter().map(|&g| sw.speed_of(g)).collect();
     if ud0.iter().any(|&u| u <= 0.0) {
         return;

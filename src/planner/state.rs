@@ -45,6 +45,11 @@ pub(crate) struct State<'a> {
     /// Per search kind and centre, the relative raise its last search found (NaN: none yet;
     /// the first step of its next search).
     last_found: Vec<Vec<f64>>,
+    /// Per search kind and centre, the sample that failed that search's last trial
+    /// (`usize::MAX`: none). Only the order in which a trial checks its samples depends on it,
+    /// never the answer: a search's failing trials mostly fail at the sample that failed its
+    /// previous trials, scan after scan.
+    culprits: Vec<Vec<usize>>,
 }
 
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
@@ -83,6 +88,7 @@ impl<'a> State<'a> {
             changed: vec![1; n],
             failed: vec![vec![0; n]; SEARCH_KINDS],
             last_found: vec![vec![f64::NAN; n]; SEARCH_KINDS],
+            culprits: vec![vec![usize::MAX; n]; SEARCH_KINDS],
         }
     }
 
@@ -199,6 +205,16 @@ impl<'a> State<'a> {
         let a = lo.saturating_sub(reach);
         let b = (hi + reach).min(self.c.len() - 1);
         self.changed[a..=b].iter().all(|&t| t <= stamp)
+    }
+
+    /// The sample that failed the last trial of search `kind` at `centre` (a hint).
+    pub(crate) fn culprit(&self, kind: usize, centre: usize) -> usize {
+        self.culprits[kind][centre]
+    }
+
+    /// Remembers the sample that failed the last trial of search `kind` at `centre`.
+    pub(crate) fn set_culprit(&mut self, kind: usize, centre: usize, sample: usize) {
+        self.culprits[kind][centre] = sample;
     }
 
     /// Records that search `kind` at `centre` found no raise with the current controls.

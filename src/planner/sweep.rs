@@ -32,10 +32,12 @@ enum Outcome {
         values: Vec<f64>,
         /// The raise found (relative), remembered for the next search's first step.
         found: f64,
+        culprit: usize,
     },
     Stuck {
         kind: usize,
         centre: usize,
+        culprit: usize,
     },
 }
 
@@ -48,7 +50,8 @@ pub(crate) struct Sweep<'s, 'a> {
     touched: Vec<bool>,
     log: Vec<Outcome>,
     trials: usize,
-    /// The sample that failed the last trial of the current search (checked first).
+    /// The sample that failed the last trial of the current search (checked first; starts
+    /// from the one that failed this search last time, [`State::culprit`]).
     culprit: usize,
 }
 
@@ -93,6 +96,12 @@ impl<'s, 'a> Sweep<'s, 'a> {
         self.st.known_stuck(kind, centre, (lo, hi)) && !self.touched[a..=b].iter().any(|&t| t)
     }
 
+    /// Starts search `kind` at `centre`: its trials check first the sample that failed its
+    /// last trial in an earlier scan.
+    pub(crate) fn begin(&mut self, kind: usize, centre: usize) {
+        self.culprit = self.st.culprit(kind, centre);
+    }
+
     /// Is control i at value x feasible (one trial)?
     pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
         self.trials += 1;
@@ -134,12 +143,17 @@ impl<'s, 'a> Sweep<'s, 'a> {
             lo,
             values: values.to_vec(),
             found,
+            culprit: self.culprit,
         });
     }
 
     /// Records a search that found no raise.
     pub(crate) fn stuck(&mut self, kind: usize, centre: usize) {
-        self.log.push(Outcome::Stuck { kind, centre });
+        self.log.push(Outcome::Stuck {
+            kind,
+            centre,
+            culprit: self.culprit,
+        });
     }
 }
 
@@ -205,12 +219,19 @@ fn apply(st: &mut State, log: Vec<Outcome>) {
                 lo,
                 values,
                 found,
+                culprit,
             } => {
                 st.set_last_found(kind, centre, found);
+                st.set_culprit(kind, centre, culprit);
                 st.assign(lo, &values);
             }
-            Outcome::Stuck { kind, centre } => {
+            Outcome::Stuck {
+                kind,
+                centre,
+                culprit,
+            } => {
                 st.set_last_found(kind, centre, 0.0);
+                st.set_culprit(kind, centre, culprit);
                 st.mark_stuck(kind, centre);
             }
         }
