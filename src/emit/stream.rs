@@ -1,6 +1,6 @@
-//! The emission loop: sample the trajectory at the period, compute each row, hand it to the
-//! sink. Memory is O(1) in the number of samples (the sinks buffer 64 KiB); statistics for
-//! the summary are gathered on the way.
+//! The emission loop: sample the trajectory at the period (in parallel batches), compute each
+//! row, hand it to the sink in order. Memory is O(1) in the number of samples (one batch, and
+//! the sinks buffer 64 KiB); statistics for the summary are gathered on the way.
 
 use super::RowSink;
 use super::columns::{Column, SampleState};
@@ -9,6 +9,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows between two progress callbacks.
 const PROGRESS_EVERY: u64 = 1 << 16;
+/// Rows sampled per parallel batch (`Trajectory::sample_batch`; memory stays O(1) in the
+/// number of samples: a few MB per batch).
+const ROWS_PER_BATCH: u64 = 16 * crate::trajectory::SAMPLE_RUN;
 
 /// Why emission stopped; no partial file is left behind by the CLI's atomic output.
 #[derive(Debug, thiserror::Error)]
@@ -67,16 +70,26 @@ pub fn emit(
     sink.header(columns, period_s, total)?;
     let mut row = vec![0.0; columns.len()];
     let mut stats = Stats::new(period_s);
-    for (k, (t, u, motion)) in trajectory.samples(period_s).enumerate() {
+    let mut done = 0u64;
+    while done < total {
         if cancel.load(Ordering::Relaxed) {
             return Err(EmitError::Interrupted);
         }
-        let state = SampleState::at(toolpath, t, u, &motion);
-        state.fill(columns, &mut row);
-        sink.row(&row)?;
-        stats.add(&state);
-        if (k as u64 + 1).is_multiple_of(PROGRESS_EVERY) {
-            progress(k as u64 + 1, total);
+        let end = (done + ROWS_PER_BATCH).min(total);
+        let states = trajectory.sample_batch(period_s, done..end, |t, u, motion| {
+            SampleState::at(toolpath, t, u, motion)
+        });
+        for state in &states {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(EmitError::Interrupted);
+            }
+            state.fill(columns, &mut row);
+            sink.row(&row)?;
+            stats.add(state);
+            done += 1;
+            if done.is_multiple_of(PROGRESS_EVERY) {
+                progress(done, total);
+            }
         }
     }
     sink.finish()?;

@@ -16,7 +16,6 @@
 use crate::check::input::{Row, RowSource};
 use crate::check::report::Quantity;
 use crate::check::{self, CheckError, CheckReport};
-use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 use crate::stage::Stage;
 use crate::trajectory::{Section, Trajectory, TrajectoryError};
@@ -251,8 +250,12 @@ fn check_samples(
     stage: &Stage,
 ) -> Result<CheckReport, CheckError> {
     let mut rows = TrajectoryRows {
-        samples: Box::new(trajectory.samples(stage.period_s())),
+        trajectory,
         toolpath,
+        period_s: stage.period_s(),
+        total: trajectory.sample_count(stage.period_s()),
+        next: 0,
+        batch: Vec::new().into_iter(),
     };
     check::check("planned trajectory", &mut rows, stage, None)
 }
@@ -290,17 +293,34 @@ fn excesses(report: &CheckReport, max_order: usize) -> Result<Vec<Excess>, Servo
 }
 
 /// The emitter's samples as rows for the checker: positions x = P(u(t)) at t = k·T.
+/// The trajectory's servo samples as check rows, computed [`ROWS_PER_BATCH`] at a time in
+/// parallel (`Trajectory::sample_batch`: the same samples the emitter writes).
 struct TrajectoryRows<'a> {
-    samples: Box<dyn Iterator<Item = (f64, f64, UMotion)> + 'a>,
+    trajectory: &'a Trajectory,
     toolpath: &'a Toolpath,
+    period_s: f64,
+    total: u64,
+    next: u64,
+    batch: std::vec::IntoIter<Row>,
 }
+
+/// Rows sampled per parallel batch (a few MB).
+const ROWS_PER_BATCH: u64 = 16 * crate::trajectory::SAMPLE_RUN;
 
 impl RowSource for TrajectoryRows<'_> {
     fn next_row(&mut self) -> Result<Option<Row>, CheckError> {
-        Ok(self.samples.next().map(|(t, u, _)| Row {
-            t,
-            x: self.toolpath.position(u).into(),
-        }))
+        if self.batch.len() == 0 && self.next < self.total {
+            let end = (self.next + ROWS_PER_BATCH).min(self.total);
+            let rows = self
+                .trajectory
+                .sample_batch(self.period_s, self.next..end, |t, u, _| Row {
+                    t,
+                    x: self.toolpath.position(u).into(),
+                });
+            self.next = end;
+            self.batch = rows.into_iter();
+        }
+        Ok(self.batch.next())
     }
     fn format(&self) -> &'static str {
         "trajectory"

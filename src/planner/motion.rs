@@ -41,10 +41,11 @@ struct Term {
 /// Precomputed chain-rule terms for one rest exponent m.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct ChainRule {
-    r: f64,
     /// How u̇ = g^r is evaluated.
     power: RestPower,
-    orders: Vec<Vec<Term>>,
+    /// The terms that stay finite and non-zero at g = 0 (exponent j·r − i = 0), with their
+    /// order index: what the motion is exactly at a rest point (one term for m = k/(k−1)).
+    at_rest: Vec<(usize, Term)>,
     /// Coefficient of each monomial of a = g'/g … d = g''''/g, in [`MONOMIALS`] order.
     mono: [f64; MONOMIALS.len()],
 }
@@ -86,21 +87,17 @@ fn monomial_coefficients(orders: &[Vec<Term>]) -> [f64; MONOMIALS.len()] {
 impl ChainRule {
     pub(crate) fn new(m: f64) -> Self {
         let r = 1.0 / m;
-        let mut orders = vec![vec![Term {
-            coeff: 1.0,
-            j: 1,
-            i: 0,
-            p: [0; 4],
-        }]];
-        for _ in 1..5 {
-            let next = differentiate(orders.last().expect("non-empty"), r);
-            orders.push(next);
-        }
+        let orders = generated_terms(r);
+        let at_rest = orders
+            .iter()
+            .enumerate()
+            .flat_map(|(o, terms)| terms.iter().map(move |t| (o, *t)))
+            .filter(|(_, t)| (t.j as f64 * r - t.i as f64).abs() < EXPONENT_EPS)
+            .collect();
         ChainRule {
-            r,
             power: RestPower::new(r),
             mono: monomial_coefficients(&orders),
-            orders,
+            at_rest,
         }
     }
 
@@ -110,12 +107,8 @@ impl ChainRule {
         let g = gd[0].max(0.0);
         let mut out = [0.0; 5];
         if g <= 0.0 {
-            for (o, terms) in self.orders.iter().enumerate().take(n) {
-                out[o] = terms
-                    .iter()
-                    .filter(|t| (t.j as f64 * self.r - t.i as f64).abs() < EXPONENT_EPS)
-                    .map(|t| t.coeff * dprod(t, gd))
-                    .sum();
+            for (o, t) in self.at_rest.iter().filter(|(o, _)| *o < n) {
+                out[*o] += t.coeff * dprod(t, gd);
             }
             return out;
         }
@@ -158,6 +151,21 @@ fn dprod(t: &Term, gd: &[f64]) -> f64 {
         }
     }
     v
+}
+
+/// The terms of u̇ … u⁽⁵⁾ for r = 1/m.
+fn generated_terms(r: f64) -> Vec<Vec<Term>> {
+    let mut orders = vec![vec![Term {
+        coeff: 1.0,
+        j: 1,
+        i: 0,
+        p: [0; 4],
+    }]];
+    for _ in 1..5 {
+        let next = differentiate(orders.last().expect("non-empty"), r);
+        orders.push(next);
+    }
+    orders
 }
 
 /// d/dt of a sum of terms = g^r · d/du.
@@ -240,12 +248,10 @@ mod tests {
             let cr = ChainRule::new(m);
             for gd in gds {
                 let got = cr.motion(&gd, 5);
-                for (o, terms) in cr.orders.iter().enumerate() {
+                for (o, terms) in generated_terms(1.0 / m).iter().enumerate() {
                     let want: f64 = terms
                         .iter()
-                        .map(|t| {
-                            t.coeff * gd[0].powf(t.j as f64 * cr.r - t.i as f64) * dprod(t, &gd)
-                        })
+                        .map(|t| t.coeff * gd[0].powf(t.j as f64 / m - t.i as f64) * dprod(t, &gd))
                         .sum();
                     assert_relative_eq!(got[o], want, max_relative = 1e-11, epsilon = 1e-300);
                 }

@@ -297,44 +297,10 @@ pub fn plan_with(
             reason: "no reference solver available".into(),
         });
     }
-    let outcomes: Vec<SectionOutcome> = if options.kind == PlannerKind::Heuristic {
-        let (chains, lengths) = if options.neighbour_start {
-            neighbour::chains(toolpath, &sections)
-        } else {
-            (
-                (0..sections.len()).map(|k| k..k + 1).collect(),
-                vec![None; sections.len()],
-            )
-        };
-        let per_chain: Vec<Vec<SectionOutcome>> = chains
-            .par_iter()
-            .map(|chain| {
-                let mut out: Vec<SectionOutcome> = Vec::with_capacity(chain.len());
-                for k in chain.clone() {
-                    let planned = &lengths[chain.start..k];
-                    let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
-                    let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
-                        kv: o.kv.clone(),
-                        c: o.c.clone(),
-                        last_raise: o.last_raise.clone(),
-                    });
-                    let o = plan_one(
-                        toolpath,
-                        ctx,
-                        options,
-                        &chk,
-                        sections[k],
-                        &reference[k],
-                        seed,
-                    );
-                    out.push(o?);
-                }
-                Ok(out)
-            })
-            .collect::<Result<_, PlanError>>()?;
-        per_chain.into_iter().flatten().collect()
+    let (outcomes, reference) = if options.kind == PlannerKind::Heuristic {
+        plan_chains(toolpath, ctx, options, &chk, &sections, reference)?
     } else {
-        Vec::new()
+        (Vec::new(), reference)
     };
     let mut plan = assemble(
         toolpath,
@@ -347,6 +313,68 @@ pub fn plan_with(
     plan.phases.reference_s = reference_s;
     plan.phases.search_s = plan.planning_s - reference_s;
     Ok(plan)
+}
+
+/// The heuristic plan of every section, chain by chain in parallel (each chain in order, a
+/// section seeded from a similar predecessor, [`neighbour`]). Each chain owns its sections'
+/// references; once a section is planned its reference curve is dropped unless recording
+/// (on 20,000 G1 moves the curves were 80 MB) and its search memo once no successor can seed
+/// from it.
+fn plan_chains(
+    toolpath: &Toolpath,
+    ctx: &PlanContext,
+    options: &PlannerOptions,
+    chk: &Checker,
+    sections: &[(f64, f64)],
+    reference: Vec<Option<ReferenceResult>>,
+) -> Result<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>), PlanError> {
+    let (chains, lengths) = if options.neighbour_start {
+        neighbour::chains(toolpath, sections)
+    } else {
+        (
+            (0..sections.len()).map(|k| k..k + 1).collect(),
+            vec![None; sections.len()],
+        )
+    };
+    let mut all = reference.into_iter();
+    let owned: Vec<Vec<Option<ReferenceResult>>> = chains
+        .iter()
+        .map(|chain| all.by_ref().take(chain.len()).collect())
+        .collect();
+    let per_chain: Vec<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>)> = chains
+        .par_iter()
+        .zip(owned)
+        .map(|(chain, mut refs)| {
+            let mut out: Vec<SectionOutcome> = Vec::with_capacity(chain.len());
+            for (j, k) in chain.clone().enumerate() {
+                let planned = &lengths[chain.start..k];
+                let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
+                let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
+                    kv: o.kv.clone(),
+                    c: o.c.clone(),
+                    last_raise: o.last_raise.clone(),
+                });
+                let o = plan_one(toolpath, ctx, options, chk, sections[k], &refs[j], seed)?;
+                out.push(o);
+                if !options.record_scans
+                    && let Some(r) = refs[j].as_mut()
+                {
+                    r.1 = Vec::new();
+                }
+                if let Some(old) = j.checked_sub(neighbour::SEED_POOL) {
+                    out[old].last_raise = Vec::new();
+                }
+            }
+            Ok((out, refs))
+        })
+        .collect::<Result<_, PlanError>>()?;
+    let mut outcomes = Vec::with_capacity(sections.len());
+    let mut references = Vec::with_capacity(sections.len());
+    for (o, r) in per_chain {
+        outcomes.extend(o);
+        references.extend(r);
+    }
+    Ok((outcomes, references))
 }
 
 /// Plans one section (from `seed`, a similar predecessor's profile, when given).

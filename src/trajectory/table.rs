@@ -60,8 +60,10 @@ const INITIAL_PIECES: usize = 32;
 /// Geometric halvings of the end pieces toward the rest ends (2⁻³⁰ ≈ 1e-9 of a piece).
 const REST_GRADING_LEVELS: i32 = 30;
 /// Newton stops when its step in τ is this small: with quadratic convergence the remaining
-/// error is ≈ κ·step², far below rounding.
-const NEWTON_STEP_TOL: f64 = 1e-10;
+/// error is ≈ κ·step² (κ = |s''/2s'| on the piece, of order 1 in τ), ~1e-14 of the piece: a
+/// position error far below what the setpoints' finite differences can see (1e-10 cost a
+/// third Newton iteration, 8 more integrand evaluations, on most samples).
+const NEWTON_STEP_TOL: f64 = 1e-7;
 /// Bound on Newton/bisection iterations (bisection alone halves [0, 1] to rounding in 60).
 const MAX_SOLVE_ITERATIONS: usize = 100;
 

@@ -193,6 +193,47 @@ impl Trajectory {
         }
     }
 
+    /// Samples k = k0, k0 + 1, … (t = k·period_s) to the end, streaming like [`Self::samples`]
+    /// but starting inside the timeline. Every k that is a multiple of [`SAMPLE_RUN`] starts
+    /// its Newton solve without a hint, so a sample's value does not depend on where the
+    /// iteration began when it began at such a k.
+    pub fn samples_from(&self, period_s: f64, k0: u64) -> Samples<'_> {
+        let mut samples = self.samples(period_s);
+        samples.k = k0;
+        if !self.parts.is_empty() {
+            samples.part = self.part_at((k0 as f64 * period_s).clamp(0.0, self.duration_s));
+        }
+        samples
+    }
+
+    /// `f(t, u, motion)` for the samples `range` (t = k·period_s), in order, computed in
+    /// parallel on runs of [`SAMPLE_RUN`] samples that start at multiples of it: the values do
+    /// not depend on the range or on the number of threads, so the servo check and the emitter
+    /// see the same samples.
+    pub fn sample_batch<T: Send>(
+        &self,
+        period_s: f64,
+        range: std::ops::Range<u64>,
+        f: impl Fn(f64, f64, &UMotion) -> T + Sync,
+    ) -> Vec<T> {
+        use rayon::prelude::*;
+        let first_run = range.start / SAMPLE_RUN;
+        let runs: Vec<u64> = (first_run..range.end.div_ceil(SAMPLE_RUN)).collect();
+        let per_run: Vec<Vec<T>> = runs
+            .par_iter()
+            .map(|&run| {
+                let (a, b) = (run * SAMPLE_RUN, ((run + 1) * SAMPLE_RUN).min(range.end));
+                self.samples_from(period_s, a)
+                    .enumerate()
+                    .take((b - a) as usize)
+                    .filter(|(i, _)| a + *i as u64 >= range.start)
+                    .map(|(_, (t, u, m))| f(t, u, &m))
+                    .collect()
+            })
+            .collect();
+        per_run.into_iter().flatten().collect()
+    }
+
     /// Index of the section (move or hold, in the order given) playing at time t (clamped).
     pub fn section_at(&self, t: f64) -> usize {
         if self.parts.is_empty() {
@@ -256,6 +297,10 @@ fn advance_piece(table: &MoveTable, mut piece: usize, t: f64) -> usize {
     piece
 }
 
+/// Samples per independently started run of [`Trajectory::sample_batch`] (a run's first
+/// Newton solve starts without a hint; longer runs amortise that).
+pub const SAMPLE_RUN: u64 = 4096;
+
 fn last_index(duration_s: f64, period_s: f64) -> u64 {
     let r = duration_s / period_s;
     let n = r.round();
@@ -301,7 +346,8 @@ impl Iterator for Samples<'_> {
         while self.part + 1 < traj.parts.len() && traj.starts[self.part + 1] <= t {
             self.part += 1;
         }
-        if self.part != before {
+        // A new run starts without a hint, as in `sample_batch`: both give the same samples.
+        if self.part != before || (self.k - 1).is_multiple_of(SAMPLE_RUN) {
             self.hint = None;
         }
         let ((u, motion), hint) = traj.eval_part(self.part, t, self.hint);
