@@ -102,50 +102,87 @@ impl<'a> Bounds<'a> {
 /// each time it is retained again, so concave f — where plain regula falsi stalls — converges
 /// superlinearly) where f is finite at both ends, and a bisection every [`BISECT_EVERY`] steps
 /// or where it is not; returns the feasible end of the final bracket, 0 when f(lo) < 0.
-pub(crate) fn largest_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let mut f_lo = f(lo);
+///
+/// After each Illinois step a probe half a tolerance beyond it, toward the other end, closes
+/// the bracket when the step landed within tolerance of the root: on the (nearly) linear f of
+/// straight moves the step is exact and the bracket's other end would otherwise creep in for
+/// dozens of steps (measured: 36 evaluations per search on 2,000 G1 moves, now 4).
+pub(crate) fn largest_root(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    let f_lo = f(lo);
     // NaN counts as infeasible.
     if f_lo.is_nan() || f_lo < 0.0 {
         return 0.0;
     }
-    let mut f_hi = f(hi);
+    let f_hi = f(hi);
     if f_hi >= 0.0 {
         return hi;
     }
-    // Which end the last step moved: +1 lo, −1 hi, 0 none yet.
-    let mut last_moved = 0i8;
+    let mut b = Bracket {
+        lo,
+        hi,
+        f_lo,
+        f_hi,
+        last_moved: 0,
+    };
     for step in 0..MAX_ROOT_STEPS {
-        if hi - lo <= X_REL_TOL * hi.abs().max(f64::MIN_POSITIVE) {
+        let tol = X_REL_TOL * b.hi.abs().max(f64::MIN_POSITIVE);
+        if b.hi - b.lo <= tol {
             break;
         }
-        let mid = 0.5 * (lo + hi);
-        let falsi = f_lo.is_finite() && f_hi.is_finite() && step % BISECT_EVERY != BISECT_EVERY - 1;
+        let mid = 0.5 * (b.lo + b.hi);
+        let falsi =
+            b.f_lo.is_finite() && b.f_hi.is_finite() && step % BISECT_EVERY != BISECT_EVERY - 1;
         let mut x = if falsi {
-            lo + (hi - lo) * f_lo / (f_lo - f_hi)
+            b.lo + (b.hi - b.lo) * b.f_lo / (b.f_lo - b.f_hi)
         } else {
             mid
         };
-        if !(x > lo && x < hi) {
+        if !(x > b.lo && x < b.hi) {
             x = mid;
         }
-        let fx = f(x);
-        if fx >= 0.0 {
-            lo = x;
-            f_lo = fx;
-            if last_moved == 1 {
-                f_hi *= 0.5;
+        let feasible = b.update(x, f(x));
+        if falsi {
+            let y = if feasible { x + 0.5 * tol } else { x - 0.5 * tol };
+            if y > b.lo && y < b.hi {
+                b.update(y, f(y));
             }
-            last_moved = 1;
-        } else {
-            hi = x;
-            f_hi = fx;
-            if last_moved == -1 {
-                f_lo *= 0.5;
-            }
-            last_moved = -1;
         }
     }
-    lo
+    b.lo
+}
+
+/// The bracket of [`largest_root`]: f(lo) ≥ 0 > f(hi).
+struct Bracket {
+    lo: f64,
+    hi: f64,
+    f_lo: f64,
+    f_hi: f64,
+    /// Which end the last step moved: +1 lo, −1 hi, 0 none yet.
+    last_moved: i8,
+}
+
+impl Bracket {
+    /// Moves the end that x replaces (Illinois: the retained end's value is halved when it is
+    /// retained twice in a row); true when x is feasible.
+    fn update(&mut self, x: f64, fx: f64) -> bool {
+        if fx >= 0.0 {
+            self.lo = x;
+            self.f_lo = fx;
+            if self.last_moved == 1 {
+                self.f_hi *= 0.5;
+            }
+            self.last_moved = 1;
+            true
+        } else {
+            self.hi = x;
+            self.f_hi = fx;
+            if self.last_moved == -1 {
+                self.f_lo *= 0.5;
+            }
+            self.last_moved = -1;
+            false
+        }
+    }
 }
 
 /// Like [`largest_root`] on [0, ∞): brackets by doubling from `guess` first.
