@@ -342,23 +342,54 @@ fn binary_garbage_is_an_error() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// `preload_n = 0` is the documented default; a program starting at the retracted end (the
-/// travel minimum) must plan. Fails today inside the planner ("∫du/u̇ not finite").
+/// `preload_n = 0` is the documented default: a stack at its retracted end then pushes with
+/// F = 0, the envelope's edge, so standing there is already at the limit and the search's
+/// margin cannot be kept (it failed every move from there with "∫du/u̇ not finite", and a move
+/// back to the end crawled for 2·10⁷ s). Out from the retracted end on both axes, back, and a
+/// 1 µm move from it: planned, and the file passes `check` with that stage.
 #[test]
-#[ignore = "needs the planner fix for a zero preload at the retracted end (issue 13)"]
-fn zero_preload_plans_from_the_retracted_end() {
+fn zero_preload_plans_from_and_to_the_retracted_end() {
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string("programs/stage-full.toml").unwrap();
     let stage = dir.path().join("p0.toml");
     std::fs::write(&stage, base.replace("preload_n = 20.0", "preload_n = 0.0")).unwrap();
-    let text = "G21 G90\nG1 X0.050 F60\nM2\n";
+    for text in [
+        "G21 G90\nG1 X0.050 F60\nM2\n",
+        "G21 G90 G61\nG1 X0.050 Y0.020 F600\nG1 X0 Y0\nG1 X0.001\nG0 X0\nM2\n",
+    ] {
+        let out = plan_text(
+            dir.path(),
+            "x.ngc",
+            text.as_bytes(),
+            &["--stage", s(&stage)],
+        );
+        assert_eq!(out.status.code(), Some(0), "{text}: {}", stderr(&out));
+        let file = dir.path().join("o.csv");
+        let checked = run(&["check", s(&file), "--stage", s(&stage)]);
+        assert_eq!(checked.status.code(), Some(0), "{}", stderr(&checked));
+    }
+}
+
+/// A plan far slower than its feeds promise is refused from its planned duration before its
+/// servo-rate check samples it: here F60000 lets the feed bound pass one sample, the stage's
+/// velocity limit makes the plan hundreds.
+#[test]
+fn a_plan_over_max_samples_is_refused_before_it_is_sampled() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "G21 G90\nG1 X0.05 F60000\nM2\n";
     let out = plan_text(
         dir.path(),
-        "x.ngc",
+        "v.ngc",
         text.as_bytes(),
-        &["--stage", s(&stage)],
+        &["--max-samples", "100"],
     );
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("more than the 100 allowed"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("o.csv").exists());
 }
 
 /// The full stage (jerk, jounce, crackle, piezo) at 10 MHz.

@@ -165,6 +165,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         parse,
         scaling: scaling(&args.program_args),
         planner: planner_options(&args)?,
+        max_samples: Some(args.max_samples),
     };
     // Parsed once more by the pipeline: cheap next to planning, and it keeps a dwell of days
     // from being planned and sampled before it is refused.

@@ -47,6 +47,10 @@ pub struct JobOptions {
     pub scaling: Scaling,
     /// The planner's options.
     pub planner: PlannerOptions,
+    /// A plan with more servo samples than this is refused before its servo-rate check
+    /// samples it (a plan far slower than its feeds promised, e.g. one that crawls into a
+    /// piezo's retracted end); `None`: no bound.
+    pub max_samples: Option<u64>,
 }
 
 /// Why a job produced no plan. Program errors are located diagnostics.
@@ -64,6 +68,18 @@ pub enum JobError {
     /// The servo-rate samples could not be made to pass.
     #[error("the plan failed its servo-rate check: {0}")]
     ServoCheck(#[from] ServoCheckError),
+    /// The plan needs more servo samples than allowed.
+    #[error(
+        "the plan has {samples:.0} samples ({duration_s:.6} s at the servo period), more than the {limit} allowed"
+    )]
+    TooManySamples {
+        /// Samples the plan would need.
+        samples: f64,
+        /// Its planned duration (s).
+        duration_s: f64,
+        /// The bound (`JobOptions::max_samples`).
+        limit: u64,
+    },
 }
 
 /// A plan whose servo-rate samples passed every limit of the stage it was planned for.
@@ -157,7 +173,12 @@ pub fn plan_program(
     options: &JobOptions,
 ) -> Result<VerifiedPlan, JobError> {
     let (toolpath, warnings) = program_toolpath(name, source, stage, options)?;
-    plan_checked(toolpath, stage, &options.planner, warnings)
+    plan_checked(
+        toolpath,
+        stage,
+        (&options.planner, options.max_samples),
+        warnings,
+    )
 }
 
 /// The toolpath of a program in stage coordinates (parsed, scaled, inside the travel), with
@@ -222,16 +243,24 @@ pub fn plan_toolpath(
     if let Err(e) = check_travel(&toolpath, stage) {
         return Err(JobError::Scaling(e.to_string()));
     }
-    plan_checked(toolpath, stage, options, Vec::new())
+    plan_checked(toolpath, stage, (options, None), Vec::new())
 }
 
 fn plan_checked(
     toolpath: Toolpath,
     stage: &Stage,
-    options: &PlannerOptions,
+    (options, max_samples): (&PlannerOptions, Option<u64>),
     mut warnings: Vec<String>,
 ) -> Result<VerifiedPlan, JobError> {
     let mut plan = planner::plan(&toolpath, stage, options)?;
+    let samples = plan.duration_s / stage.period_s();
+    if let Some(limit) = max_samples.filter(|&l| !(samples <= l as f64)) {
+        return Err(JobError::TooManySamples {
+            samples,
+            duration_s: plan.duration_s,
+            limit,
+        });
+    }
     // The reference's jerk is unbounded by design: only its own orders are held to the limits.
     let max_order = match options.kind {
         PlannerKind::Heuristic => 5,

@@ -14,6 +14,7 @@ use super::joint::JointLimits;
 use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use super::samples::SampleSet;
+use super::state::FEASIBLE;
 use crate::constraints::Constraint;
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
@@ -128,6 +129,16 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Largest utilisation of the speed-dependent constraints at rest at one sample (their
+    /// position-only part: the piezo's static force).
+    pub(crate) fn rest_utilisation(&self, path: &PathSample) -> f64 {
+        let rest = UMotion::at_rest();
+        self.speed_dependent
+            .iter()
+            .map(|&i| self.constraints[i].utilisation(path, &rest))
+            .fold(0.0, f64::max)
+    }
+
     /// Excess max_c U_c^(1/o_c) of the speed-dependent constraints at one sample.
     pub(crate) fn excess(&self, path: &PathSample, m: &UMotion) -> f64 {
         order_excess(&self.by_order(path, m))
@@ -197,7 +208,17 @@ impl<'a> Checker<'a> {
         let over = |i: usize| {
             let m = self.motion(&set.g_ders(i, c));
             let u = self.by_order(&set.path[i], &m);
-            (1..6).any(|o| u[o] > bound[o])
+            // Where standing still already uses more than the margin allows (a piezo near
+            // its retracted end without preload: F = 0 is the envelope's edge), the margin
+            // cannot be kept: the limit itself applies there.
+            let at_edge = set.rest_floor(i);
+            (1..6).any(|o| {
+                u[o] > if at_edge > bound[o] {
+                    FEASIBLE
+                } else {
+                    bound[o]
+                }
+            })
         };
         let range = set.range(lo, hi);
         if range.contains(culprit) && over(*culprit) {

@@ -40,7 +40,13 @@ pub(crate) struct SampleSet {
     /// Joint pairs (left sample, right sample) in u order; span of each in `joint_span`.
     pub(crate) joints: Vec<(usize, usize)>,
     joint_start: Vec<usize>,
+    /// Per sample, the utilisation at rest where it is above [`REST_FLOOR_MIN`] (empty
+    /// when no sample's is): a search trial may use up to it there (see `Checker::within`).
+    rest_floor: Vec<f64>,
 }
+
+/// Rest utilisations below this are not recorded (far below any search cutoff).
+const REST_FLOOR_MIN: f64 = 0.99;
 
 impl SampleSet {
     /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)),
@@ -106,6 +112,7 @@ impl SampleSet {
             span_start: vec![0; kv.spans() + 1],
             joints: Vec::new(),
             joint_start: vec![0; kv.spans() + 1],
+            rest_floor: Vec::new(),
         };
         let mut joint_spans = Vec::new();
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
@@ -136,6 +143,22 @@ impl SampleSet {
 
     pub(crate) fn len(&self) -> usize {
         self.path.len()
+    }
+
+    /// Records each sample's utilisation at rest (`rest(path)`), kept only when some sample's
+    /// is above [`REST_FLOOR_MIN`].
+    pub(crate) fn set_rest_utilisation(&mut self, rest: impl Fn(&PathSample) -> f64) {
+        let floor: Vec<f64> = self.path.iter().map(rest).collect();
+        self.rest_floor = if floor.iter().any(|&u| u > REST_FLOOR_MIN) {
+            floor
+        } else {
+            Vec::new()
+        };
+    }
+
+    /// The utilisation at rest of sample i (0 when not recorded).
+    pub(crate) fn rest_floor(&self, i: usize) -> f64 {
+        self.rest_floor.get(i).copied().unwrap_or(0.0)
     }
 
     /// Sample indices of spans lo..=hi.

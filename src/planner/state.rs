@@ -73,7 +73,8 @@ impl<'a> State<'a> {
         chk: &'a Checker<'a>,
         extra: &[f64],
     ) -> Self {
-        let set = SampleSet::new(toolpath, &kv, chk.orders, extra);
+        let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra);
+        set.set_rest_utilisation(|p| chk.rest_utilisation(p));
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();

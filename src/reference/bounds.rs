@@ -142,7 +142,11 @@ pub(crate) fn largest_root(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
         }
         let feasible = b.update(x, f(x));
         if falsi {
-            let y = if feasible { x + 0.5 * tol } else { x - 0.5 * tol };
+            let y = if feasible {
+                x + 0.5 * tol
+            } else {
+                x - 0.5 * tol
+            };
             if y > b.lo && y < b.hi {
                 b.update(y, f(y));
             }
