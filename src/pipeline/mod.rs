@@ -254,7 +254,7 @@ fn plan_checked(
 ) -> Result<VerifiedPlan, JobError> {
     let mut plan = planner::plan(&toolpath, stage, options)?;
     let samples = plan.duration_s / stage.period_s();
-    if let Some(limit) = max_samples.filter(|&l| !(samples <= l as f64)) {
+    if let Some(limit) = max_samples.filter(|&l| samples.is_nan() || samples > l as f64) {
         return Err(JobError::TooManySamples {
             samples,
             duration_s: plan.duration_s,
