@@ -392,9 +392,11 @@ fn a_plan_over_max_samples_is_refused_before_it_is_sampled() {
     assert!(!dir.path().join("o.csv").exists());
 }
 
-/// The full stage (jerk, jounce, crackle, piezo) at 10 MHz.
+/// The full stage (jerk, jounce, crackle, piezo) at 10 MHz plans (it did not in 300 s), and
+/// no limit is exceeded in its file: jerk, jounce and crackle are unverifiable from samples
+/// 0.1 µs apart (the plan warns; their rounding noise is not repaired by slowing down, which
+/// made the plan 13× slower), every other row holds.
 #[test]
-#[ignore = "needs the planner fix for tiny sections (issue 9): stage-full at 10 MHz does not finish in 300 s"]
 fn full_stage_plans_at_ten_megahertz() {
     let dir = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string("programs/stage-full.toml").unwrap();
@@ -404,13 +406,34 @@ fn full_stage_plans_at_ten_megahertz() {
         base.replace("sample_rate_hz = 20000", "sample_rate_hz = 1e7"),
     )
     .unwrap();
-    let out = plan_text(
-        dir.path(),
-        "l.ngc",
-        LINE.as_bytes(),
-        &["--stage", s(&stage)],
-    );
+    let program = dir.path().join("l.ngc");
+    std::fs::write(&program, LINE).unwrap();
+    let (file, report) = (dir.path().join("o.bin"), dir.path().join("r.json"));
+    let out = run(&[
+        "plan",
+        s(&program),
+        "--stage",
+        s(&stage),
+        "-o",
+        s(&file),
+        "--format",
+        "bin",
+        "--report",
+        s(&report),
+        "-q",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let util = r["max_utilisation"].as_f64().unwrap();
+    assert!(util <= 1.0 + 1e-6, "max_utilisation {util}");
+    let checked = run(&["check", s(&file), "--stage", s(&stage)]);
+    let text = String::from_utf8_lossy(&checked.stdout).to_string();
+    assert!(!text.contains("EXCEEDED"), "{text}");
+    assert!(
+        text.contains("x     crackle") && text.contains("UNVERIFIABLE"),
+        "{text}"
+    );
 }
 
 /// Moves far below the float spacing of the parameter and sub-nm moves.

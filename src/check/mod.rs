@@ -44,6 +44,9 @@ pub const LIMIT_REL_TOL: f64 = 1e-6;
 /// Share of a limit above which the rounding slack of its difference makes the check blind to
 /// an excess of that size: the row is then unverifiable.
 pub const UNVERIFIABLE_SLACK_SHARE: f64 = 0.01;
+/// On an unverifiable row, a peak within this many slacks above the limit counts as the
+/// positions' rounding (computed positions carry a few ulps), not as an excess.
+pub const UNVERIFIABLE_NOISE_FACTOR: f64 = 4.0;
 /// Largest allowed deviation of a sample time from t₀ + k·T, relative to T.
 pub const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference

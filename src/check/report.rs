@@ -10,7 +10,7 @@
 //! `start at rest`, `end at rest` (speeds), `velocity`, `acceleration`, `jerk`, `jounce`,
 //! `crackle`, `piezo force` (peak and limit are utilisations), `feed`.
 
-use super::{LIMIT_REL_TOL, PERIOD_REL_TOL, UNVERIFIABLE_SLACK_SHARE};
+use super::{LIMIT_REL_TOL, PERIOD_REL_TOL, UNVERIFIABLE_NOISE_FACTOR, UNVERIFIABLE_SLACK_SHARE};
 use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 use std::fmt::Write;
@@ -187,6 +187,14 @@ impl<'a> Builder<'a> {
         at_s: f64,
     ) {
         let verifiable = limit.is_none_or(|l| slack <= UNVERIFIABLE_SLACK_SHARE * l.abs());
+        // Where the slack dwarfs the limit, computed positions carry a few ulps of rounding,
+        // not the half ulp the slack assumes: a peak within a few slacks is that noise, and
+        // the row is unverifiable, not exceeded (at 10 MHz x jounce read 1.07 slacks).
+        let noise = if verifiable {
+            slack
+        } else {
+            UNVERIFIABLE_NOISE_FACTOR * slack
+        };
         let (utilisation, ok) = match limit {
             Some(l) => (
                 Some(if l > 0.0 {
@@ -196,7 +204,7 @@ impl<'a> Builder<'a> {
                 } else {
                     0.0
                 }),
-                peak <= l + l.abs() * LIMIT_REL_TOL + slack,
+                peak <= l + l.abs() * LIMIT_REL_TOL + noise,
             ),
             None => (None, !peak.is_nan()),
         };

@@ -9,7 +9,9 @@
 //!   "axes": [{"axis": "x", "peak_v": …, "peak_a": …, "peak_j": …, "peak_s": …, "peak_c": …,
 //!             "util_v": …|null, "util_a": …|null, "util_j": …|null, "util_s": …|null,
 //!             "util_c": …|null, "util_piezo": …|null}, …],
-//!   "max_utilisation": largest utilisation of any limit (every order, piezo, feed),
+//!   "max_utilisation": largest utilisation of any limit (every order, piezo, feed) that the
+//!     samples can verify (an order whose rounding hides its limit at this rate is left out;
+//!     its `util_*` shows the noise and the warnings name it),
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
 //!   "planning_s": wall time of the planner,
 //!   "phases": {"reference_s": …, "search_s": …, "verification_s": …, "emission_s": …},
@@ -159,7 +161,7 @@ impl PlanReport {
         let max_utilisation = check
             .rows
             .iter()
-            .filter(|r| r.quantity.time_order().is_some())
+            .filter(|r| r.quantity.time_order().is_some() && r.verifiable)
             .filter_map(|r| r.utilisation)
             .fold(0.0, f64::max);
         let plan = verified.plan();

@@ -264,7 +264,10 @@ fn check_samples(
 /// excess that time scaling cannot fix is an error.
 fn excesses(report: &CheckReport, max_order: usize) -> Result<Vec<Excess>, ServoCheckError> {
     let mut out = Vec::new();
-    for row in report.rows.iter().filter(|r| !r.ok) {
+    // An order the samples cannot resolve (its rounding, 2ⁿ·ε·|x|/Tⁿ, is a sizeable share of
+    // the limit) shows that rounding, not the motion: slowing down cannot lower it (at 10 MHz
+    // it slowed a line 13× for nothing); the planner's own dense check holds that order.
+    for row in report.rows.iter().filter(|r| !r.ok && r.verifiable) {
         let util = row.utilisation.unwrap_or(f64::INFINITY);
         let Some(order) = row.quantity.time_order() else {
             return Err(ServoCheckError::NotBySlowing {
