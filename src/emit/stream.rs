@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 const PROGRESS_EVERY: u64 = 1 << 16;
 /// Rows sampled per parallel batch (`Trajectory::sample_batch`; memory stays O(1) in the
 /// number of samples: a few MB per batch).
-const ROWS_PER_BATCH: u64 = 16 * crate::trajectory::SAMPLE_RUN;
+const ROWS_PER_BATCH: u64 = 8 * crate::trajectory::SAMPLE_RUN;
 
 /// Why emission stopped; no partial file is left behind by the CLI's atomic output.
 #[derive(Debug, thiserror::Error)]

@@ -308,7 +308,7 @@ struct TrajectoryRows<'a> {
 }
 
 /// Rows sampled per parallel batch (a few MB).
-const ROWS_PER_BATCH: u64 = 16 * crate::trajectory::SAMPLE_RUN;
+const ROWS_PER_BATCH: u64 = 8 * crate::trajectory::SAMPLE_RUN;
 
 impl RowSource for TrajectoryRows<'_> {
     fn next_row(&mut self) -> Result<Option<Row>, CheckError> {
