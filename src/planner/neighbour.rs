@@ -31,6 +31,8 @@ pub(crate) struct Seed {
     pub(crate) kv: KnotVector,
     pub(crate) c: Vec<f64>,
     pub(crate) last_raise: Vec<Vec<f64>>,
+    /// The seed's learned search samples, as fractions of its length.
+    pub(crate) learned: Vec<f64>,
 }
 
 /// Largest ratio of the lengths of two sections one of which starts from the other.

@@ -353,6 +353,7 @@ fn plan_chains(
                     kv: o.kv.clone(),
                     c: o.c.clone(),
                     last_raise: o.last_raise.clone(),
+                    learned: o.learned.clone(),
                 });
                 let o = plan_one(toolpath, ctx, options, chk, sections[k], &refs[j], seed)?;
                 out.push(o);
@@ -363,6 +364,7 @@ fn plan_chains(
                 }
                 if let Some(old) = j.checked_sub(neighbour::SEED_POOL) {
                     out[old].last_raise = Vec::new();
+                    out[old].learned = Vec::new();
                 }
             }
             Ok((out, refs))

@@ -87,6 +87,10 @@ pub(crate) struct SectionOutcome {
     pub(crate) peak_utilisation: f64,
     /// Per search kind, the last raise each knot's search found (for a similar successor).
     pub(crate) last_raise: Vec<Vec<f64>>,
+    /// Where the dense check found peaks between the search samples (fractions of the
+    /// section, at most [`MAX_LEARNED_SAMPLES`]): a similar successor searches there from the
+    /// start.
+    pub(crate) learned: Vec<f64>,
 }
 
 /// Why a section could not be planned.
@@ -209,8 +213,8 @@ pub(crate) fn plan_section(
     reference: Option<&[(f64, f64)]>,
     seed: Option<&neighbour::Seed>,
 ) -> Result<SectionOutcome, SectionError> {
-    if let Some(st) = seed.and_then(|s| seeded_state(toolpath, (a, b), chk, s)) {
-        return refine_seeded(toolpath, st, cfg);
+    if let Some((st, learned)) = seed.and_then(|s| seeded_state(toolpath, (a, b), chk, s)) {
+        return refine_seeded(toolpath, st, cfg, learned);
     }
     let mut scans = Vec::new();
     let mut repairs = Vec::new();
@@ -268,20 +272,22 @@ pub(crate) fn plan_section(
         st_final = Some(st);
     }
     let st = st_final.expect("at least one level");
-    finish(toolpath, st, cfg, g_scale, (scans, repairs, trials))
+    finish(toolpath, st, cfg, g_scale, (scans, repairs, trials), Vec::new())
 }
 
 /// The state of a section started from a similar section's profile (stretched onto [a, b],
-/// scaled to the limits), or None when the seed does not fit (no feasible scaling, a rest
-/// violation: the cold path reports it).
+/// scaled to the limits), with the seed's learned samples among its own (their u values are
+/// returned), or None when the seed does not fit (no feasible scaling, a rest violation: the
+/// cold path reports it).
 fn seeded_state<'a>(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
     chk: &'a Checker<'a>,
     seed: &neighbour::Seed,
-) -> Option<State<'a>> {
+) -> Option<(State<'a>, Vec<f64>)> {
     let kv = neighbour::stretched(&seed.kv, (a, b))?;
-    let mut st = State::new(toolpath, kv, seed.c.clone(), chk);
+    let learned: Vec<f64> = seed.learned.iter().map(|f| a + f * (b - a)).collect();
+    let mut st = State::with_samples(toolpath, kv, seed.c.clone(), chk, &learned);
     for (kind, raises) in seed.last_raise.iter().enumerate() {
         st.set_last_found_all(kind, raises);
     }
@@ -289,7 +295,7 @@ fn seeded_state<'a>(
         return None;
     }
     repair_local(&mut st, WARM_REPAIR_ROUNDS)?;
-    Some(st)
+    Some((st, learned))
 }
 
 /// Controls around a lowered one whose searches run again after a repair (the widest window's
@@ -380,12 +386,20 @@ fn refine_seeded(
     toolpath: &Toolpath,
     mut st: State,
     cfg: &SectionConfig,
+    learned: Vec<f64>,
 ) -> Result<SectionOutcome, SectionError> {
     let g_scale = cold_step_scale(&st, cfg);
     let mut scan_no = 0;
     let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
     let repairs = vec![];
-    finish(toolpath, st, cfg, g_scale, (run.scans, repairs, run.trials))
+    finish(
+        toolpath,
+        st,
+        cfg,
+        g_scale,
+        (run.scans, repairs, run.trials),
+        learned,
+    )
 }
 
 /// Verifies the finished profile densely (repairing it) and packs the outcome. Where the dense
@@ -398,9 +412,9 @@ fn finish(
     cfg: &SectionConfig,
     g_scale: f64,
     (mut scans, mut repairs, mut trials): (Vec<ScanRec>, Vec<String>, usize),
+    mut learned: Vec<f64>,
 ) -> Result<SectionOutcome, SectionError> {
     let mut st = st;
-    let mut learned = Vec::new();
     let mut clean = false;
     for _ in 0..RELEARN_ROUNDS {
         match relearned(toolpath, &st, cfg, g_scale, &mut learned) {
@@ -437,12 +451,35 @@ fn finish(
         last_raise: (0..super::state::SEARCH_KINDS)
             .map(|k| st.last_found_all(k).to_vec())
             .collect(),
+        learned: carried(&learned, (st.kv.a(), st.kv.b())),
     })
+}
+
+/// The most recent [`MAX_LEARNED_SAMPLES`] learned samples as fractions of [a, b].
+fn carried(learned: &[f64], (a, b): (f64, f64)) -> Vec<f64> {
+    let from = learned.len().saturating_sub(MAX_LEARNED_SAMPLES);
+    learned[from..]
+        .iter()
+        .map(|u| (u - a) / (b - a))
+        .filter(|f| (0.0..=1.0).contains(f))
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Learned samples are carried as fractions of the section, the most recent
+    /// `MAX_LEARNED_SAMPLES` of them, none outside it.
+    #[test]
+    fn learned_samples_are_carried_as_fractions() {
+        assert_eq!(carried(&[2.0, 3.0, 2.5], (2.0, 4.0)), vec![0.0, 0.5, 0.25]);
+        assert_eq!(carried(&[1.0, 5.0, 3.0], (2.0, 4.0)), vec![0.5]);
+        let many: Vec<f64> = (0..100).map(|k| k as f64).collect();
+        let got = carried(&many, (0.0, 100.0));
+        assert_eq!(got.len(), MAX_LEARNED_SAMPLES);
+        assert_eq!(got[0], (100 - MAX_LEARNED_SAMPLES) as f64 / 100.0);
+    }
 
     /// Halving from the finest while at least `COARSEST_SPANS` remain, coarsest first.
     #[test]
