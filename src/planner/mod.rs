@@ -19,7 +19,7 @@
 
 pub mod api;
 pub mod bspline;
-mod feasibility;
+pub mod feasibility;
 pub mod joint;
 pub mod knots;
 pub mod level;
