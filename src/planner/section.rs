@@ -272,7 +272,14 @@ pub(crate) fn plan_section(
         st_final = Some(st);
     }
     let st = st_final.expect("at least one level");
-    finish(toolpath, st, cfg, g_scale, (scans, repairs, trials), Vec::new())
+    finish(
+        toolpath,
+        st,
+        cfg,
+        g_scale,
+        (scans, repairs, trials),
+        Vec::new(),
+    )
 }
 
 /// The state of a section started from a similar section's profile (stretched onto [a, b],
