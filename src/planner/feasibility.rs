@@ -92,11 +92,7 @@ impl<'a> Checker<'a> {
     /// Largest utilisation per order (index 1 … 5) of the speed-dependent constraints at one
     /// sample; NaN anywhere gives an infinite entry.
     fn by_order(&self, path: &PathSample, m: &UMotion) -> [f64; 6] {
-        let axis = if self.needs_axis {
-            axis_derivatives(path, m)
-        } else {
-            [path.d[0]; 6]
-        };
+        let axis = self.axis(path, m);
         let mut by_order = [0.0f64; 6];
         for &i in &self.speed_dependent {
             let c = &self.constraints[i];
@@ -111,6 +107,16 @@ impl<'a> Checker<'a> {
         by_order
     }
 
+    /// The axis derivatives at a sample when some constraint reads them (else a placeholder
+    /// no constraint looks at).
+    fn axis(&self, path: &PathSample, m: &UMotion) -> [nalgebra::Vector3<f64>; 6] {
+        if self.needs_axis {
+            axis_derivatives(path, m)
+        } else {
+            [path.d[0]; 6]
+        }
+    }
+
     /// Calls `each(constraint, utilisation)` for every constraint (travel included) at one
     /// sample, the axis derivatives computed once for all (the dense check's per-point work).
     pub(crate) fn each_utilisation(
@@ -119,11 +125,7 @@ impl<'a> Checker<'a> {
         m: &UMotion,
         mut each: impl FnMut(&dyn Constraint, f64),
     ) {
-        let axis = if self.needs_axis {
-            axis_derivatives(path, m)
-        } else {
-            [path.d[0]; 6]
-        };
+        let axis = self.axis(path, m);
         for c in self.constraints {
             each(c.as_ref(), c.utilisation_with(path, m, &axis));
         }
