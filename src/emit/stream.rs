@@ -9,9 +9,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows between two progress callbacks.
 const PROGRESS_EVERY: u64 = 1 << 16;
-/// Rows sampled per parallel batch (`Trajectory::sample_batch`; memory stays O(1) in the
-/// number of samples: a few MB per batch).
-const ROWS_PER_BATCH: u64 = 8 * crate::trajectory::SAMPLE_RUN;
 
 /// Why emission stopped; no partial file is left behind by the CLI's atomic output.
 #[derive(Debug, thiserror::Error)]
@@ -75,7 +72,7 @@ pub fn emit(
         if cancel.load(Ordering::Relaxed) {
             return Err(EmitError::Interrupted);
         }
-        let end = (done + ROWS_PER_BATCH).min(total);
+        let end = (done + crate::trajectory::SAMPLE_BATCH).min(total);
         let states = trajectory.sample_batch(period_s, done..end, |t, u, motion| {
             SampleState::at(toolpath, t, u, motion)
         });

@@ -295,9 +295,9 @@ fn excesses(report: &CheckReport, max_order: usize) -> Result<Vec<Excess>, Servo
     Ok(out)
 }
 
-/// The emitter's samples as rows for the checker: positions x = P(u(t)) at t = k·T.
-/// The trajectory's servo samples as check rows, computed [`ROWS_PER_BATCH`] at a time in
-/// parallel (`Trajectory::sample_batch`: the same samples the emitter writes).
+/// The emitter's samples as rows for the checker: positions x = P(u(t)) at t = k·T, computed
+/// `SAMPLE_BATCH` at a time in parallel (`Trajectory::sample_batch`: the same samples the
+/// emitter writes).
 struct TrajectoryRows<'a> {
     trajectory: &'a Trajectory,
     toolpath: &'a Toolpath,
@@ -307,13 +307,10 @@ struct TrajectoryRows<'a> {
     batch: std::vec::IntoIter<Row>,
 }
 
-/// Rows sampled per parallel batch (a few MB).
-const ROWS_PER_BATCH: u64 = 8 * crate::trajectory::SAMPLE_RUN;
-
 impl RowSource for TrajectoryRows<'_> {
     fn next_row(&mut self) -> Result<Option<Row>, CheckError> {
         if self.batch.len() == 0 && self.next < self.total {
-            let end = (self.next + ROWS_PER_BATCH).min(self.total);
+            let end = (self.next + crate::trajectory::SAMPLE_BATCH).min(self.total);
             let rows = self
                 .trajectory
                 .sample_batch(self.period_s, self.next..end, |t, u, _| Row {

@@ -12,7 +12,9 @@ pub(crate) mod table;
 mod tests;
 pub(crate) mod timeline;
 
-pub use timeline::{LAST_SAMPLE_SNAP_REL, SAMPLE_RUN, Samples, Trajectory, TrajectoryError};
+pub use timeline::{
+    LAST_SAMPLE_SNAP_REL, SAMPLE_BATCH, SAMPLE_RUN, Samples, Trajectory, TrajectoryError,
+};
 
 use crate::kinematics::UMotion;
 

@@ -301,6 +301,10 @@ fn advance_piece(table: &MoveTable, mut piece: usize, t: f64) -> usize {
 /// Newton solve starts without a hint; longer runs amortise that).
 pub const SAMPLE_RUN: u64 = 4096;
 
+/// Samples the servo check and the emitter compute per call of [`Trajectory::sample_batch`]
+/// (eight runs: a few MB, memory O(1) in the number of samples).
+pub const SAMPLE_BATCH: u64 = 8 * SAMPLE_RUN;
+
 fn last_index(duration_s: f64, period_s: f64) -> u64 {
     let r = duration_s / period_s;
     let n = r.round();
