@@ -29,7 +29,7 @@ fn ratio_case(name: &str, tp: &Toolpath, options: &PlannerOptions, limit_ratio: 
         plan.duration_s,
         optimal,
         ratio,
-        plan.knots.len(),
+        plan.knot_count,
         plan.scans.len(),
         plan.planning_s,
         plan.repairs

@@ -174,7 +174,7 @@ impl PlanReport {
             duration_s,
             optimal_s,
             ratio: optimal_s.filter(|&o| o > 0.0).map(|o| duration_s / o),
-            knots: plan.knots.len(),
+            knots: plan.knot_count,
             scans: plan
                 .scans
                 .iter()

@@ -143,7 +143,10 @@ pub struct Plan {
     pub duration_s: f64,
     /// The reference lower bound (moves only, plus the same holds); NaN if unavailable.
     pub optimal_s: f64,
-    /// (u, u̇) of every knot (Greville abscissa, control value^(1/m)).
+    /// How many knots (control values) the sections' profiles have in all.
+    pub knot_count: usize,
+    /// (u, u̇) of every knot (Greville abscissa, control value^(1/m)); empty unless
+    /// [`PlannerOptions::record_scans`].
     pub knots: Vec<(f64, f64)>,
     /// The planned duration after each scan.
     pub scans: Vec<ScanRecord>,

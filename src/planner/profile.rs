@@ -17,26 +17,35 @@ pub struct SplineProfile {
     m: f64,
     chain: ChainRule,
     power: RestPower,
-    /// Per span, the Taylor coefficients g⁽ᵏ⁾/k! at its left end and at its right end (one-
-    /// sided): evaluated from the nearer end, so g stays exact to rounding where it goes to 0
-    /// at a rest (a sum of O(max g) terms that cancel would not).
-    taylor: Vec<[[f64; ORDER]; 2]>,
+    /// Per span, the Taylor coefficients g⁽ᵏ⁾/k! at one of its ends (one-sided): the end where
+    /// g is smaller, so g stays exact to rounding where it goes to 0 at a rest (a sum of
+    /// O(max g) terms that cancel would not). One end, not both: 48 bytes a span, kept for
+    /// every section of a program until its file is written.
+    taylor: Vec<[f64; ORDER]>,
+    /// Per span, whether its Taylor coefficients are at its right end.
+    at_right: Vec<bool>,
 }
 
 impl SplineProfile {
     pub(crate) fn new(kv: KnotVector, c: Vec<f64>, m: f64) -> Self {
-        let taylor = (0..kv.spans())
+        let (taylor, at_right) = (0..kv.spans())
             .map(|s| {
                 let (u0, u1) = kv.span_range(s);
-                [taylor_at(&kv, &c, s, u0), taylor_at(&kv, &c, s, u1)]
+                let (left, right) = (taylor_at(&kv, &c, s, u0), taylor_at(&kv, &c, s, u1));
+                if right[0].abs() < left[0].abs() {
+                    (right, true)
+                } else {
+                    (left, false)
+                }
             })
-            .collect();
+            .unzip();
         SplineProfile {
             kv,
             m,
             chain: ChainRule::new(m),
             power: RestPower::new(1.0 / m),
             taylor,
+            at_right,
         }
     }
 
@@ -44,11 +53,8 @@ impl SplineProfile {
     pub(crate) fn g_ders(&self, u: f64, nd: usize) -> [f64; ORDER] {
         let s = self.kv.span_of(u);
         let (u0, u1) = self.kv.span_range(s);
-        let (a, x) = if u - u0 <= u1 - u {
-            (&self.taylor[s][0], u - u0)
-        } else {
-            (&self.taylor[s][1], u - u1)
-        };
+        let a = &self.taylor[s];
+        let x = if self.at_right[s] { u - u1 } else { u - u0 };
         let mut out = [0.0; ORDER];
         for (k, o) in out.iter_mut().enumerate().take(nd) {
             // d^k/dx^k Σ aⱼ xʲ = Σ_{j≥k} j!/(j−k)! aⱼ x^(j−k)

@@ -85,6 +85,11 @@ const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
 /// …but every section keeps at least this many reference intervals.
 const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 
+/// Sections whose references are computed together before their chains are planned: enough
+/// to keep both threads busy on either phase, few enough that the curves stay small (~9 kB a
+/// section).
+const REFERENCE_BATCH_SECTIONS: usize = 4096;
+
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
 /// `MIN_REFERENCE_INTERVALS` intervals.
@@ -277,29 +282,17 @@ pub fn plan_with(
     let m = ctx.rest_exponent();
     let chk = Checker::new(&ctx.constraints, &ctx.joint, m);
     let sections = toolpath.sections();
-    let reference: Vec<Option<ReferenceResult>> = sections
-        .par_iter()
-        .map(|&(a, b)| {
-            ctx.reference.as_ref().map(|f| {
-                let step = options
-                    .reference_step_u
-                    .unwrap_or_else(|| reference_step(toolpath, (a, b), ctx.ramp_length));
-                let (t, curve, profile) = f(toolpath, (a, b), &ctx.constraints, step);
-                let keep = options.kind == PlannerKind::Optimal;
-                (t, curve, profile.filter(|_| keep))
-            })
-        })
-        .collect();
-    let reference_s = started.elapsed().as_secs_f64();
     if options.kind == PlannerKind::Optimal && ctx.reference.is_none() {
         return Err(PlanError::InvalidOption {
             name: "kind",
             reason: "no reference solver available".into(),
         });
     }
+    let mut reference_s = 0.0;
     let (outcomes, reference) = if options.kind == PlannerKind::Heuristic {
-        plan_chains(toolpath, ctx, options, &chk, &sections, reference)?
+        plan_batches(toolpath, ctx, options, &chk, &sections, &mut reference_s)?
     } else {
+        let reference = references(toolpath, ctx, options, &sections, &mut reference_s);
         (Vec::new(), reference)
     };
     let mut plan = assemble(
@@ -315,18 +308,43 @@ pub fn plan_with(
     Ok(plan)
 }
 
-/// The heuristic plan of every section, chain by chain in parallel (each chain in order, a
-/// section seeded from a similar predecessor, [`neighbour`]). Each chain owns its sections'
-/// references; once a section is planned its reference curve is dropped unless recording
-/// (on 20,000 G1 moves the curves were 80 MB) and its search memo once no successor can seed
-/// from it.
-fn plan_chains(
+/// The references of `sections` (in parallel), their wall time added to `elapsed_s`.
+fn references(
+    toolpath: &Toolpath,
+    ctx: &PlanContext,
+    options: &PlannerOptions,
+    sections: &[(f64, f64)],
+    elapsed_s: &mut f64,
+) -> Vec<Option<ReferenceResult>> {
+    let started = Instant::now();
+    let keep_profile = options.kind == PlannerKind::Optimal;
+    let out = sections
+        .par_iter()
+        .map(|&(a, b)| {
+            ctx.reference.as_ref().map(|f| {
+                let step = options
+                    .reference_step_u
+                    .unwrap_or_else(|| reference_step(toolpath, (a, b), ctx.ramp_length));
+                let (t, curve, profile) = f(toolpath, (a, b), &ctx.constraints, step);
+                (t, curve, profile.filter(|_| keep_profile))
+            })
+        })
+        .collect();
+    *elapsed_s += started.elapsed().as_secs_f64();
+    out
+}
+
+/// The heuristic plan of every section, a batch of whole chains ([`neighbour::chains`]) of at
+/// least [`REFERENCE_BATCH_SECTIONS`] sections at a time: the batch's references, then its
+/// chains. Only one batch's reference curves exist at once (a curve is ~9 kB per section: on
+/// 10⁶ G1 moves all of them at once were 9 GB).
+fn plan_batches(
     toolpath: &Toolpath,
     ctx: &PlanContext,
     options: &PlannerOptions,
     chk: &Checker,
     sections: &[(f64, f64)],
-    reference: Vec<Option<ReferenceResult>>,
+    reference_s: &mut f64,
 ) -> Result<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>), PlanError> {
     let (chains, lengths) = if options.neighbour_start {
         neighbour::chains(toolpath, sections)
@@ -336,6 +354,48 @@ fn plan_chains(
             vec![None; sections.len()],
         )
     };
+    let mut outcomes = Vec::with_capacity(sections.len());
+    let mut kept = Vec::with_capacity(sections.len());
+    let mut first = 0;
+    while first < chains.len() {
+        let start = chains[first].start;
+        let mut last = first;
+        while last + 1 < chains.len() && chains[last].end - start < REFERENCE_BATCH_SECTIONS {
+            last += 1;
+        }
+        let batch = &chains[first..=last];
+        let span = start..batch[batch.len() - 1].end;
+        let refs = references(toolpath, ctx, options, &sections[span], reference_s);
+        let (o, r) = plan_chains(
+            toolpath,
+            ctx,
+            options,
+            chk,
+            sections,
+            (batch, &lengths),
+            refs,
+        )?;
+        outcomes.extend(o);
+        kept.extend(r);
+        first = last + 1;
+    }
+    Ok((outcomes, kept))
+}
+
+/// The heuristic plan of the sections of `chains`, chain by chain in parallel (each chain in
+/// order, a section seeded from a similar predecessor, [`neighbour`]). `reference` holds the
+/// chains' sections' references in order; each chain owns its own, and once a section is
+/// planned its reference curve is dropped unless recording (on 20,000 G1 moves the curves were
+/// 80 MB) and its search memo once no successor can seed from it.
+fn plan_chains(
+    toolpath: &Toolpath,
+    ctx: &PlanContext,
+    options: &PlannerOptions,
+    chk: &Checker,
+    sections: &[(f64, f64)],
+    (chains, lengths): (&[std::ops::Range<usize>], &[Option<f64>]),
+    reference: Vec<Option<ReferenceResult>>,
+) -> Result<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>), PlanError> {
     let mut all = reference.into_iter();
     let owned: Vec<Vec<Option<ReferenceResult>>> = chains
         .iter()
@@ -424,6 +484,7 @@ fn assemble(
     let mut holds_s = 0.0;
     let mut stats = Vec::new();
     let mut knots = Vec::new();
+    let mut knot_count = 0;
     let mut repairs = Vec::new();
     let mut ref_curve = Vec::new();
     let scans = merge_scans(&outcomes);
@@ -445,6 +506,7 @@ fn assemble(
                 trials: o.trials,
                 peak_excess: o.peak_utilisation,
             });
+            knot_count += o.c.len();
             knots.extend(o.knots.iter().copied());
             repairs.extend(o.repairs.iter().map(|s| format!("section {k}: {s}")));
             timeline.push(Section::Move(Box::new(SplineProfile::new(o.kv, o.c, m))));
@@ -470,6 +532,7 @@ fn assemble(
         sections: timeline,
         duration_s: moves_s + holds_s,
         optimal_s: optimal_moves + holds_s,
+        knot_count,
         knots,
         scans,
         reference: ref_curve,

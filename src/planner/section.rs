@@ -80,6 +80,7 @@ pub(crate) struct SectionOutcome {
     pub(crate) kv: KnotVector,
     pub(crate) c: Vec<f64>,
     pub(crate) duration_s: f64,
+    /// (u, u̇) of every knot, when recording (else empty: ~0.5 kB a section).
     pub(crate) knots: Vec<(f64, f64)>,
     pub(crate) scans: Vec<ScanRec>,
     pub(crate) repairs: Vec<String>,
@@ -448,7 +449,11 @@ fn finish(
         .fold(0.0, f64::max);
     Ok(SectionOutcome {
         duration_s: st.time(),
-        knots: st.knots(),
+        knots: if cfg.record_scans {
+            st.knots()
+        } else {
+            Vec::new()
+        },
         kv: st.kv.clone(),
         c: st.c.clone(),
         scans,

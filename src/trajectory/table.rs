@@ -153,6 +153,25 @@ impl Piece {
     }
 }
 
+/// How a stored piece maps τ (the exponent q is the table's, one per move).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum MapKind {
+    Linear,
+    RestAtStart,
+    RestAtEnd,
+}
+
+/// A piece as the table keeps it: its right end and map. Its left end is the previous piece's
+/// right end (the move's start, at time 0, for the first): 24 bytes a piece instead of 48,
+/// kept for every section of a program until its file is written.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PieceEnd {
+    u_b: f64,
+    /// Move-local time at u_b.
+    pub(crate) t_b: f64,
+    kind: MapKind,
+}
+
 /// Where the last inversion ended, to start the next one close by.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct SolveHint {
@@ -170,8 +189,13 @@ pub(crate) struct MoveTable {
     pub(crate) profile: Arc<dyn Profile>,
     /// λ ≥ 0: 1 plays the profile as planned.
     pub(crate) slowdown: f64,
-    /// Pieces with their times already multiplied by `slowdown`.
-    pub(crate) pieces: Vec<Piece>,
+    /// Pieces with their times already multiplied by `slowdown` (shared by an unscaled copy:
+    /// the servo check's rounds play copies of one base trajectory).
+    pub(crate) pieces: Arc<[PieceEnd]>,
+    /// u₀, the first piece's left end.
+    u_start: f64,
+    /// The rest substitution's exponent q of the end pieces.
+    q: f64,
     pub(crate) duration_s: f64,
 }
 
@@ -197,25 +221,51 @@ impl MoveTable {
             refine(&*profile, (u_a, u_b, map), at, &mut raw);
         }
         let mut t = 0.0;
+        let mut u = u0;
         let pieces = raw
             .into_iter()
             .map(|(u_a, u_b, map, dt)| {
-                let piece = Piece {
-                    u_a,
-                    u_b,
-                    t_a: t,
-                    t_b: t + dt,
-                    map,
-                };
+                // Pieces tile [u₀, u₁]: each starts where the previous one ends.
+                debug_assert_eq!(u_a, u);
+                u = u_b;
                 t += dt;
-                piece
+                let kind = match map {
+                    PieceMap::Linear => MapKind::Linear,
+                    PieceMap::RestAtStart { .. } => MapKind::RestAtStart,
+                    PieceMap::RestAtEnd { .. } => MapKind::RestAtEnd,
+                };
+                PieceEnd { u_b, t_b: t, kind }
             })
             .collect();
         MoveTable {
             profile: Arc::from(profile),
             slowdown: 1.0,
             pieces,
+            u_start: u0,
+            q,
             duration_s: t,
+        }
+    }
+
+    /// Piece `index` with both its ends (see [`PieceEnd`]).
+    pub(crate) fn piece(&self, index: usize) -> Piece {
+        let (u_a, t_a) = match index.checked_sub(1) {
+            Some(i) => (self.pieces[i].u_b, self.pieces[i].t_b),
+            None => (self.u_start, 0.0),
+        };
+        let end = self.pieces[index];
+        let q = self.q;
+        let map = match end.kind {
+            MapKind::Linear => PieceMap::Linear,
+            MapKind::RestAtStart => PieceMap::RestAtStart { q },
+            MapKind::RestAtEnd => PieceMap::RestAtEnd { q },
+        };
+        Piece {
+            u_a,
+            u_b: end.u_b,
+            t_a,
+            t_b: end.t_b,
+            map,
         }
     }
 
@@ -224,8 +274,7 @@ impl MoveTable {
         let pieces = self
             .pieces
             .iter()
-            .map(|p| Piece {
-                t_a: p.t_a * factor,
+            .map(|p| PieceEnd {
                 t_b: p.t_b * factor,
                 ..*p
             })
@@ -234,6 +283,8 @@ impl MoveTable {
             profile: Arc::clone(&self.profile),
             slowdown: self.slowdown * factor,
             pieces,
+            u_start: self.u_start,
+            q: self.q,
             duration_s: self.duration_s * factor,
         }
     }
@@ -260,7 +311,7 @@ impl MoveTable {
     /// u at move-local time t ∈ [0, duration], inside piece `index`; `hint` from the previous
     /// sample (same piece) speeds Newton up but never changes the answer beyond rounding.
     pub(crate) fn solve(&self, index: usize, t: f64, hint: Option<SolveHint>) -> (f64, SolveHint) {
-        let piece = &self.pieces[index];
+        let piece = &self.piece(index);
         let profile = &*self.profile;
         // Newton works in the profile's own time (the pieces' times divided by the slowdown).
         let target = piece.s_target(t) / self.slowdown;
