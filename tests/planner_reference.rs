@@ -82,6 +82,7 @@ fn holds_in_timeline_order() {
         .iter()
         .map(|s| match s {
             Section::Move(m) => format!("move {:.0}-{:.0}", m.u_range().0, m.u_range().1),
+            Section::Compact(m) => format!("compact {:.0}-{:.0}", m.u_range().0, m.u_range().1),
             Section::Hold { u, duration_s } => format!("hold {u:.0} {duration_s}"),
         })
         .collect();

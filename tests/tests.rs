@@ -52,4 +52,5 @@ mod splinepath_programs;
 mod splinepath_props;
 mod splinepath_spline;
 mod stage_toml;
+mod trajectory_compact;
 mod verify_servo;

@@ -83,7 +83,7 @@ pub(crate) fn verify(
     let started = std::time::Instant::now();
     let is_move: Vec<bool> = sections
         .iter()
-        .map(|s| matches!(s, Section::Move(_)))
+        .map(|s| !matches!(s, Section::Hold { .. }))
         .collect();
     // The time tables are built once; each round plays them time-scaled (exact, no rebuild).
     let base = Trajectory::try_new(sections)?;

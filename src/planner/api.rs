@@ -63,7 +63,17 @@ pub struct PlannerOptions {
     pub record_scans: bool,
     /// Grid step of the reference in u (default: `reference::default_grid_step` / 10).
     pub reference_step_u: Option<f64>,
+    /// Programs with more sections than this keep each planned section as its B-spline alone
+    /// ([`crate::trajectory::Section::Compact`], ~0.7 kB instead of ~3.5 kB a section) and
+    /// rebuild its evaluation form and time table whenever it is sampled (twice more: the
+    /// servo check and the emitter; the same samples, bit for bit). Default
+    /// [`DEFAULT_COMPACT_ABOVE_SECTIONS`].
+    pub compact_above_sections: usize,
 }
+
+/// See [`PlannerOptions::compact_above_sections`]: below it rebuilding costs more time than
+/// the memory is worth (4096 sections keep ~15 MB of tables).
+pub const DEFAULT_COMPACT_ABOVE_SECTIONS: usize = 4096;
 
 impl Default for PlannerOptions {
     fn default() -> Self {
@@ -81,6 +91,7 @@ impl Default for PlannerOptions {
             neighbour_start: true,
             record_scans: true,
             reference_step_u: None,
+            compact_above_sections: DEFAULT_COMPACT_ABOVE_SECTIONS,
         }
     }
 }

@@ -8,7 +8,7 @@ use super::bspline::{KnotVector, ORDER};
 use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use crate::kinematics::UMotion;
-use crate::trajectory::Profile;
+use crate::trajectory::{Profile, ProfileSource};
 
 /// A section's feedrate: a clamped quintic B-spline in g = u̇^m over u, at rest at both ends.
 #[derive(Debug, Clone)]
@@ -120,6 +120,24 @@ impl Profile for SplineProfile {
 
     fn rest_exponent(&self) -> f64 {
         self.m
+    }
+}
+
+/// A section's feedrate as its B-spline alone (knots and coefficients, ~16 bytes a span): the
+/// [`SplineProfile`] with its Taylor form is built from it when the section is sampled.
+pub(crate) struct SplineSource {
+    pub(crate) kv: KnotVector,
+    pub(crate) c: Vec<f64>,
+    pub(crate) m: f64,
+}
+
+impl ProfileSource for SplineSource {
+    fn build(&self) -> Box<dyn Profile> {
+        Box::new(SplineProfile::new(self.kv.clone(), self.c.clone(), self.m))
+    }
+
+    fn u_range(&self) -> (f64, f64) {
+        (self.kv.a(), self.kv.b())
     }
 }
 

@@ -5,7 +5,7 @@ use super::api::*;
 use super::feasibility::Checker;
 use super::joint::JointLimits;
 use super::neighbour;
-use super::profile::SplineProfile;
+use super::profile::{SplineProfile, SplineSource};
 use super::section::{SectionConfig, SectionError, SectionOutcome, plan_section};
 use crate::constraints::{Constraint, axis_limits, for_stage};
 use crate::path::builder::SAME_POINT_U;
@@ -15,6 +15,7 @@ use crate::reference;
 use crate::stage::Stage;
 use crate::trajectory::{Profile, Section};
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
@@ -300,7 +301,11 @@ pub fn plan_with(
         &sections,
         outcomes,
         reference,
-        (m, options.record_scans),
+        (
+            m,
+            options.record_scans,
+            sections.len() > options.compact_above_sections,
+        ),
         started,
     )?;
     plan.phases.reference_s = reference_s;
@@ -472,7 +477,7 @@ fn assemble(
     sections: &[(f64, f64)],
     outcomes: Vec<SectionOutcome>,
     reference: Vec<Option<ReferenceResult>>,
-    (m, keep_curve): (f64, bool),
+    (m, keep_curve, compact): (f64, bool, bool),
     started: Instant,
 ) -> Result<Plan, PlanError> {
     let optimal_moves: f64 = reference
@@ -509,7 +514,15 @@ fn assemble(
             knot_count += o.c.len();
             knots.extend(o.knots.iter().copied());
             repairs.extend(o.repairs.iter().map(|s| format!("section {k}: {s}")));
-            timeline.push(Section::Move(Box::new(SplineProfile::new(o.kv, o.c, m))));
+            timeline.push(if compact {
+                Section::Compact(Arc::new(SplineSource {
+                    kv: o.kv,
+                    c: o.c,
+                    m,
+                }))
+            } else {
+                Section::Move(Box::new(SplineProfile::new(o.kv, o.c, m)))
+            });
             if let Some(r) = r.filter(|_| keep_curve) {
                 ref_curve.extend(r.1);
             }

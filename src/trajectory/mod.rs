@@ -45,10 +45,25 @@ pub trait Profile: Send + Sync {
     fn rest_exponent(&self) -> f64;
 }
 
+/// A profile kept in a compact form (e.g. a B-spline's knots and coefficients) and built only
+/// while it is played: a program of 10⁶ sections would otherwise keep every section's
+/// evaluation form and time table (~3 kB each) until its file is written.
+///
+/// Precondition: `build` is deterministic (the same profile, bit for bit, on every call), so
+/// the samples the servo check verified are the samples the emitter writes.
+pub trait ProfileSource: Send + Sync {
+    /// The profile, ready to evaluate.
+    fn build(&self) -> Box<dyn Profile>;
+    /// Its parameter interval (= `build().u_range()`).
+    fn u_range(&self) -> (f64, f64);
+}
+
 /// One piece of the timeline: a move along a section, or a hold at a point.
 pub enum Section {
     /// Motion along a section's profile, from rest to rest.
     Move(Box<dyn Profile>),
+    /// The same, its profile and time table built when sampled (see [`ProfileSource`]).
+    Compact(std::sync::Arc<dyn ProfileSource>),
     /// Held still at u for a time (dwells; pauses have zero duration).
     Hold {
         /// Where (path parameter).

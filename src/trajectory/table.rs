@@ -220,6 +220,62 @@ impl MoveTable {
             let at = (0, f64::INFINITY, noise_limited);
             refine(&*profile, (u_a, u_b, map), at, &mut raw);
         }
+        Self::assemble(profile, q, raw)
+    }
+
+    /// The table of `profile` on the pieces whose right ends are `ends_u` (as
+    /// [`Self::ends_u`] gave them for the same profile): one rule per piece, the refinement
+    /// skipped, the same table bit for bit (an accepted piece's time is that same rule).
+    pub(crate) fn on_pieces(profile: Box<dyn Profile>, ends_u: &[f64]) -> MoveTable {
+        let (u0, _) = profile.u_range();
+        let q = rest_substitution_power(profile.rest_exponent());
+        let last = ends_u.len().saturating_sub(1);
+        let raw = ends_u
+            .iter()
+            .enumerate()
+            .map(|(i, &u_b)| {
+                let u_a = if i == 0 { u0 } else { ends_u[i - 1] };
+                let map = match i {
+                    0 => PieceMap::RestAtStart { q },
+                    i if i == last => PieceMap::RestAtEnd { q },
+                    _ => PieceMap::Linear,
+                };
+                let piece = Piece {
+                    u_a,
+                    u_b,
+                    t_a: 0.0,
+                    t_b: 0.0,
+                    map,
+                };
+                let dt = gauss8(&mut |tau| piece.rate(&*profile, tau), 0.0, 1.0);
+                (u_a, u_b, map, dt)
+            })
+            .collect();
+        Self::assemble(profile, q, raw)
+    }
+
+    /// The pieces' right ends, when [`Self::on_pieces`] can rebuild the table from them: the
+    /// rest substitution on the first piece and on the last only (`None` otherwise).
+    pub(crate) fn ends_u(&self) -> Option<Vec<f64>> {
+        let last = self.pieces.len().checked_sub(1)?;
+        let by_position = self.pieces.iter().enumerate().all(|(i, p)| {
+            p.kind
+                == match i {
+                    0 => MapKind::RestAtStart,
+                    i if i == last => MapKind::RestAtEnd,
+                    _ => MapKind::Linear,
+                }
+        });
+        (by_position && last > 0).then(|| self.pieces.iter().map(|p| p.u_b).collect())
+    }
+
+    /// The table from accepted pieces (u_a, u_b, map, time) in order.
+    fn assemble(
+        profile: Box<dyn Profile>,
+        q: f64,
+        raw: Vec<(f64, f64, PieceMap, f64)>,
+    ) -> MoveTable {
+        let (u0, _) = profile.u_range();
         let mut t = 0.0;
         let mut u = u0;
         let pieces = raw

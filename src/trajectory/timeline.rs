@@ -9,8 +9,9 @@
 //! nothing.
 
 use super::table::{MoveTable, SolveHint};
-use super::{Profile, Section};
+use super::{Profile, ProfileSource, Section};
 use crate::kinematics::UMotion;
+use std::sync::Arc;
 
 /// D/T this close (relatively) to an integer n puts the last sample at n·T rather than one
 /// period later: a duration that is a multiple of T up to rounding gives ⌈D/T⌉ + 1 samples
@@ -52,8 +53,33 @@ pub enum TrajectoryError {
 #[derive(Clone)]
 enum Part {
     Move(MoveTable),
-    Hold { u: f64 },
+    /// A move whose table is rebuilt from its source (and stretched by `slowdown`) while it
+    /// is sampled, then dropped.
+    Compact {
+        source: Arc<dyn ProfileSource>,
+        /// The table's pieces' right ends (8 bytes a piece: no refinement when rebuilt).
+        ends_u: Arc<[f64]>,
+        slowdown: f64,
+        duration_s: f64,
+    },
+    Hold {
+        u: f64,
+    },
 }
+
+/// The table of a compact move as played: rebuilt on its pieces, stretched once by
+/// `slowdown` (deterministic: every rebuild gives the same table, bit for bit).
+fn compact_table(source: &dyn ProfileSource, ends_u: &[f64], slowdown: f64) -> MoveTable {
+    let table = MoveTable::on_pieces(source.build(), ends_u);
+    if slowdown == 1.0 {
+        table
+    } else {
+        table.stretched(slowdown)
+    }
+}
+
+/// The last compact move's table a sampler built: (part index, table).
+type BuiltTable = Option<(usize, MoveTable)>;
 
 /// The planned motion as a function of time.
 pub struct Trajectory {
@@ -77,28 +103,19 @@ impl Trajectory {
 
     /// Builds the time tables; rejects non-finite times and malformed sections.
     pub fn try_new(sections: Vec<Section>) -> Result<Trajectory, TrajectoryError> {
-        let mut parts = Vec::with_capacity(sections.len());
-        let mut starts = Vec::with_capacity(sections.len() + 1);
+        use rayon::prelude::*;
+        // Tables are built in parallel; errors are reported for the first bad section.
+        let built: Vec<Result<(Part, f64), TrajectoryError>> = sections
+            .into_par_iter()
+            .enumerate()
+            .map(|(index, section)| build_part(index, section))
+            .collect();
+        let mut parts = Vec::with_capacity(built.len());
+        let mut starts = Vec::with_capacity(built.len() + 1);
         let mut t = 0.0;
-        for (index, section) in sections.into_iter().enumerate() {
+        for b in built {
+            let (part, dt) = b?;
             starts.push(t);
-            let (part, dt) = match section {
-                Section::Move(profile) => {
-                    check_range(index, &*profile)?;
-                    let table = MoveTable::build(profile);
-                    if !table.duration_s.is_finite() {
-                        return Err(TrajectoryError::InfiniteTime { index });
-                    }
-                    let dt = table.duration_s;
-                    (Part::Move(table), dt)
-                }
-                Section::Hold { u, duration_s } => {
-                    if !(duration_s >= 0.0 && duration_s.is_finite()) {
-                        return Err(TrajectoryError::BadHold { index, duration_s });
-                    }
-                    (Part::Hold { u }, duration_s)
-                }
-            };
             parts.push(part);
             t += dt;
         }
@@ -130,10 +147,22 @@ impl Trajectory {
                 let f = factors.get(i).copied().unwrap_or(1.0);
                 let scaled = match part {
                     Part::Move(table) if f != 1.0 => Part::Move(table.stretched(f)),
+                    Part::Compact {
+                        source,
+                        ends_u,
+                        slowdown,
+                        duration_s,
+                    } if f != 1.0 => Part::Compact {
+                        source: Arc::clone(source),
+                        ends_u: Arc::clone(ends_u),
+                        slowdown: slowdown * f,
+                        duration_s: duration_s * f,
+                    },
                     other => other.clone(),
                 };
                 t += match &scaled {
                     Part::Move(table) => table.duration_s,
+                    Part::Compact { duration_s, .. } => *duration_s,
                     Part::Hold { .. } => self.section_duration_s(i),
                 };
                 scaled
@@ -172,7 +201,7 @@ impl Trajectory {
         }
         let t = t.max(0.0);
         let index = self.part_at(t);
-        self.eval_part(index, t, None).0
+        self.eval_part(index, t, None, &mut None).0
     }
 
     /// Samples (t, u, motion) at t = k·period_s, k = 0 ..= ⌈D/T⌉, streaming (O(1) memory,
@@ -190,6 +219,7 @@ impl Trajectory {
             last: last_index(self.duration_s, period_s),
             part: 0,
             hint: None,
+            built: None,
         }
     }
 
@@ -252,24 +282,37 @@ impl Trajectory {
         i.min(self.parts.len() - 1)
     }
 
+    /// u and its motion at t inside part `index`; a compact part's table is built into
+    /// `built` (kept there for the next call on the same part).
     fn eval_part(
         &self,
         index: usize,
         t: f64,
         hint: Option<SolveHint>,
+        built: &mut BuiltTable,
     ) -> ((f64, UMotion), Option<SolveHint>) {
-        match &self.parts[index] {
-            Part::Hold { u } => ((*u, UMotion::at_rest()), None),
-            Part::Move(table) => {
-                let local = (t - self.starts[index]).clamp(0.0, table.duration_s);
-                let piece = match hint {
-                    Some(h) => advance_piece(table, h.piece, local),
-                    None => table.locate(local),
-                };
-                let (u, h) = table.solve(piece, local, hint);
-                ((u, table.motion(u)), Some(h))
+        let table = match &self.parts[index] {
+            Part::Hold { u } => return ((*u, UMotion::at_rest()), None),
+            Part::Move(table) => table,
+            Part::Compact {
+                source,
+                ends_u,
+                slowdown,
+                ..
+            } => {
+                if built.as_ref().map(|b| b.0) != Some(index) {
+                    *built = Some((index, compact_table(&**source, ends_u, *slowdown)));
+                }
+                &built.as_ref().expect("just built").1
             }
-        }
+        };
+        let local = (t - self.starts[index]).clamp(0.0, table.duration_s);
+        let piece = match hint {
+            Some(h) => advance_piece(table, h.piece, local),
+            None => table.locate(local),
+        };
+        let (u, h) = table.solve(piece, local, hint);
+        ((u, table.motion(u)), Some(h))
     }
 }
 
@@ -282,9 +325,52 @@ fn check_range(index: usize, profile: &dyn Profile) -> Result<(), TrajectoryErro
     }
 }
 
+/// Part `index` of a trajectory and its duration: a move's time table built (a compact move's
+/// then reduced to its pieces' ends), a hold checked.
+fn build_part(index: usize, section: Section) -> Result<(Part, f64), TrajectoryError> {
+    match section {
+        Section::Move(profile) => {
+            check_range(index, &*profile)?;
+            let table = MoveTable::build(profile);
+            if !table.duration_s.is_finite() {
+                return Err(TrajectoryError::InfiniteTime { index });
+            }
+            let dt = table.duration_s;
+            Ok((Part::Move(table), dt))
+        }
+        Section::Compact(source) => {
+            let profile = source.build();
+            check_range(index, &*profile)?;
+            let table = MoveTable::build(profile);
+            let dt = table.duration_s;
+            if !dt.is_finite() {
+                return Err(TrajectoryError::InfiniteTime { index });
+            }
+            let Some(ends_u) = table.ends_u() else {
+                return Ok((Part::Move(table), dt));
+            };
+            debug_assert_eq!(compact_table(&*source, &ends_u, 1.0).duration_s, dt);
+            let part = Part::Compact {
+                source,
+                ends_u: ends_u.into(),
+                slowdown: 1.0,
+                duration_s: dt,
+            };
+            Ok((part, dt))
+        }
+        Section::Hold { u, duration_s } => {
+            if !(duration_s >= 0.0 && duration_s.is_finite()) {
+                return Err(TrajectoryError::BadHold { index, duration_s });
+            }
+            Ok((Part::Hold { u }, duration_s))
+        }
+    }
+}
+
 fn part_u_range(part: &Part) -> (f64, f64) {
     match part {
         Part::Move(table) => table.profile.u_range(),
+        Part::Compact { source, .. } => source.u_range(),
         Part::Hold { u } => (*u, *u),
     }
 }
@@ -323,6 +409,7 @@ pub struct Samples<'a> {
     last: u64,
     part: usize,
     hint: Option<SolveHint>,
+    built: BuiltTable,
 }
 
 impl Samples<'_> {
@@ -354,7 +441,7 @@ impl Iterator for Samples<'_> {
         if self.part != before || (self.k - 1).is_multiple_of(SAMPLE_RUN) {
             self.hint = None;
         }
-        let ((u, motion), hint) = traj.eval_part(self.part, t, self.hint);
+        let ((u, motion), hint) = traj.eval_part(self.part, t, self.hint, &mut self.built);
         self.hint = hint;
         Some((t, u, motion))
     }
