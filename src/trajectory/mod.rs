@@ -7,6 +7,8 @@
 
 pub mod closed_form;
 
+mod part;
+mod refine;
 pub(crate) mod table;
 #[cfg(test)]
 mod tests;

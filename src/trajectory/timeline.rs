@@ -8,10 +8,10 @@
 //! samples at their point at rest for as long as they last; zero-length holds (pauses) produce
 //! nothing.
 
+use super::Section;
+use super::part::{BuiltTable, Part, build_part};
 use super::table::{MoveTable, SolveHint};
-use super::{Profile, ProfileSource, Section};
 use crate::kinematics::UMotion;
-use std::sync::Arc;
 
 /// D/T this close (relatively) to an integer n puts the last sample at n·T rather than one
 /// period later: a duration that is a multiple of T up to rounding gives ⌈D/T⌉ + 1 samples
@@ -49,37 +49,6 @@ pub enum TrajectoryError {
     #[error("sample period {0} s is not positive and finite")]
     BadPeriod(f64),
 }
-
-#[derive(Clone)]
-enum Part {
-    Move(MoveTable),
-    /// A move whose table is rebuilt from its source (and stretched by `slowdown`) while it
-    /// is sampled, then dropped.
-    Compact {
-        source: Arc<dyn ProfileSource>,
-        /// The table's pieces' right ends (8 bytes a piece: no refinement when rebuilt).
-        ends_u: Arc<[f64]>,
-        slowdown: f64,
-        duration_s: f64,
-    },
-    Hold {
-        u: f64,
-    },
-}
-
-/// The table of a compact move as played: rebuilt on its pieces, stretched once by
-/// `slowdown` (deterministic: every rebuild gives the same table, bit for bit).
-fn compact_table(source: &dyn ProfileSource, ends_u: &[f64], slowdown: f64) -> MoveTable {
-    let table = MoveTable::on_pieces(source.build(), ends_u);
-    if slowdown == 1.0 {
-        table
-    } else {
-        table.stretched(slowdown)
-    }
-}
-
-/// The last compact move's table a sampler built: (part index, table).
-type BuiltTable = Option<(usize, MoveTable)>;
 
 /// The planned motion as a function of time.
 pub struct Trajectory {
@@ -120,8 +89,8 @@ impl Trajectory {
             t += dt;
         }
         starts.push(t);
-        let u_start = parts.first().map_or(0.0, |p| part_u_range(p).0);
-        let u_end = parts.last().map_or(0.0, |p| part_u_range(p).1);
+        let u_start = parts.first().map_or(0.0, |p| p.u_range().0);
+        let u_end = parts.last().map_or(0.0, |p| p.u_range().1);
         Ok(Trajectory {
             parts,
             starts,
@@ -145,26 +114,10 @@ impl Trajectory {
             .map(|(i, part)| {
                 starts.push(t);
                 let f = factors.get(i).copied().unwrap_or(1.0);
-                let scaled = match part {
-                    Part::Move(table) if f != 1.0 => Part::Move(table.stretched(f)),
-                    Part::Compact {
-                        source,
-                        ends_u,
-                        slowdown,
-                        duration_s,
-                    } if f != 1.0 => Part::Compact {
-                        source: Arc::clone(source),
-                        ends_u: Arc::clone(ends_u),
-                        slowdown: slowdown * f,
-                        duration_s: duration_s * f,
-                    },
-                    other => other.clone(),
-                };
-                t += match &scaled {
-                    Part::Move(table) => table.duration_s,
-                    Part::Compact { duration_s, .. } => *duration_s,
-                    Part::Hold { .. } => self.section_duration_s(i),
-                };
+                let scaled = part.scaled(f);
+                t += scaled
+                    .move_duration_s()
+                    .unwrap_or(self.section_duration_s(i));
                 scaled
             })
             .collect();
@@ -291,20 +244,8 @@ impl Trajectory {
         hint: Option<SolveHint>,
         built: &mut BuiltTable,
     ) -> ((f64, UMotion), Option<SolveHint>) {
-        let table = match &self.parts[index] {
-            Part::Hold { u } => return ((*u, UMotion::at_rest()), None),
-            Part::Move(table) => table,
-            Part::Compact {
-                source,
-                ends_u,
-                slowdown,
-                ..
-            } => {
-                if built.as_ref().map(|b| b.0) != Some(index) {
-                    *built = Some((index, compact_table(&**source, ends_u, *slowdown)));
-                }
-                &built.as_ref().expect("just built").1
-            }
+        let Some(table) = self.parts[index].table(index, built) else {
+            return ((self.parts[index].u_range().0, UMotion::at_rest()), None);
         };
         let local = (t - self.starts[index]).clamp(0.0, table.duration_s);
         let piece = match hint {
@@ -313,65 +254,6 @@ impl Trajectory {
         };
         let (u, h) = table.solve(piece, local, hint);
         ((u, table.motion(u)), Some(h))
-    }
-}
-
-fn check_range(index: usize, profile: &dyn Profile) -> Result<(), TrajectoryError> {
-    let (u0, u1) = profile.u_range();
-    if u0.is_finite() && u1.is_finite() && u1 > u0 {
-        Ok(())
-    } else {
-        Err(TrajectoryError::BadRange { index, u0, u1 })
-    }
-}
-
-/// Part `index` of a trajectory and its duration: a move's time table built (a compact move's
-/// then reduced to its pieces' ends), a hold checked.
-fn build_part(index: usize, section: Section) -> Result<(Part, f64), TrajectoryError> {
-    match section {
-        Section::Move(profile) => {
-            check_range(index, &*profile)?;
-            let table = MoveTable::build(profile);
-            if !table.duration_s.is_finite() {
-                return Err(TrajectoryError::InfiniteTime { index });
-            }
-            let dt = table.duration_s;
-            Ok((Part::Move(table), dt))
-        }
-        Section::Compact(source) => {
-            let profile = source.build();
-            check_range(index, &*profile)?;
-            let table = MoveTable::build(profile);
-            let dt = table.duration_s;
-            if !dt.is_finite() {
-                return Err(TrajectoryError::InfiniteTime { index });
-            }
-            let Some(ends_u) = table.ends_u() else {
-                return Ok((Part::Move(table), dt));
-            };
-            debug_assert_eq!(compact_table(&*source, &ends_u, 1.0).duration_s, dt);
-            let part = Part::Compact {
-                source,
-                ends_u: ends_u.into(),
-                slowdown: 1.0,
-                duration_s: dt,
-            };
-            Ok((part, dt))
-        }
-        Section::Hold { u, duration_s } => {
-            if !(duration_s >= 0.0 && duration_s.is_finite()) {
-                return Err(TrajectoryError::BadHold { index, duration_s });
-            }
-            Ok((Part::Hold { u }, duration_s))
-        }
-    }
-}
-
-fn part_u_range(part: &Part) -> (f64, f64) {
-    match part {
-        Part::Move(table) => table.profile.u_range(),
-        Part::Compact { source, .. } => source.u_range(),
-        Part::Hold { u } => (*u, *u),
     }
 }
 
