@@ -198,21 +198,8 @@ fn a_program_planned_compact_emits_the_same_file() {
     assert!(moves >= 30, "{moves} sections");
     assert_eq!(kinds(0), (moves, moves));
     assert_eq!(kinds(moves), (0, moves));
-    let plan = |compact_above_sections: usize| {
-        let options = JobOptions {
-            parse: ParseOptions {
-                exact: true,
-                ..Default::default()
-            },
-            planner: PlannerOptions {
-                compact_above_sections,
-                record_scans: false,
-                ..PlannerOptions::default()
-            },
-            ..Default::default()
-        };
-        let stage = Stage::builtin_default();
-        pipeline::plan_program("poly.ngc", &polyline(), &stage, &options).expect("plan")
+    let plan = |bound: usize| {
+        pipeline::plan_program("poly.ngc", &polyline(), &stage, &options(bound)).expect("plan")
     };
     let (whole, compact) = (plan(usize::MAX), plan(0));
     assert!(compact.check_report().ok);

@@ -141,13 +141,7 @@ fn refine(
     (depth, parent_rel, noise_limited): (u32, f64, bool),
     out: &mut Vec<(f64, f64, PieceMap, f64)>,
 ) {
-    let piece = Piece {
-        u_a,
-        u_b,
-        t_a: 0.0,
-        t_b: 0.0,
-        map,
-    };
+    let piece = Piece::untimed(u_a, u_b, map);
     let mut f = |tau: f64| piece.rate(profile, tau);
     let whole = gauss8(&mut f, 0.0, 1.0);
     let halves = gauss8(&mut f, 0.0, 0.5) + gauss8(&mut f, 0.5, 1.0);

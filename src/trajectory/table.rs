@@ -59,6 +59,17 @@ pub(crate) struct Piece {
 }
 
 impl Piece {
+    /// The piece [u_a, u_b] before its times are known (for integrating its time).
+    pub(super) fn untimed(u_a: f64, u_b: f64, map: PieceMap) -> Piece {
+        Piece {
+            u_a,
+            u_b,
+            t_a: 0.0,
+            t_b: 0.0,
+            map,
+        }
+    }
+
     fn h(&self) -> f64 {
         self.u_b - self.u_a
     }
@@ -198,13 +209,7 @@ impl MoveTable {
                     i if i == last => PieceMap::RestAtEnd { q },
                     _ => PieceMap::Linear,
                 };
-                let piece = Piece {
-                    u_a,
-                    u_b,
-                    t_a: 0.0,
-                    t_b: 0.0,
-                    map,
-                };
+                let piece = Piece::untimed(u_a, u_b, map);
                 let dt = gauss8(&mut |tau| piece.rate(&*profile, tau), 0.0, 1.0);
                 (u_a, u_b, map, dt)
             })
