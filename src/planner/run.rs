@@ -428,10 +428,11 @@ fn plan_chains(
                     r.1 = Vec::new();
                 }
                 if let Some(old) = j.checked_sub(neighbour::SEED_POOL) {
-                    out[old].last_raise = Vec::new();
-                    out[old].learned = Vec::new();
+                    forget_search(&mut out[old]);
                 }
             }
+            // Seeds come from the same chain only.
+            out.iter_mut().for_each(forget_search);
             Ok((out, refs))
         })
         .collect::<Result<_, PlanError>>()?;
@@ -442,6 +443,12 @@ fn plan_chains(
         references.extend(r);
     }
     Ok((outcomes, references))
+}
+
+/// Drops what only a successor's seed needs of a planned section.
+fn forget_search(o: &mut SectionOutcome) {
+    o.last_raise = Vec::new();
+    o.learned = Vec::new();
 }
 
 /// Plans one section (from `seed`, a similar predecessor's profile, when given).
