@@ -7,7 +7,7 @@
 //! source line of the block being executed (written as a number in every format).
 
 use crate::kinematics::{UMotion, axis_derivatives};
-use crate::path::Toolpath;
+use crate::path::{ToolSwitches, Toolpath};
 use nalgebra::Vector3;
 
 /// A setpoint column: the base `t,x,y,z` and the optional extras of `--columns`.
@@ -113,8 +113,8 @@ impl Column {
     }
 }
 
-fn tool_value(toolpath: &Toolpath, u: f64) -> f64 {
-    if toolpath.tool_on(u) == Some(true) {
+fn tool_value(tools: &ToolSwitches, u: f64) -> f64 {
+    if tools.on_at(u) == Some(true) {
         1.0
     } else {
         0.0
@@ -134,9 +134,14 @@ pub(crate) struct SampleState {
 }
 
 impl SampleState {
-    /// Evaluates the toolpath at u with the time derivatives of u (chain rule). An empty
-    /// toolpath is its origin at rest.
-    pub(crate) fn at(toolpath: &Toolpath, t: f64, u: f64, motion: &UMotion) -> SampleState {
+    /// Evaluates the toolpath at u with the time derivatives of u (chain rule); `tools` are
+    /// its [`Toolpath::tool_switches`]. An empty toolpath is its origin at rest.
+    pub(crate) fn at(
+        (toolpath, tools): (&Toolpath, &ToolSwitches),
+        t: f64,
+        u: f64,
+        motion: &UMotion,
+    ) -> SampleState {
         if toolpath.segments.is_empty() {
             let z = Vector3::zeros();
             return SampleState {
@@ -144,7 +149,7 @@ impl SampleState {
                 u,
                 d: [toolpath.origin, z, z, z, z, z],
                 line: 0,
-                tool: tool_value(toolpath, u),
+                tool: tool_value(tools, u),
             };
         }
         let index = toolpath.locate(u);
@@ -154,7 +159,7 @@ impl SampleState {
             u,
             d: axis_derivatives(&sample, motion),
             line: toolpath.segments[index].meta.line,
-            tool: tool_value(toolpath, u),
+            tool: tool_value(tools, u),
         }
     }
 

@@ -67,6 +67,9 @@ pub fn emit(
     sink.header(columns, period_s, total)?;
     let mut row = vec![0.0; columns.len()];
     let mut stats = Stats::new(period_s);
+    // Once: looked up per sample, the switches by a scan of the rest points were quadratic in
+    // a program's corners (10⁶ G1 moves: hours).
+    let tools = toolpath.tool_switches();
     let mut done = 0u64;
     while done < total {
         if cancel.load(Ordering::Relaxed) {
@@ -74,7 +77,7 @@ pub fn emit(
         }
         let end = (done + crate::trajectory::SAMPLE_BATCH).min(total);
         let states = trajectory.sample_batch(period_s, done..end, |t, u, motion| {
-            SampleState::at(toolpath, t, u, motion)
+            SampleState::at((toolpath, &tools), t, u, motion)
         });
         for state in &states {
             if cancel.load(Ordering::Relaxed) {

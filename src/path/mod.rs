@@ -19,5 +19,6 @@ pub use builder::ToolpathBuilder;
 pub use cubic::Cubic;
 pub use curve::{Curve, Shape};
 pub use toolpath::{
-    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, ToolSwitches,
+    Toolpath,
 };

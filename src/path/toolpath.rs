@@ -217,21 +217,22 @@ impl Toolpath {
 
     /// The tool state at u: that of the last [`RestKind::Tool`] rest point at or before u
     /// (a switch takes effect at its rest point); `None` when the path has no tool states.
+    /// O(rest points) per call: for many calls use [`Self::tool_switches`] once.
     pub fn tool_on(&self, u: f64) -> Option<bool> {
-        let upto = self.rest_points.partition_point(|r| r.u <= u);
-        let mut state = None;
-        for r in self.rest_points[..upto].iter().rev() {
-            if let RestKind::Tool { on } = r.kind {
-                state = Some(on);
-                break;
-            }
-        }
-        state.or_else(|| {
-            self.rest_points.iter().find_map(|r| match r.kind {
-                RestKind::Tool { .. } => Some(false),
-                _ => None,
-            })
-        })
+        self.tool_switches().on_at(u)
+    }
+
+    /// The tool switches of the path, for [`ToolSwitches::on_at`] in O(log switches).
+    pub fn tool_switches(&self) -> ToolSwitches {
+        ToolSwitches(
+            self.rest_points
+                .iter()
+                .filter_map(|r| match r.kind {
+                    RestKind::Tool { on } => Some((r.u, on)),
+                    _ => None,
+                })
+                .collect(),
+        )
     }
 
     /// The independent motion sections: parameter intervals between consecutive distinct rest
@@ -243,5 +244,40 @@ impl Toolpath {
             .filter(|w| w[1] > w[0])
             .map(|w| (w[0], w[1]))
             .collect()
+    }
+}
+
+/// A path's tool switches (u, on) in path order (see [`Toolpath::tool_on`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ToolSwitches(Vec<(f64, bool)>);
+
+impl ToolSwitches {
+    /// The state of the last switch at or before u (off before the first one); `None` when
+    /// there are no switches.
+    pub fn on_at(&self, u: f64) -> Option<bool> {
+        self.0.first()?;
+        let upto = self.0.partition_point(|s| s.0 <= u);
+        Some(upto.checked_sub(1).is_some_and(|i| self.0[i].1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ToolSwitches;
+
+    #[test]
+    fn tool_switches_take_effect_at_their_rest_point() {
+        assert_eq!(ToolSwitches::default().on_at(1.0), None);
+        let s = ToolSwitches(vec![(1.0, true), (3.0, false), (3.0, true)]);
+        let table = [
+            (0.5, false), // before the first switch: off
+            (1.0, true),  // a switch holds from its own rest point on
+            (2.9, true),
+            (3.0, true), // the last of two switches at one point wins
+            (9.0, true),
+        ];
+        for (u, on) in table {
+            assert_eq!(s.on_at(u), Some(on), "u = {u}");
+        }
     }
 }
