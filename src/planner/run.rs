@@ -87,7 +87,7 @@ const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
 const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 
 /// Sections whose references are computed together before their chains are planned: enough
-/// to keep both threads busy on either phase, few enough that the curves stay small (~9 kB a
+/// to keep both threads busy on either phase, few enough that the curves stay small (4–9 kB a
 /// section).
 const REFERENCE_BATCH_SECTIONS: usize = 4096;
 
@@ -341,8 +341,8 @@ fn references(
 
 /// The heuristic plan of every section, a batch of whole chains ([`neighbour::chains`]) of at
 /// least [`REFERENCE_BATCH_SECTIONS`] sections at a time: the batch's references, then its
-/// chains. Only one batch's reference curves exist at once (a curve is ~9 kB per section: on
-/// 10⁶ G1 moves all of them at once were 9 GB).
+/// chains. Only one batch's reference curves exist at once (a curve is 4–9 kB per section: on
+/// 20,000 G1 moves all of them at once were 80 MB).
 fn plan_batches(
     toolpath: &Toolpath,
     ctx: &PlanContext,
