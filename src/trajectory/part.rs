@@ -100,13 +100,17 @@ impl Part {
     }
 }
 
-fn check_range(index: usize, profile: &dyn Profile) -> Result<(), TrajectoryError> {
+/// The time table of move `index`, its range and its duration checked.
+fn checked_table(index: usize, profile: Box<dyn Profile>) -> Result<MoveTable, TrajectoryError> {
     let (u0, u1) = profile.u_range();
-    if u0.is_finite() && u1.is_finite() && u1 > u0 {
-        Ok(())
-    } else {
-        Err(TrajectoryError::BadRange { index, u0, u1 })
+    if !(u0.is_finite() && u1.is_finite() && u1 > u0) {
+        return Err(TrajectoryError::BadRange { index, u0, u1 });
     }
+    let table = MoveTable::build(profile);
+    if !table.duration_s.is_finite() {
+        return Err(TrajectoryError::InfiniteTime { index });
+    }
+    Ok(table)
 }
 
 /// Part `index` of a trajectory and its duration: a move's time table built (a compact move's
@@ -114,22 +118,13 @@ fn check_range(index: usize, profile: &dyn Profile) -> Result<(), TrajectoryErro
 pub(super) fn build_part(index: usize, section: Section) -> Result<(Part, f64), TrajectoryError> {
     match section {
         Section::Move(profile) => {
-            check_range(index, &*profile)?;
-            let table = MoveTable::build(profile);
-            if !table.duration_s.is_finite() {
-                return Err(TrajectoryError::InfiniteTime { index });
-            }
+            let table = checked_table(index, profile)?;
             let dt = table.duration_s;
             Ok((Part::Move(table), dt))
         }
         Section::Compact(source) => {
-            let profile = source.build();
-            check_range(index, &*profile)?;
-            let table = MoveTable::build(profile);
+            let table = checked_table(index, source.build())?;
             let dt = table.duration_s;
-            if !dt.is_finite() {
-                return Err(TrajectoryError::InfiniteTime { index });
-            }
             let Some(ends_u) = table.ends_u() else {
                 return Ok((Part::Move(table), dt));
             };
