@@ -25,6 +25,7 @@ mod output_faults;
 mod output_safety;
 mod pipeline_cli;
 mod pipeline_random;
+mod plan_streamed;
 mod planner_copp;
 mod planner_curves;
 mod planner_exact;

@@ -29,6 +29,7 @@
 pub mod deviation;
 pub(crate) mod differences;
 pub mod input;
+mod merge;
 pub(crate) mod report;
 
 use crate::emit::bin::BinError;
@@ -51,7 +52,7 @@ pub const UNVERIFIABLE_NOISE_FACTOR: f64 = 4.0;
 pub const PERIOD_REL_TOL: f64 = 1e-9;
 /// Held samples appended before the start and after the end: enough for every difference
 /// order to see the boundary.
-const PADDING: usize = 5;
+pub(crate) const PADDING: usize = 5;
 
 /// Why a file could not be checked (exit code 2).
 #[derive(Debug, thiserror::Error)]

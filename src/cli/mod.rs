@@ -3,6 +3,7 @@
 mod check;
 mod parse;
 mod plan;
+mod plan_stream;
 #[cfg(feature = "rerun")]
 mod record;
 mod simulate;

@@ -7,7 +7,7 @@ use nanofeed::emit::atomic::{AtomicFile, Output, OutputKind, same_file};
 use nanofeed::emit::report::PlanReport;
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{RestKind, Toolpath};
-use nanofeed::pipeline::{self, JobError, JobOptions, Scaling, VerifiedPlan};
+use nanofeed::pipeline::{self, JobError, JobOptions, PlanRecord, Scaling, VerifiedPlan};
 use nanofeed::planner::{PlannerKind, PlannerOptions};
 use nanofeed::program::{ExtraAxes, ParseOptions};
 use nanofeed::stage::Stage;
@@ -138,6 +138,11 @@ pub(crate) struct Args {
     /// decimated, keeping each bucket's extremes).
     #[arg(long, value_name = "N", default_value_t = 20_000)]
     pub rerun_points: usize,
+    /// Sections planned together. A program of more than one batch written into a file (not
+    /// stdout, not with --rerun) is planned, verified and written batch by batch, holding
+    /// one batch's sections in memory; batches are separated by 6 rest samples.
+    #[arg(long, value_name = "N", default_value_t = nanofeed::planner::api::DEFAULT_BATCH_SECTIONS)]
+    pub batch_sections: usize,
     /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_SAMPLES)]
     pub max_samples: u64,
@@ -169,7 +174,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     };
     // Parsed once more by the pipeline: cheap next to planning, and it keeps a dwell of days
     // from being planned and sampled before it is refused.
-    let (toolpath, _) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
+    let (toolpath, warnings) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
     check_sample_bound(&args, &toolpath, &stage)?;
     if let Some(h) = args.knot_spacing {
@@ -181,6 +186,21 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
                 toolpath.length()
             );
         }
+    }
+    if streams(
+        &args,
+        outputs.setpoints.as_deref(),
+        &toolpath,
+        &options.planner,
+    ) {
+        let streamed = super::plan_stream::Streamed {
+            args: &args,
+            stage: &stage,
+            columns: &columns,
+            format,
+            options: &options,
+        };
+        return streamed.run(&toolpath, warnings, outputs.setpoints.as_deref(), target);
     }
     drop(toolpath);
     let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
@@ -196,22 +216,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         );
     }
     if !args.quiet {
-        for w in verified.warnings() {
-            eprintln!("{w}");
-        }
-        for row in verified
-            .check_report()
-            .rows
-            .iter()
-            .filter(|r| !r.verifiable)
-        {
-            eprintln!(
-                "nanofeed: warning: {} of axis {} cannot be verified from the samples at {} Hz \
-                 (the rounding of the positions is above 1 % of its limit); the planner's \
-                 own constraints hold it, `nanofeed check` will report it unverifiable",
-                row.quantity, row.axis, stage.sample_rate_hz
-            );
-        }
+        print_warnings(&verified, &stage);
     }
     // From here on a signal sets a flag that every phase checks: the outputs are committed
     // together at the end, or not at all.
@@ -238,7 +243,22 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         pending.push((path, out));
         stop_if_interrupted("while the recording was saved")?;
     }
-    let report = PlanReport::new(&args.program, &stage, &verified, &summary);
+    finish(
+        &args,
+        (&stage, &verified, &summary),
+        pending,
+        target.as_deref(),
+    )
+}
+
+/// Writes the report, commits every output and prints the summary.
+pub(super) fn finish(
+    args: &Args,
+    (stage, verified, summary): (&Stage, &dyn PlanRecord, &emit::EmitSummary),
+    mut pending: Vec<(PathBuf, Output)>,
+    target: Option<&Path>,
+) -> Result<Outcome> {
+    let report = PlanReport::new(&args.program, stage, verified, summary);
     if let Some(path) = &args.report {
         let (path, mut out) = open_output(path, "report")?;
         write_report(out.file(), &report)
@@ -253,6 +273,40 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         }
     }
     Ok(Outcome::Ok)
+}
+
+/// Whether the plan is written batch by batch ([`pipeline::stream`]): a program of more than
+/// one batch of sections, written into a file that is replaced at the end (a failure in a
+/// later batch then leaves nothing behind; a pipe or a device would keep the rows already
+/// written), without a recording (which shows the whole trajectory).
+fn streams(
+    args: &Args,
+    setpoints: Option<&Path>,
+    toolpath: &Toolpath,
+    planner: &PlannerOptions,
+) -> bool {
+    let replaced = setpoints.is_some_and(|p| OutputKind::of(p).is_ok_and(|k| k.is_replaced()));
+    replaced && args.rerun.is_none() && toolpath.sections().len() > planner.batch_sections
+}
+
+/// The program's warnings and the rows the samples cannot verify, on stderr.
+pub(super) fn print_warnings(verified: &dyn PlanRecord, stage: &Stage) {
+    for w in verified.warnings() {
+        eprintln!("{w}");
+    }
+    for row in verified
+        .check_report()
+        .rows
+        .iter()
+        .filter(|r| !r.verifiable)
+    {
+        eprintln!(
+            "nanofeed: warning: {} of axis {} cannot be verified from the samples at {} Hz \
+             (the rounding of the positions is above 1 % of its limit); the planner's \
+             own constraints hold it, `nanofeed check` will report it unverifiable",
+            row.quantity, row.axis, stage.sample_rate_hz
+        );
+    }
 }
 
 /// The output paths of one run, classified and checked against each other and the inputs
@@ -318,13 +372,13 @@ impl OutputPlan {
     }
 }
 
-fn open_output(path: &Path, what: &str) -> Result<(PathBuf, Output)> {
+pub(super) fn open_output(path: &Path, what: &str) -> Result<(PathBuf, Output)> {
     let out = Output::open(path)
         .with_context(|| format!("cannot create the {what} {}", path.display()))?;
     Ok((path.to_path_buf(), out))
 }
 
-fn stop_if_interrupted(when: &str) -> Result<()> {
+pub(super) fn stop_if_interrupted(when: &str) -> Result<()> {
     if emit::interrupt::interrupted() {
         bail!("interrupted by a signal {when}; no output was written");
     }
@@ -412,6 +466,7 @@ fn planner_options(args: &Args) -> Result<PlannerOptions> {
         },
         // The scan history is only shown by a recording.
         record_scans: args.rerun.is_some(),
+        batch_sections: args.batch_sections,
         ..PlannerOptions::default()
     };
     if let Some(r) = args.retract {
@@ -571,14 +626,14 @@ fn write_setpoints(
 
 /// Keeps an io error as the error itself (not only its text), so that a closed pipe is
 /// recognised by the caller and ends quietly.
-fn emit_error(e: emit::EmitError) -> anyhow::Error {
+pub(super) fn emit_error(e: emit::EmitError) -> anyhow::Error {
     match e {
         emit::EmitError::Io(io) => anyhow::Error::new(io).context("writing setpoints failed"),
         other => anyhow::Error::new(other),
     }
 }
 
-fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
+pub(super) fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }

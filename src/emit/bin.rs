@@ -48,6 +48,18 @@ impl<W: Write> BinWriter<W> {
     }
 }
 
+/// Byte offset of the sample count N in the header.
+pub const COUNT_OFFSET: u64 = 24;
+
+/// Writes the sample count into the header of a file written with N = 0 ("unknown"), and
+/// leaves the file positioned at its end.
+pub fn set_count<F: Write + io::Seek>(file: &mut F, count: u64) -> io::Result<()> {
+    file.seek(io::SeekFrom::Start(COUNT_OFFSET))?;
+    file.write_all(&count.to_le_bytes())?;
+    file.seek(io::SeekFrom::End(0))?;
+    Ok(())
+}
+
 /// The header bytes for the given columns, period and count.
 pub fn header_bytes(names: &[&str], period_s: f64, count: u64) -> Vec<u8> {
     let joined = names.join(",");
@@ -266,6 +278,31 @@ mod tests {
         for want in &rows {
             assert!(r.next_frame(&mut frame).unwrap());
             assert_eq!(&frame, want);
+        }
+        assert!(!r.next_frame(&mut frame).unwrap());
+    }
+
+    #[test]
+    fn a_count_set_afterwards_is_read_back() {
+        let mut file = std::io::Cursor::new(Vec::new());
+        let mut w = BinWriter::new(&mut file);
+        w.header(&[Column::T, Column::X], 1e-3, 0).unwrap();
+        for k in 0..3 {
+            w.row(&[k as f64, 2.0 * k as f64]).unwrap();
+        }
+        w.finish().unwrap();
+        set_count(&mut file, 3).unwrap();
+        assert_eq!(
+            file.position(),
+            file.get_ref().len() as u64,
+            "left at the end"
+        );
+        let mut r = read(file.get_ref().as_slice()).unwrap();
+        assert_eq!(r.header.count, 3);
+        let mut frame = [0.0; 2];
+        for k in 0..3 {
+            assert!(r.next_frame(&mut frame).unwrap());
+            assert_eq!(frame, [k as f64, 2.0 * k as f64]);
         }
         assert!(!r.next_frame(&mut frame).unwrap());
     }

@@ -27,7 +27,7 @@
 
 use super::stream::{BlockStat, EmitSummary};
 use crate::check::Quantity;
-use crate::pipeline::VerifiedPlan;
+use crate::pipeline::PlanRecord;
 use crate::stage::{AXIS_NAMES, Stage};
 use serde::Serialize;
 
@@ -125,7 +125,7 @@ impl PlanReport {
     pub fn new(
         program: &str,
         stage: &Stage,
-        verified: &VerifiedPlan,
+        verified: &dyn PlanRecord,
         emitted: &EmitSummary,
     ) -> PlanReport {
         let check = verified.check_report();

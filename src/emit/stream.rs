@@ -4,7 +4,9 @@
 
 use super::RowSink;
 use super::columns::{Column, SampleState};
+use crate::path::{ToolSwitches, Toolpath};
 use crate::pipeline::VerifiedPlan;
+use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows between two progress callbacks.
@@ -61,40 +63,122 @@ pub fn emit(
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<EmitSummary, EmitError> {
-    let started = std::time::Instant::now();
     let (trajectory, toolpath, period_s) = (plan.trajectory(), plan.toolpath(), plan.period_s());
     let total = trajectory.sample_count(period_s);
-    sink.header(columns, period_s, total)?;
-    let mut row = vec![0.0; columns.len()];
-    let mut stats = Stats::new(period_s);
-    // Once: looked up per sample, the switches by a scan of the rest points were quadratic in
-    // a program's corners (10⁶ G1 moves: hours).
-    let tools = toolpath.tool_switches();
-    let mut done = 0u64;
-    while done < total {
-        if cancel.load(Ordering::Relaxed) {
-            return Err(EmitError::Interrupted);
-        }
-        let end = (done + crate::trajectory::SAMPLE_BATCH).min(total);
-        let states = trajectory.sample_batch(period_s, done..end, |t, u, motion| {
-            SampleState::at((toolpath, &tools), t, u, motion)
-        });
-        for state in &states {
-            if cancel.load(Ordering::Relaxed) {
+    let mut emission = Emission::start(
+        toolpath,
+        (columns, period_s, total),
+        sink,
+        (cancel, progress),
+    )?;
+    emission.write(trajectory, 0..total, 0)?;
+    emission.finish(trajectory.duration_s())
+}
+
+/// A setpoint stream written piece by piece: the samples of one or more verified trajectories
+/// on one clock (row k at t = k·T however many pieces came before), with rest rows between
+/// pieces where asked. [`emit`] is one piece; a streamed plan writes a piece per batch.
+pub struct Emission<'a> {
+    toolpath: &'a Toolpath,
+    tools: ToolSwitches,
+    columns: &'a [Column],
+    sink: &'a mut dyn RowSink,
+    cancel: &'a AtomicBool,
+    progress: &'a mut dyn FnMut(u64, u64),
+    period_s: f64,
+    /// Rows announced in the header (0: unknown).
+    total: u64,
+    row: Vec<f64>,
+    stats: Stats,
+    /// Wall time spent sampling and writing (not between pieces, when the next is planned).
+    busy_s: f64,
+}
+
+impl<'a> Emission<'a> {
+    /// Writes the header (`total` rows, 0 when unknown) of a stream on `toolpath`.
+    pub fn start(
+        toolpath: &'a Toolpath,
+        (columns, period_s, total): (&'a [Column], f64, u64),
+        sink: &'a mut dyn RowSink,
+        (cancel, progress): (&'a AtomicBool, &'a mut dyn FnMut(u64, u64)),
+    ) -> Result<Self, EmitError> {
+        sink.header(columns, period_s, total)?;
+        Ok(Emission {
+            toolpath,
+            // Once: looked up per sample, the switches by a scan of the rest points were
+            // quadratic in a program's corners (10⁶ G1 moves: hours).
+            tools: toolpath.tool_switches(),
+            columns,
+            sink,
+            cancel,
+            progress,
+            period_s,
+            total,
+            row: vec![0.0; columns.len()],
+            stats: Stats::new(period_s),
+            busy_s: 0.0,
+        })
+    }
+
+    /// Writes the samples `range` of `trajectory` (its own indices) as the next rows, then
+    /// `rest_rows` more copies of the last one at rest (the trajectory must end at rest).
+    pub fn write(
+        &mut self,
+        trajectory: &Trajectory,
+        range: std::ops::Range<u64>,
+        rest_rows: u64,
+    ) -> Result<(), EmitError> {
+        let started = std::time::Instant::now();
+        let mut done = range.start;
+        let mut last = None;
+        while done < range.end {
+            if self.cancel.load(Ordering::Relaxed) {
                 return Err(EmitError::Interrupted);
             }
-            state.fill(columns, &mut row);
-            sink.row(&row)?;
-            stats.add(state);
-            done += 1;
-            if done.is_multiple_of(PROGRESS_EVERY) {
-                progress(done, total);
+            let end = (done + crate::trajectory::SAMPLE_BATCH).min(range.end);
+            let (toolpath, tools) = (self.toolpath, &self.tools);
+            let states = trajectory.sample_batch(self.period_s, done..end, |t, u, motion| {
+                SampleState::at((toolpath, tools), t, u, motion)
+            });
+            for state in states {
+                self.put(state)?;
+                last = Some(state);
+            }
+            done = end;
+        }
+        if let Some(rest) = last {
+            debug_assert!(rest.d[1..].iter().all(|d| d.norm() == 0.0), "ends at rest");
+            for _ in 0..rest_rows {
+                self.put(rest)?;
             }
         }
+        self.busy_s += started.elapsed().as_secs_f64();
+        Ok(())
     }
-    sink.finish()?;
-    progress(total, total);
-    Ok(stats.finish(trajectory.duration_s(), started.elapsed().as_secs_f64()))
+
+    fn put(&mut self, mut state: SampleState) -> Result<(), EmitError> {
+        if self.cancel.load(Ordering::Relaxed) {
+            return Err(EmitError::Interrupted);
+        }
+        // The stream's clock: the same t = k·T the trajectory's sampler gives piece 0.
+        state.t = self.stats.samples as f64 * self.period_s;
+        state.fill(self.columns, &mut self.row);
+        self.sink.row(&self.row)?;
+        self.stats.add(&state);
+        if self.stats.samples.is_multiple_of(PROGRESS_EVERY) {
+            (self.progress)(self.stats.samples, self.total);
+        }
+        Ok(())
+    }
+
+    /// Flushes the sink; the summary's duration is `duration_s`.
+    pub fn finish(self, duration_s: f64) -> Result<EmitSummary, EmitError> {
+        let started = std::time::Instant::now();
+        self.sink.finish()?;
+        (self.progress)(self.stats.samples, self.total.max(self.stats.samples));
+        let busy_s = self.busy_s + started.elapsed().as_secs_f64();
+        Ok(self.stats.finish(duration_s, busy_s))
+    }
 }
 
 struct Stats {

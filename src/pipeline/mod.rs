@@ -11,6 +11,7 @@
 //! servo samples is never written.
 
 pub(crate) mod servo_check;
+pub mod stream;
 
 use crate::check::CheckReport;
 use crate::constraints::travel::check_travel;
@@ -126,6 +127,44 @@ impl VerifiedPlan {
     /// What the planner and the servo check repaired, one line each.
     pub fn repairs(&self) -> &[String] {
         &self.repairs
+    }
+}
+
+/// What a report needs of a verified plan, whole ([`VerifiedPlan`]) or streamed
+/// ([`stream::StreamedPlan`]).
+pub trait PlanRecord {
+    /// The toolpath the plan follows (after scaling).
+    fn toolpath(&self) -> &Toolpath;
+    /// The planner's record (its sections have moved on).
+    fn plan(&self) -> &Plan;
+    /// Total time (s).
+    fn duration_s(&self) -> f64;
+    /// The independent checker's report on the samples the emitter writes.
+    fn check_report(&self) -> &CheckReport;
+    /// Program warnings (rendered) and the pipeline's own notes.
+    fn warnings(&self) -> &[String];
+    /// What the planner and the servo check repaired, one line each.
+    fn repairs(&self) -> &[String];
+}
+
+impl PlanRecord for VerifiedPlan {
+    fn toolpath(&self) -> &Toolpath {
+        VerifiedPlan::toolpath(self)
+    }
+    fn plan(&self) -> &Plan {
+        VerifiedPlan::plan(self)
+    }
+    fn duration_s(&self) -> f64 {
+        VerifiedPlan::duration_s(self)
+    }
+    fn check_report(&self) -> &CheckReport {
+        VerifiedPlan::check_report(self)
+    }
+    fn warnings(&self) -> &[String] {
+        VerifiedPlan::warnings(self)
+    }
+    fn repairs(&self) -> &[String] {
+        VerifiedPlan::repairs(self)
     }
 }
 

@@ -69,7 +69,15 @@ pub struct PlannerOptions {
     /// servo check and the emitter; the same samples, bit for bit). Default
     /// [`DEFAULT_COMPACT_ABOVE_SECTIONS`].
     pub compact_above_sections: usize,
+    /// Sections planned together ([`crate::planner::plan_batched`]): their references first,
+    /// then their chains; whole chains, so a batch can hold more. A streamed plan verifies
+    /// and writes each batch before it plans the next. Default [`DEFAULT_BATCH_SECTIONS`].
+    pub batch_sections: usize,
 }
+
+/// See [`PlannerOptions::batch_sections`]: enough to keep both threads busy on either phase,
+/// few enough that the reference curves (4–9 kB a section) and a batch's tables stay small.
+pub const DEFAULT_BATCH_SECTIONS: usize = 4096;
 
 /// See [`PlannerOptions::compact_above_sections`]: below it rebuilding costs more time than
 /// the memory is worth (4096 sections keep ~15 MB of tables).
@@ -92,6 +100,7 @@ impl Default for PlannerOptions {
             record_scans: true,
             reference_step_u: None,
             compact_above_sections: DEFAULT_COMPACT_ABOVE_SECTIONS,
+            batch_sections: DEFAULT_BATCH_SECTIONS,
         }
     }
 }

@@ -18,6 +18,7 @@
 //! [`run`] (the whole program: sections in parallel, holds, reference).
 
 pub mod api;
+mod assemble;
 pub mod bspline;
 pub mod feasibility;
 pub mod joint;
@@ -42,4 +43,4 @@ pub use api::{
 };
 pub use joint::JointLimits;
 pub use profile::SplineProfile;
-pub use run::{PlanContext, plan, plan_with};
+pub use run::{PlanContext, plan, plan_batched, plan_with};

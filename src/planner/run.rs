@@ -2,20 +2,18 @@
 //! rayon), holds for dwells and pauses between them, the reference beside the result.
 
 use super::api::*;
+use super::assemble::{BatchPlace, Keep, assemble};
 use super::feasibility::Checker;
 use super::joint::JointLimits;
 use super::neighbour;
-use super::profile::{SplineProfile, SplineSource};
 use super::section::{SectionConfig, SectionError, SectionOutcome, plan_section};
 use crate::constraints::{Constraint, axis_limits, for_stage};
-use crate::path::builder::SAME_POINT_U;
+use crate::path::Toolpath;
 use crate::path::curve::Shape;
-use crate::path::{RestKind, Toolpath};
 use crate::reference;
 use crate::stage::Stage;
-use crate::trajectory::{Profile, Section};
+use crate::trajectory::Profile;
 use rayon::prelude::*;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
@@ -86,11 +84,6 @@ const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
 /// …but every section keeps at least this many reference intervals.
 const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 
-/// Sections whose references are computed together before their chains are planned: enough
-/// to keep both threads busy on either phase, few enough that the curves stay small (4–9 kB a
-/// section).
-const REFERENCE_BATCH_SECTIONS: usize = 4096;
-
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
 /// `MIN_REFERENCE_INTERVALS` intervals.
@@ -140,6 +133,9 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
     }
     if o.knot_spacing.is_some_and(|s| !(s > 0.0 && s.is_finite())) {
         return bad("knot_spacing", "must be positive");
+    }
+    if o.batch_sections == 0 {
+        return bad("batch_sections", "must be at least 1");
     }
     Ok(())
 }
@@ -241,27 +237,6 @@ fn to_error(e: SectionError) -> PlanError {
     }
 }
 
-/// Holds for the rest points at u (dwells for their time, pauses for zero).
-fn holds_at(toolpath: &Toolpath, consumed: &mut usize, upto: f64, out: &mut Vec<Section>) {
-    while let Some(r) = toolpath.rest_points.get(*consumed) {
-        if r.u > upto + SAME_POINT_U {
-            break;
-        }
-        match r.kind {
-            RestKind::Dwell { seconds } => out.push(Section::Hold {
-                u: r.u,
-                duration_s: seconds.max(0.0),
-            }),
-            RestKind::Pause => out.push(Section::Hold {
-                u: r.u,
-                duration_s: 0.0,
-            }),
-            _ => {}
-        }
-        *consumed += 1;
-    }
-}
-
 /// Plans `toolpath` for `stage`: every section between rest points, in timeline order with
 /// the holds, verified at the stage's servo rate.
 pub fn plan(
@@ -278,39 +253,110 @@ pub fn plan_with(
     ctx: &PlanContext,
     options: &PlannerOptions,
 ) -> Result<Plan, PlanError> {
-    let started = Instant::now();
+    let mut whole = Plan::default();
+    plan_batched(toolpath, ctx, options, &mut |batch: Plan| {
+        whole.append(batch);
+        Ok::<(), PlanError>(())
+    })?;
+    whole.rest_exponent = ctx.rest_exponent();
+    Ok(whole)
+}
+
+/// Plans `toolpath` batch by batch and hands each batch's [`Plan`] to `on_batch` in path
+/// order: a batch is whole chains ([`neighbour::chains`]) of at least
+/// [`PlannerOptions::batch_sections`] sections (the time-optimal planner: one batch). The batches
+/// [`Plan::append`]ed are the plan of [`plan_with`]; a caller that verifies and writes each
+/// batch before the next keeps one batch's sections in memory, not the program's. Each
+/// batch's `planning_s` and phases are its own wall times.
+pub fn plan_batched<E: From<PlanError>>(
+    toolpath: &Toolpath,
+    ctx: &PlanContext,
+    options: &PlannerOptions,
+    on_batch: &mut dyn FnMut(Plan) -> Result<(), E>,
+) -> Result<(), E> {
     validate(options)?;
-    let m = ctx.rest_exponent();
-    let chk = Checker::new(&ctx.constraints, &ctx.joint, m);
-    let sections = toolpath.sections();
     if options.kind == PlannerKind::Optimal && ctx.reference.is_none() {
         return Err(PlanError::InvalidOption {
             name: "kind",
             reason: "no reference solver available".into(),
-        });
+        }
+        .into());
     }
-    let mut reference_s = 0.0;
-    let (outcomes, reference) = if options.kind == PlannerKind::Heuristic {
-        plan_batches(toolpath, ctx, options, &chk, &sections, &mut reference_s)?
-    } else {
-        let reference = references(toolpath, ctx, options, &sections, &mut reference_s);
-        (Vec::new(), reference)
+    let sections = toolpath.sections();
+    let keep = Keep {
+        m: ctx.rest_exponent(),
+        curves: options.record_scans,
+        compact: sections.len() > options.compact_above_sections,
     };
-    let mut plan = assemble(
-        toolpath,
-        &sections,
-        outcomes,
-        reference,
+    let mut consumed_rests = 0;
+    let mut emit = |span: std::ops::Range<usize>, planned, started: Instant, reference_s| {
+        let last = span.end == sections.len();
+        let place = BatchPlace {
+            consumed_rests: &mut consumed_rests,
+            first_section: span.start,
+            last,
+        };
+        let mut plan = assemble(toolpath, &sections[span], planned, place, &keep);
+        plan.planning_s = started.elapsed().as_secs_f64();
+        plan.phases.reference_s = reference_s;
+        plan.phases.search_s = plan.planning_s - reference_s;
+        on_batch(plan)
+    };
+    if options.kind == PlannerKind::Optimal || sections.is_empty() {
+        let started = Instant::now();
+        let mut reference_s = 0.0;
+        let reference = if sections.is_empty() {
+            Vec::new()
+        } else {
+            references(toolpath, ctx, options, &sections, &mut reference_s)
+        };
+        return emit(
+            0..sections.len(),
+            (Vec::new(), reference),
+            started,
+            reference_s,
+        );
+    }
+    let chk = Checker::new(&ctx.constraints, &ctx.joint, keep.m);
+    let (chains, lengths) = if options.neighbour_start {
+        neighbour::chains(toolpath, &sections)
+    } else {
         (
-            m,
-            options.record_scans,
-            sections.len() > options.compact_above_sections,
-        ),
-        started,
-    )?;
-    plan.phases.reference_s = reference_s;
-    plan.phases.search_s = plan.planning_s - reference_s;
-    Ok(plan)
+            (0..sections.len()).map(|k| k..k + 1).collect(),
+            vec![None; sections.len()],
+        )
+    };
+    let mut first = 0;
+    while first < chains.len() {
+        let started = Instant::now();
+        let start = chains[first].start;
+        let mut last = first;
+        while last + 1 < chains.len() && chains[last].end - start < options.batch_sections {
+            last += 1;
+        }
+        let batch = &chains[first..=last];
+        let span = start..batch[batch.len() - 1].end;
+        let mut reference_s = 0.0;
+        let refs = references(
+            toolpath,
+            ctx,
+            options,
+            &sections[span.clone()],
+            &mut reference_s,
+        );
+        let planned = plan_chains(
+            toolpath,
+            ctx,
+            options,
+            &chk,
+            &sections,
+            (batch, &lengths),
+            refs,
+        )?;
+        emit(span, planned, started, reference_s)?;
+        first = last + 1;
+    }
+    Ok(())
 }
 
 /// The references of `sections` (in parallel), their wall time added to `elapsed_s`.
@@ -337,54 +383,6 @@ fn references(
         .collect();
     *elapsed_s += started.elapsed().as_secs_f64();
     out
-}
-
-/// The heuristic plan of every section, a batch of whole chains ([`neighbour::chains`]) of at
-/// least [`REFERENCE_BATCH_SECTIONS`] sections at a time: the batch's references, then its
-/// chains. Only one batch's reference curves exist at once (a curve is 4–9 kB per section: on
-/// 20,000 G1 moves all of them at once were 80 MB).
-fn plan_batches(
-    toolpath: &Toolpath,
-    ctx: &PlanContext,
-    options: &PlannerOptions,
-    chk: &Checker,
-    sections: &[(f64, f64)],
-    reference_s: &mut f64,
-) -> Result<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>), PlanError> {
-    let (chains, lengths) = if options.neighbour_start {
-        neighbour::chains(toolpath, sections)
-    } else {
-        (
-            (0..sections.len()).map(|k| k..k + 1).collect(),
-            vec![None; sections.len()],
-        )
-    };
-    let mut outcomes = Vec::with_capacity(sections.len());
-    let mut kept = Vec::with_capacity(sections.len());
-    let mut first = 0;
-    while first < chains.len() {
-        let start = chains[first].start;
-        let mut last = first;
-        while last + 1 < chains.len() && chains[last].end - start < REFERENCE_BATCH_SECTIONS {
-            last += 1;
-        }
-        let batch = &chains[first..=last];
-        let span = start..batch[batch.len() - 1].end;
-        let refs = references(toolpath, ctx, options, &sections[span], reference_s);
-        let (o, r) = plan_chains(
-            toolpath,
-            ctx,
-            options,
-            chk,
-            sections,
-            (batch, &lengths),
-            refs,
-        )?;
-        outcomes.extend(o);
-        kept.extend(r);
-        first = last + 1;
-    }
-    Ok((outcomes, kept))
 }
 
 /// The heuristic plan of the sections of `chains`, chain by chain in parallel (each chain in
@@ -477,116 +475,4 @@ fn plan_one(
         order_k: ctx.order_k.clamp(2, 5),
     };
     plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
-}
-
-fn assemble(
-    toolpath: &Toolpath,
-    sections: &[(f64, f64)],
-    outcomes: Vec<SectionOutcome>,
-    reference: Vec<Option<ReferenceResult>>,
-    (m, keep_curve, compact): (f64, bool, bool),
-    started: Instant,
-) -> Result<Plan, PlanError> {
-    let optimal_moves: f64 = reference
-        .iter()
-        .map(|r| r.as_ref().map_or(f64::NAN, |r| r.0))
-        .sum();
-    let mut timeline = Vec::new();
-    let mut consumed = 0;
-    let mut holds_s = 0.0;
-    let mut stats = Vec::new();
-    let mut knots = Vec::new();
-    let mut knot_count = 0;
-    let mut repairs = Vec::new();
-    let mut ref_curve = Vec::new();
-    let scans = merge_scans(&outcomes);
-    let heuristic = !outcomes.is_empty();
-    let mut moves_s = 0.0;
-    let mut outcomes = outcomes.into_iter();
-    for (k, (&(a, b), r)) in sections.iter().zip(reference).enumerate() {
-        holds_at(toolpath, &mut consumed, a, &mut timeline);
-        let opt_s = r.as_ref().map_or(f64::NAN, |r| r.0);
-        if heuristic {
-            let o = outcomes.next().expect("one outcome per section");
-            moves_s += o.duration_s;
-            stats.push(SectionStats {
-                u_range: (a, b),
-                duration_s: o.duration_s,
-                optimal_s: opt_s,
-                spans: o.kv.spans(),
-                scans: o.scans.len(),
-                trials: o.trials,
-                peak_excess: o.peak_utilisation,
-            });
-            knot_count += o.c.len();
-            knots.extend(o.knots.iter().copied());
-            repairs.extend(o.repairs.iter().map(|s| format!("section {k}: {s}")));
-            timeline.push(if compact {
-                Section::Compact(Arc::new(SplineSource {
-                    kv: o.kv,
-                    c: o.c,
-                    m,
-                }))
-            } else {
-                Section::Move(Box::new(SplineProfile::new(o.kv, o.c, m)))
-            });
-            if let Some(r) = r.filter(|_| keep_curve) {
-                ref_curve.extend(r.1);
-            }
-        } else {
-            let r = r.expect("optimal needs the reference");
-            moves_s += r.0;
-            ref_curve.extend(r.1.iter().copied());
-            timeline.push(Section::Move(
-                r.2.expect("the optimal plan keeps its profiles"),
-            ));
-        }
-    }
-    holds_at(toolpath, &mut consumed, f64::INFINITY, &mut timeline);
-    for s in &timeline {
-        if let Section::Hold { duration_s, .. } = s {
-            holds_s += duration_s;
-        }
-    }
-    Ok(Plan {
-        sections: timeline,
-        duration_s: moves_s + holds_s,
-        optimal_s: optimal_moves + holds_s,
-        knot_count,
-        knots,
-        scans,
-        reference: ref_curve,
-        repairs,
-        planning_s: started.elapsed().as_secs_f64(),
-        phases: PlanningPhases::default(),
-        section_stats: stats,
-        rest_exponent: m,
-    })
-}
-
-fn merge_scans(outcomes: &[SectionOutcome]) -> Vec<ScanRecord> {
-    let most = outcomes.iter().map(|o| o.scans.len()).max().unwrap_or(0);
-    (0..most)
-        .map(|s| {
-            let mut duration_s = 0.0;
-            let mut knot_ud = Vec::new();
-            let mut spans = 0;
-            for o in outcomes {
-                let rec = o.scans.get(s).or(o.scans.last());
-                if let Some(rec) = rec {
-                    duration_s += rec.duration_s;
-                    knot_ud.extend_from_slice(&rec.knot_ud);
-                    if spans == 0 && s < o.scans.len() {
-                        spans = rec.spans;
-                    }
-                }
-            }
-            ScanRecord {
-                scan: s + 1,
-                duration_s,
-                knot_ud,
-                spans,
-            }
-        })
-        .collect()
 }

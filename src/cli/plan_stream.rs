@@ -1,0 +1,87 @@
+//! `nanofeed plan` for programs of more than one batch of sections: planned, verified and
+//! written batch by batch ([`nanofeed::pipeline::stream`]) into the atomically replaced
+//! output, so that memory holds one batch's sections. A binary file's sample count is written
+//! into its header once the last batch is known.
+
+use super::Outcome;
+use super::plan::{
+    Args, emit_error, finish, job_error, open_output, print_warnings, progress_bar,
+    stop_if_interrupted,
+};
+use anyhow::{Context, Result};
+use nanofeed::emit::{self, Column, Emission, Format};
+use nanofeed::path::Toolpath;
+use nanofeed::pipeline::stream::{self, StreamError};
+use nanofeed::pipeline::{JobOptions, PlanRecord};
+use nanofeed::stage::Stage;
+use std::path::{Path, PathBuf};
+
+/// One streamed run's settings.
+pub(super) struct Streamed<'a> {
+    pub(super) args: &'a Args,
+    pub(super) stage: &'a Stage,
+    pub(super) columns: &'a [Column],
+    pub(super) format: Format,
+    pub(super) options: &'a JobOptions,
+}
+
+impl Streamed<'_> {
+    /// Plans and writes `toolpath` into `setpoints` (a file replaced at the end), then the
+    /// report; `target` is named in the summary.
+    pub(super) fn run(
+        &self,
+        toolpath: &Toolpath,
+        warnings: Vec<String>,
+        setpoints: Option<&Path>,
+        target: Option<PathBuf>,
+    ) -> Result<Outcome> {
+        let args = self.args;
+        let cancel = emit::interrupt::install().context("cannot install the signal handlers")?;
+        let path = setpoints.context("a streamed plan needs an output file")?;
+        let (path, mut out) = open_output(path, "output")?;
+        let bar = progress_bar(0, args.quiet);
+        let mut progress = |done: u64, _total: u64| bar.set_position(done);
+        let period_s = self.stage.period_s();
+        let (streamed, summary) = {
+            let mut sink = emit::sink(self.format, out.file());
+            let mut emission = Emission::start(
+                toolpath,
+                (self.columns, period_s, 0),
+                &mut *sink,
+                (&cancel, &mut progress),
+            )
+            .map_err(emit_error)?;
+            let streamed = stream::plan_streamed(
+                toolpath,
+                self.stage,
+                (&self.options.planner, self.options.max_samples),
+                warnings,
+                &mut |trajectory, rest_rows| {
+                    emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
+                },
+            )
+            .map_err(|e| match e {
+                StreamError::Job(e) => job_error(&args.program, e),
+                StreamError::Sink(e) => emit_error(e),
+            })
+            .with_context(|| format!("{} was not written", path.display()))?;
+            let summary = emission.finish(streamed.duration_s()).map_err(emit_error)?;
+            (streamed, summary)
+        };
+        bar.finish_and_clear();
+        if self.format == Format::Bin {
+            emit::bin::set_count(out.file(), summary.samples)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        if !args.quiet {
+            print_warnings(&streamed, self.stage);
+        }
+        stop_if_interrupted("before the report was written")?;
+        finish(
+            args,
+            (self.stage, &streamed, &summary),
+            vec![(path, out)],
+            target.as_deref(),
+        )
+    }
+}

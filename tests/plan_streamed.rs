@@ -1,0 +1,219 @@
+//! Programs of more than one batch of sections are planned, verified and written batch by
+//! batch (`nanofeed::pipeline::stream`). Planned in batches, every section gets the plan it
+//! gets planned whole; the streamed file passes `check` on its own, its header, clock and
+//! report agree with its rows, it differs from the whole plan only by the rest rows between
+//! batches, and a batch that fails after others were written leaves no file.
+
+use nanofeed::pipeline::stream::BATCH_GAP_ROWS;
+use nanofeed::pipeline::{self, JobOptions};
+use nanofeed::planner::{self, Plan, PlanContext, PlannerOptions};
+use nanofeed::stage::Stage;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_nanofeed");
+
+/// `legs` moves of 6–14 µm in a zigzag, every third an arc (G61: every joint a corner, so a
+/// section each; an arc ends a chain of straight sections), F600 mm/min.
+fn zigzag(legs: usize) -> String {
+    let mut s = String::from("G21 G90 G61 F600\nG0 X0.020 Y0.020\n");
+    let (mut x0, mut y0) = (0.020, 0.020);
+    for k in 1..=legs {
+        let x = 0.020 + 0.006 * k as f64 + 0.001 * (k % 3) as f64;
+        let y = if k % 2 == 1 {
+            0.030 + 0.002 * (k % 4) as f64
+        } else {
+            0.020
+        };
+        if k % 3 == 0 {
+            let r = 0.75 * ((x - x0).powi(2) + (y - y0).powi(2)).sqrt();
+            s.push_str(&format!("G2 X{x:.4} Y{y:.4} R{r:.4}\n"));
+        } else {
+            s.push_str(&format!("G1 X{x:.4} Y{y:.4}\n"));
+        }
+        (x0, y0) = (x, y);
+    }
+    s.push_str("M2\n");
+    s
+}
+
+fn nanofeed(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().unwrap()
+}
+
+fn report(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The frames of a binary setpoint file, and its header's count and period.
+fn frames(path: &Path) -> (Vec<Vec<f64>>, u64, f64) {
+    let bytes = std::fs::read(path).unwrap();
+    let mut r = nanofeed::emit::bin::read(bytes.as_slice()).unwrap();
+    let (count, period_s) = (r.header.count, r.header.period_s);
+    let mut frame = vec![0.0; r.header.columns.len()];
+    let mut out = Vec::new();
+    while r.next_frame(&mut frame).unwrap() {
+        out.push(frame.clone());
+    }
+    (out, count, period_s)
+}
+
+#[test]
+fn batches_plan_every_section_as_the_whole_plan_does() {
+    let stage = Stage::builtin_default();
+    let source = zigzag(9);
+    let (toolpath, _) =
+        pipeline::program_toolpath("zigzag.ngc", &source, &stage, &JobOptions::default()).unwrap();
+    let ctx = PlanContext::from_stage(&stage);
+    let options = PlannerOptions {
+        record_scans: false,
+        ..PlannerOptions::default()
+    };
+    let whole = planner::plan_with(&toolpath, &ctx, &options).unwrap();
+    let mut batches: Vec<Plan> = Vec::new();
+    planner::plan_batched(
+        &toolpath,
+        &ctx,
+        &PlannerOptions {
+            batch_sections: 2,
+            ..options
+        },
+        &mut |b: Plan| {
+            batches.push(b);
+            Ok::<(), planner::PlanError>(())
+        },
+    )
+    .unwrap();
+    // Whole chains: at least 2 sections a batch, and more than one batch.
+    assert!(batches.len() > 1 && batches.len() <= 5, "{}", batches.len());
+    let mut joined = Plan::default();
+    for b in batches {
+        joined.append(b);
+    }
+    assert_eq!(joined.sections.len(), whole.sections.len());
+    assert_eq!(joined.section_stats, whole.section_stats);
+    assert_eq!(joined.knot_count, whole.knot_count);
+    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    assert!(rel(joined.duration_s, whole.duration_s) < 1e-12);
+    assert!(rel(joined.optimal_s, whole.optimal_s) < 1e-12);
+    assert_eq!(joined.scans.len(), whole.scans.len());
+    for (a, b) in joined.scans.iter().zip(&whole.scans) {
+        assert!(rel(a.duration_s, b.duration_s) < 1e-12, "scan {}", a.scan);
+    }
+}
+
+#[test]
+fn a_streamed_file_passes_check_and_agrees_with_its_header_clock_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("zigzag.ngc");
+    std::fs::write(&program, zigzag(9)).unwrap();
+    let plan = |name: &str, batch: &str| {
+        let out = dir.path().join(format!("{name}.bin"));
+        let rep = dir.path().join(format!("{name}.json"));
+        let o = nanofeed(&[
+            "plan",
+            program.to_str().unwrap(),
+            "-q",
+            "--format",
+            "bin",
+            "-o",
+            out.to_str().unwrap(),
+            "--report",
+            rep.to_str().unwrap(),
+            "--batch-sections",
+            batch,
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        (out, report(&rep))
+    };
+    let (streamed, r_s) = plan("streamed", "2");
+    let (whole, r_w) = plan("whole", "4096");
+    let check = nanofeed(&["check", streamed.to_str().unwrap()]);
+    assert_eq!(
+        check.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    let (rows, count, period_s) = frames(&streamed);
+    assert_eq!(count, rows.len() as u64, "the header's count is the rows'");
+    assert_eq!(r_s["samples"].as_u64(), Some(count));
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(
+            row[0],
+            k as f64 * period_s,
+            "one clock across batches, row {k}"
+        );
+    }
+    assert_eq!(r_s["knots"], r_w["knots"]);
+    // The same sections and holds, plus at most one period of rounding and the gap rows
+    // per batch boundary (at most 4 boundaries: 9 sections, whole chains of ≥ 2).
+    let (d_s, d_w) = (
+        r_s["duration_s"].as_f64().unwrap(),
+        r_w["duration_s"].as_f64().unwrap(),
+    );
+    let most = 4.0 * (BATCH_GAP_ROWS + 1) as f64 * period_s;
+    assert!(d_s > d_w && d_s <= d_w + most + 1e-12, "{d_s} vs {d_w}");
+    let (whole_rows, _, _) = frames(&whole);
+    assert!(rows.len() > whole_rows.len());
+    // Between batches the stage stands still for the gap: some run of ≥ BATCH_GAP_ROWS + 1
+    // identical positions exists in the streamed file.
+    let longest_still = rows
+        .windows(2)
+        .fold((0, 0), |(run, best), w| {
+            let run = if w[0][1..] == w[1][1..] { run + 1 } else { 0 };
+            (run, best.max(run))
+        })
+        .1;
+    assert!(longest_still >= BATCH_GAP_ROWS as usize, "{longest_still}");
+    let peak = |r: &serde_json::Value| r["max_utilisation"].as_f64().unwrap();
+    assert!(peak(&r_s) <= 1.0 + 1e-9 && (peak(&r_s) - peak(&r_w)).abs() < 0.02);
+}
+
+#[test]
+fn a_later_batch_over_the_sample_bound_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("zigzag.ngc");
+    std::fs::write(&program, zigzag(9)).unwrap();
+    let out = dir.path().join("out.csv");
+    let whole = nanofeed(&[
+        "plan",
+        program.to_str().unwrap(),
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(whole.status.success());
+    let rows = std::fs::read_to_string(&out).unwrap().lines().count() - 1;
+    std::fs::remove_file(&out).unwrap();
+    // The first batches fit, the whole does not; the bound before planning (length / feed:
+    // 1 ms a leg) is far below it.
+    let limit = (rows * 3 / 5).to_string();
+    let o = nanofeed(&[
+        "plan",
+        program.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--batch-sections",
+        "2",
+        "--max-samples",
+        &limit,
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("more than the {limit} allowed")),
+        "{err}"
+    );
+    assert!(err.contains("out.csv was not written"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(left, ["zigzag.ngc"], "no output, no temporary file");
+}
