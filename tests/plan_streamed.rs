@@ -13,18 +13,21 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_nanofeed");
 
-/// `legs` moves of 6–14 µm in a zigzag, every third an arc (G61: every joint a corner, so a
+/// `legs` moves of 6–14 µm in a zigzag (≤ 60), every third an arc (G61: every joint a corner, so a
 /// section each; an arc ends a chain of straight sections), F600 mm/min.
 fn zigzag(legs: usize) -> String {
     let mut s = String::from("G21 G90 G61 F600\nG0 X0.020 Y0.020\n");
     let (mut x0, mut y0) = (0.020, 0.020);
     for k in 1..=legs {
-        let x = 0.020 + 0.006 * k as f64 + 0.001 * (k % 3) as f64;
-        let y = if k % 2 == 1 {
-            0.030 + 0.002 * (k % 4) as f64
-        } else {
-            0.020
-        };
+        // Rows of 10 legs, 5 µm apart, inside the built-in stage's 100 µm.
+        let row = 0.005 * (k / 10) as f64;
+        let x = 0.020 + 0.006 * (k % 10) as f64 + 0.001 * (k % 3) as f64;
+        let y = row
+            + if k % 2 == 1 {
+                0.030 + 0.002 * (k % 4) as f64
+            } else {
+                0.020
+            };
         if k % 3 == 0 {
             let r = 0.75 * ((x - x0).powi(2) + (y - y0).powi(2)).sqrt();
             s.push_str(&format!("G2 X{x:.4} Y{y:.4} R{r:.4}\n"));
@@ -78,6 +81,7 @@ fn batches_plan_every_section_as_the_whole_plan_does() {
             batch_sections: 2,
             ..options
         },
+        &std::sync::atomic::AtomicBool::new(false),
         &mut |b: Plan| {
             batches.push(b);
             Ok::<(), planner::PlanError>(())
@@ -211,6 +215,48 @@ fn a_later_batch_over_the_sample_bound_leaves_no_file() {
         "{err}"
     );
     assert!(err.contains("out.csv was not written"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(left, ["zigzag.ngc"], "no output, no temporary file");
+}
+
+#[test]
+fn sigint_while_a_later_batch_is_planned_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("zigzag.ngc");
+    std::fs::write(&program, zigzag(60)).unwrap();
+    let target = dir.path().join("out.csv");
+    let mut child = Command::new(BIN)
+        .args(["plan", program.to_str().unwrap(), "-q", "-o"])
+        .arg(&target)
+        .args(["--batch-sections", "2"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the first batch's rows are in the temporary file, the next batches are planning.
+    let started = std::time::Instant::now();
+    while !std::fs::read_dir(dir.path()).unwrap().any(|e| {
+        let e = e.unwrap();
+        e.file_name().to_string_lossy().ends_with(".tmp") && e.metadata().unwrap().len() > 1000
+    }) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before it could be interrupted"
+        );
+        assert!(started.elapsed().as_secs() < 300, "no rows were written");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("interrupted by a signal"), "{err}");
     let left: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())

@@ -200,6 +200,8 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
             format,
             options: &options,
         };
+        // The toolpath is all the batches need (a 10⁶-line program's text is 30 MB).
+        drop(source);
         return streamed.run(&toolpath, warnings, outputs.setpoints.as_deref(), target);
     }
     drop(toolpath);
@@ -637,7 +639,15 @@ pub(super) fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
-    indicatif::ProgressBar::new(total)
+    if total > 0 {
+        return indicatif::ProgressBar::new(total);
+    }
+    // A streamed plan's length is known only at its end.
+    let bar = indicatif::ProgressBar::new_spinner();
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {pos} rows written") {
+        bar.set_style(style);
+    }
+    bar
 }
 
 fn write_report(out: &mut std::fs::File, report: &PlanReport) -> Result<()> {

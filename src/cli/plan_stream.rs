@@ -56,9 +56,9 @@ impl Streamed<'_> {
                 self.stage,
                 (&self.options.planner, self.options.max_samples),
                 warnings,
-                &mut |trajectory, rest_rows| {
+                (&cancel, &mut |trajectory, rest_rows| {
                     emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
-                },
+                }),
             )
             .map_err(|e| match e {
                 StreamError::Job(e) => job_error(&args.program, e),

@@ -42,7 +42,8 @@ impl<E: std::error::Error + 'static> From<planner::PlanError> for StreamError<E>
     }
 }
 
-/// What a streamed plan leaves once every batch is written: its record, not its sections.
+/// What a streamed plan leaves once every batch is written: its record (totals, scans,
+/// repairs, the joined check report), not its sections or their statistics.
 pub struct StreamedPlan<'a> {
     toolpath: &'a Toolpath,
     plan: Plan,
@@ -89,13 +90,17 @@ impl super::PlanRecord for StreamedPlan<'_> {
 /// Plans `toolpath` (stage coordinates, inside the travel: [`super::program_toolpath`]) batch
 /// by batch; each verified batch goes to `on_batch(trajectory, rest_rows)`, which writes the
 /// trajectory's samples (t = k·T on its own clock, shifted by the rows before it) and then
-/// `rest_rows` copies of its last row (at rest). `warnings` are the program's.
+/// `rest_rows` copies of its last row (at rest). `warnings` are the program's; once `cancel`
+/// is set the planner stops at its next section ([`planner::PlanError::Interrupted`]).
 pub fn plan_streamed<'a, E: std::error::Error + 'static>(
     toolpath: &'a Toolpath,
     stage: &Stage,
     (options, max_samples): (&PlannerOptions, Option<u64>),
     warnings: Vec<String>,
-    on_batch: &mut dyn FnMut(&Trajectory, u64) -> Result<(), E>,
+    (cancel, on_batch): (
+        &std::sync::atomic::AtomicBool,
+        &mut dyn FnMut(&Trajectory, u64) -> Result<(), E>,
+    ),
 ) -> Result<StreamedPlan<'a>, StreamError<E>> {
     let period_s = stage.period_s();
     let max_order = match options.kind {
@@ -130,9 +135,11 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
         out.duration_s = offset_s + trajectory.duration_s() + gap as f64 * period_s;
         Ok(())
     };
-    planner::plan_batched(toolpath, &ctx, options, &mut |mut batch: Plan| {
+    planner::plan_batched(toolpath, &ctx, options, cancel, &mut |mut batch: Plan| {
         let planned_samples = out.samples as f64 + batch.duration_s / period_s;
-        if let Some(limit) = max_samples.filter(|&l| planned_samples.is_nan() || planned_samples > l as f64) {
+        if let Some(limit) =
+            max_samples.filter(|&l| planned_samples.is_nan() || planned_samples > l as f64)
+        {
             return Err(StreamError::Job(JobError::TooManySamples {
                 samples: planned_samples,
                 duration_s: planned_samples * period_s,
@@ -155,6 +162,9 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
                 .iter()
                 .map(|r| format!("batch {batch_index}: {r}")),
         );
+        // Totals only: like its sections, a streamed plan's per-section statistics (64 bytes
+        // a section) are not kept past their batch.
+        batch.section_stats = Vec::new();
         out.plan.append_record(&batch);
         batch_index += 1;
         if let Some(previous) = pending.replace((verified.trajectory, verified.report)) {

@@ -219,4 +219,7 @@ pub enum PlanError {
         /// Its utilisation (> 1).
         utilisation: f64,
     },
+    /// The cancel flag of [`crate::planner::plan_batched`] was set (SIGINT, SIGTERM).
+    #[error("interrupted by a signal; no output was written")]
+    Interrupted,
 }

@@ -14,6 +14,7 @@ use crate::reference;
 use crate::stage::Stage;
 use crate::trajectory::Profile;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
@@ -254,7 +255,8 @@ pub fn plan_with(
     options: &PlannerOptions,
 ) -> Result<Plan, PlanError> {
     let mut whole = Plan::default();
-    plan_batched(toolpath, ctx, options, &mut |batch: Plan| {
+    let never = AtomicBool::new(false);
+    plan_batched(toolpath, ctx, options, &never, &mut |batch: Plan| {
         whole.append(batch);
         Ok::<(), PlanError>(())
     })?;
@@ -267,11 +269,13 @@ pub fn plan_with(
 /// [`PlannerOptions::batch_sections`] sections (the time-optimal planner: one batch). The batches
 /// [`Plan::append`]ed are the plan of [`plan_with`]; a caller that verifies and writes each
 /// batch before the next keeps one batch's sections in memory, not the program's. Each
-/// batch's `planning_s` and phases are its own wall times.
+/// batch's `planning_s` and phases are its own wall times. `cancel` is looked at before each
+/// section: once set, planning stops with [`PlanError::Interrupted`].
 pub fn plan_batched<E: From<PlanError>>(
     toolpath: &Toolpath,
     ctx: &PlanContext,
     options: &PlannerOptions,
+    cancel: &AtomicBool,
     on_batch: &mut dyn FnMut(Plan) -> Result<(), E>,
 ) -> Result<(), E> {
     validate(options)?;
@@ -345,13 +349,11 @@ pub fn plan_batched<E: From<PlanError>>(
             &mut reference_s,
         );
         let planned = plan_chains(
-            toolpath,
-            ctx,
-            options,
-            &chk,
+            (toolpath, ctx, options, &chk),
             &sections,
             (batch, &lengths),
             refs,
+            cancel,
         )?;
         emit(span, planned, started, reference_s)?;
         first = last + 1;
@@ -391,13 +393,11 @@ fn references(
 /// planned its reference curve is dropped unless recording (on 20,000 G1 moves the curves were
 /// 80 MB) and its search memo once no successor can seed from it.
 fn plan_chains(
-    toolpath: &Toolpath,
-    ctx: &PlanContext,
-    options: &PlannerOptions,
-    chk: &Checker,
+    (toolpath, ctx, options, chk): (&Toolpath, &PlanContext, &PlannerOptions, &Checker),
     sections: &[(f64, f64)],
     (chains, lengths): (&[std::ops::Range<usize>], &[Option<f64>]),
     reference: Vec<Option<ReferenceResult>>,
+    cancel: &AtomicBool,
 ) -> Result<(Vec<SectionOutcome>, Vec<Option<ReferenceResult>>), PlanError> {
     let mut all = reference.into_iter();
     let owned: Vec<Vec<Option<ReferenceResult>>> = chains
@@ -410,6 +410,9 @@ fn plan_chains(
         .map(|(chain, mut refs)| {
             let mut out: Vec<SectionOutcome> = Vec::with_capacity(chain.len());
             for (j, k) in chain.clone().enumerate() {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(PlanError::Interrupted);
+                }
                 let planned = &lengths[chain.start..k];
                 let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
                 let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
