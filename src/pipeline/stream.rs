@@ -25,6 +25,9 @@ use crate::trajectory::Trajectory;
 /// difference window (at most [`check::PADDING`] + 1 rows) touches motion of two batches.
 pub const BATCH_GAP_ROWS: u64 = check::PADDING as u64 + 1;
 
+/// Receives each verified batch and the rest rows to write after it.
+pub type BatchSink<'s, E> = dyn FnMut(&Trajectory, u64) -> Result<(), E> + 's;
+
 /// Why a streamed plan stopped: the job (planning, verification, a bound) or the sink.
 #[derive(Debug, thiserror::Error)]
 pub enum StreamError<E: std::error::Error + 'static> {
@@ -97,10 +100,7 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
     stage: &Stage,
     (options, max_samples): (&PlannerOptions, Option<u64>),
     warnings: Vec<String>,
-    (cancel, on_batch): (
-        &std::sync::atomic::AtomicBool,
-        &mut dyn FnMut(&Trajectory, u64) -> Result<(), E>,
-    ),
+    (cancel, on_batch): (&std::sync::atomic::AtomicBool, &mut BatchSink<'_, E>),
 ) -> Result<StreamedPlan<'a>, StreamError<E>> {
     let period_s = stage.period_s();
     let max_order = match options.kind {
