@@ -2,7 +2,8 @@
 //! 1 nm and near-collinear runs, arcs in every plane and sense, G5/G5.1 chains, point lists
 //! with clustered and duplicated points) on every stage file in programs/ and on random stages
 //! (each limit drawn over 6 orders of magnitude, with and without piezo), each case through the
-//! library pipeline: plan → emit (binary) → `check_stream`. A plan is either refused with an
+//! library pipeline: plan → emit (binary) → `check_stream`, 30 % of them streamed batch by
+//! batch (1–3 sections a batch, `pipeline::stream`). A plan is either refused with an
 //! error or its file passes the independent check, and the pipeline's own check report agrees
 //! with the file's, peak for peak. Panics and hangs are counted, and must be 0.
 //!
@@ -11,8 +12,10 @@
 //! --nocapture` (prints the tally; figures in the README, "Reliability").
 
 use nanofeed::check::{CheckReport, check_stream};
-use nanofeed::emit::{self, Column, Format};
-use nanofeed::pipeline::{self, JobOptions, Scaling};
+use nanofeed::emit::{self, Column, Emission, Format};
+use nanofeed::pipeline::stream::{self, StreamError};
+use nanofeed::pipeline::{self, JobOptions, PlanRecord, Scaling};
+use nanofeed::planner::PlannerOptions;
 use nanofeed::program::ParseOptions;
 use nanofeed::stage::Stage;
 use std::fmt::Write as _;
@@ -26,6 +29,10 @@ const CASE_TIMEOUT: Duration = Duration::from_secs(120);
 const PEAK_AGREEMENT: f64 = 1e-9;
 /// Cases between two progress lines on stderr.
 const PROGRESS_EVERY: usize = 10;
+/// Share of the cases planned, verified and written batch by batch (1–3 sections a batch)
+/// instead of whole; drawn from the seed mixed with `STREAM_SALT`.
+const STREAMED_SHARE: f64 = 0.3;
+const STREAM_SALT: u64 = 0x5eed_0f5e_c710_0e55;
 const STAGE_FILES: [&str; 4] = ["stage-default", "stage-va", "stage-jerk", "stage-full"];
 
 /// splitmix64: a small, well-mixed seeded generator.
@@ -291,6 +298,7 @@ enum Outcome {
     Planned {
         max_utilisation: f64,
         ratio: Option<f64>,
+        streamed: bool,
     },
     Refused(String),
     /// The file failed the independent check, or the reports disagree: a bug.
@@ -320,19 +328,22 @@ fn run_case(seed: u64) -> Outcome {
         scaling: Scaling::AsWritten,
         ..JobOptions::default()
     };
-    let plan = match pipeline::plan_program(case.name, &case.text, &stage, &options) {
-        Ok(plan) => plan,
-        Err(e) => return Outcome::Refused(e.to_string()),
+    // Drawn apart from the case, so that a seed's program and stage stay what they were.
+    let mut side = Rng(seed ^ STREAM_SALT);
+    let streamed = side.chance(STREAMED_SHARE).then(|| 1 + side.below(3));
+    let emitted = match streamed {
+        None => emit_whole(&case, &stage, &options),
+        Some(batch) => emit_streamed(&case, &stage, &options, batch),
     };
-    let mut bytes = Vec::new();
-    {
-        let mut sink = emit::sink(Format::Bin, &mut bytes);
-        let columns = Column::with_extras(&[]);
-        let cancel = AtomicBool::new(false);
-        if let Err(e) = emit::emit(&plan, &columns, &mut *sink, &cancel, &mut |_, _| {}) {
-            return Outcome::Violation(format!("emission failed: {e}"));
-        }
-    }
+    let Emitted {
+        bytes,
+        planned,
+        duration_s,
+        optimal_s,
+    } = match emitted {
+        Ok(e) => e,
+        Err(outcome) => return outcome,
+    };
     let report = match check_stream("random.bin", Box::new(bytes.as_slice()), &stage, None) {
         Ok(r) => r,
         Err(e) => return Outcome::Violation(format!("the emitted file is unreadable: {e}")),
@@ -346,7 +357,7 @@ fn run_case(seed: u64) -> Outcome {
     if !report.ok {
         return Outcome::Violation(format!("{}\n{}", describe(), report.table("um")));
     }
-    if let Some(d) = disagreement(plan.check_report(), &report) {
+    if let Some(d) = disagreement(&planned, &report) {
         return Outcome::Violation(format!("{}\n{d}", describe()));
     }
     let max_utilisation = report
@@ -355,12 +366,101 @@ fn run_case(seed: u64) -> Outcome {
         .filter(|r| r.quantity.time_order().is_some())
         .filter_map(|r| r.utilisation)
         .fold(0.0, f64::max);
-    let optimal = plan.plan().optimal_s;
-    let ratio = (optimal.is_finite() && optimal > 0.0).then(|| plan.duration_s() / optimal);
+    let ratio = (optimal_s.is_finite() && optimal_s > 0.0).then(|| duration_s / optimal_s);
     Outcome::Planned {
         max_utilisation,
         ratio,
+        streamed: streamed.is_some(),
     }
+}
+
+/// A case's binary file and what the pipeline said of it.
+struct Emitted {
+    bytes: Vec<u8>,
+    planned: CheckReport,
+    duration_s: f64,
+    optimal_s: f64,
+}
+
+fn emit_whole(case: &Case, stage: &Stage, options: &JobOptions) -> Result<Emitted, Outcome> {
+    let plan = pipeline::plan_program(case.name, &case.text, stage, options)
+        .map_err(|e| Outcome::Refused(e.to_string()))?;
+    let mut bytes = Vec::new();
+    {
+        let mut sink = emit::sink(Format::Bin, &mut bytes);
+        let columns = Column::with_extras(&[]);
+        let cancel = AtomicBool::new(false);
+        emit::emit(&plan, &columns, &mut *sink, &cancel, &mut |_, _| {})
+            .map_err(|e| Outcome::Violation(format!("emission failed: {e}")))?;
+    }
+    Ok(Emitted {
+        bytes,
+        planned: plan.check_report().clone(),
+        duration_s: plan.duration_s(),
+        optimal_s: plan.plan().optimal_s,
+    })
+}
+
+/// The case planned, verified and written `batch` sections at a time (`pipeline::stream`).
+fn emit_streamed(
+    case: &Case,
+    stage: &Stage,
+    options: &JobOptions,
+    batch: usize,
+) -> Result<Emitted, Outcome> {
+    let (toolpath, warnings) = pipeline::program_toolpath(case.name, &case.text, stage, options)
+        .map_err(|e| Outcome::Refused(e.to_string()))?;
+    let planner = PlannerOptions {
+        batch_sections: batch,
+        ..options.planner.clone()
+    };
+    let mut file = std::io::Cursor::new(Vec::new());
+    let cancel = AtomicBool::new(false);
+    let period_s = stage.period_s();
+    let streamed = {
+        let mut sink = emit::sink(Format::Bin, &mut file);
+        let columns = Column::with_extras(&[]);
+        let mut progress = |_, _| {};
+        let mut emission = Emission::start(
+            &toolpath,
+            (&columns, period_s, 0),
+            &mut *sink,
+            (&cancel, &mut progress),
+        )
+        .map_err(|e| Outcome::Violation(format!("emission failed: {e}")))?;
+        let streamed = stream::plan_streamed(
+            &toolpath,
+            stage,
+            (&planner, options.max_samples),
+            warnings,
+            (&cancel, &mut |trajectory, rest_rows| {
+                emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
+            }),
+        )
+        .map_err(|e| match e {
+            StreamError::Job(e) => Outcome::Refused(e.to_string()),
+            StreamError::Sink(e) => Outcome::Violation(format!("emission failed: {e}")),
+        })?;
+        let summary = emission
+            .finish(streamed.duration_s())
+            .map_err(|e| Outcome::Violation(format!("emission failed: {e}")))?;
+        if summary.samples != streamed.sample_count() {
+            return Err(Outcome::Violation(format!(
+                "{} rows written, the stream counted {}",
+                summary.samples,
+                streamed.sample_count()
+            )));
+        }
+        streamed
+    };
+    let rows = streamed.sample_count();
+    emit::bin::set_count(&mut file, rows).map_err(|e| Outcome::Violation(e.to_string()))?;
+    Ok(Emitted {
+        bytes: file.into_inner(),
+        planned: streamed.check_report().clone(),
+        duration_s: streamed.duration_s(),
+        optimal_s: streamed.plan().optimal_s,
+    })
 }
 
 /// The first row whose peak differs between the pipeline's report and the file's check.
@@ -387,6 +487,8 @@ fn disagreement(planned: &CheckReport, file: &CheckReport) -> Option<String> {
 struct Tally {
     cases: usize,
     planned: usize,
+    /// Of the planned, how many were streamed batch by batch.
+    streamed: usize,
     refused: usize,
     violations: Vec<String>,
     panics: Vec<u64>,
@@ -401,10 +503,12 @@ struct Tally {
 impl Tally {
     fn summary(&self) -> String {
         let mut s = format!(
-            "{} cases: {} planned, {} refused with an error, {} violations, {} panics, {} hangs; \
-             worst utilisation {:.6} (seed {}), worst time/optimum {:.4} (seed {})\nrefusals:",
+            "{} cases: {} planned ({} streamed), {} refused with an error, {} violations, {} \
+             panics, {} hangs; worst utilisation {:.6} (seed {}), worst time/optimum {:.4} \
+             (seed {})\nrefusals:",
             self.cases,
             self.planned,
+            self.streamed,
             self.refused,
             self.violations.len(),
             self.panics.len(),
@@ -473,7 +577,9 @@ fn run_cases(first: u64, n: u64) -> Tally {
             Ok(Ok(Outcome::Planned {
                 max_utilisation,
                 ratio,
+                streamed,
             })) => {
+                tally.streamed += usize::from(streamed);
                 if max_utilisation > tally.worst_utilisation {
                     tally.worst_utilisation_seed = seed;
                 }

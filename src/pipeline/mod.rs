@@ -8,7 +8,8 @@
 //!
 //! A [`VerifiedPlan`] can only be made by passing that check, and it is the only thing the
 //! emitter ([`crate::emit::emit`]) accepts: a trajectory that violates a limit at its own
-//! servo samples is never written.
+//! servo samples is never written. [`stream`] does the same job batch by batch, each batch
+//! verified before it is handed on, for programs too long to hold planned whole.
 
 pub(crate) mod servo_check;
 pub mod stream;

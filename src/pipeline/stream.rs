@@ -4,7 +4,7 @@
 //!
 //! Batches are the planner's ([`planner::plan_batched`]: whole chains of ≥ 4096 sections,
 //! each rest to rest). Each batch is checked alone, exactly as [`super::plan_program`] checks
-//! a whole plan; the checker holds rest for [`check::PADDING`] samples before and after what
+//! a whole plan; the checker holds rest for 5 samples (its padding) before and after what
 //! it reads, so the stream puts [`BATCH_GAP_ROWS`] rest rows between batches: every difference
 //! window of the written stream then lies within one batch's check (it cannot reach motion of
 //! two batches), and the batches' reports joined ([`CheckReport::append`]) are the report of
@@ -22,7 +22,7 @@ use crate::stage::Stage;
 use crate::trajectory::Trajectory;
 
 /// Rest rows written between two batches: the checker's padding plus one, so that no
-/// difference window (at most [`check::PADDING`] + 1 rows) touches motion of two batches.
+/// difference window (at most the checker's 5 padding rows + 1) touches motion of two batches.
 pub const BATCH_GAP_ROWS: u64 = check::PADDING as u64 + 1;
 
 /// Receives each verified batch and the rest rows to write after it.

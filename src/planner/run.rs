@@ -265,7 +265,7 @@ pub fn plan_with(
 }
 
 /// Plans `toolpath` batch by batch and hands each batch's [`Plan`] to `on_batch` in path
-/// order: a batch is whole chains ([`neighbour::chains`]) of at least
+/// order: a batch is whole chains (runs of similar straight sections that seed each other) of at least
 /// [`PlannerOptions::batch_sections`] sections (the time-optimal planner: one batch). The batches
 /// [`Plan::append`]ed are the plan of [`plan_with`]; a caller that verifies and writes each
 /// batch before the next keeps one batch's sections in memory, not the program's. Each
