@@ -136,7 +136,12 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
         Ok(())
     };
     planner::plan_batched(toolpath, &ctx, options, cancel, &mut |mut batch: Plan| {
-        let planned_samples = out.samples as f64 + batch.duration_s / period_s;
+        // Rows before this batch: those written, the pending batch's and its gap.
+        let before = out.samples
+            + pending
+                .as_ref()
+                .map_or(0, |p| p.0.sample_count(period_s) + BATCH_GAP_ROWS);
+        let planned_samples = before as f64 + batch.duration_s / period_s;
         if let Some(limit) =
             max_samples.filter(|&l| planned_samples.is_nan() || planned_samples > l as f64)
         {
@@ -175,8 +180,9 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
     if let Some(last) = pending.take() {
         write(&mut out, last, 0)?;
     }
+    // The planner hands on at least one batch; without one there were no samples to check.
     let check = out.check.ok_or_else(|| {
-        JobError::Scaling("the program has nothing to plan: no batch was verified".into())
+        JobError::ServoCheck(check::CheckError::Empty("planned trajectory".into()).into())
     })?;
     Ok(StreamedPlan {
         toolpath,
