@@ -40,6 +40,14 @@ fn zigzag(legs: usize) -> String {
     s
 }
 
+/// `zigzag(legs)` as `zigzag.ngc` in a new temporary directory.
+fn zigzag_in_temp_dir(legs: usize) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("zigzag.ngc");
+    std::fs::write(&program, zigzag(legs)).unwrap();
+    (dir, program)
+}
+
 fn nanofeed(args: &[&str]) -> Output {
     Command::new(BIN).args(args).output().unwrap()
 }
@@ -108,9 +116,7 @@ fn batches_plan_every_section_as_the_whole_plan_does() {
 
 #[test]
 fn a_streamed_file_passes_check_and_agrees_with_its_header_clock_and_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let program = dir.path().join("zigzag.ngc");
-    std::fs::write(&program, zigzag(9)).unwrap();
+    let (dir, program) = zigzag_in_temp_dir(9);
     let plan = |name: &str, batch: &str| {
         let out = dir.path().join(format!("{name}.bin"));
         let rep = dir.path().join(format!("{name}.json"));
@@ -181,9 +187,7 @@ fn a_streamed_file_passes_check_and_agrees_with_its_header_clock_and_report() {
 
 #[test]
 fn a_later_batch_over_the_sample_bound_leaves_no_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let program = dir.path().join("zigzag.ngc");
-    std::fs::write(&program, zigzag(9)).unwrap();
+    let (dir, program) = zigzag_in_temp_dir(9);
     let out = dir.path().join("out.csv");
     let whole = nanofeed(&[
         "plan",
@@ -215,18 +219,16 @@ fn a_later_batch_over_the_sample_bound_leaves_no_file() {
         "{err}"
     );
     assert!(err.contains("out.csv was not written"), "{err}");
-    let left: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    assert_eq!(left, ["zigzag.ngc"], "no output, no temporary file");
+    assert_eq!(
+        crate::util::entries(dir.path()),
+        ["zigzag.ngc"],
+        "no output, no temporary file"
+    );
 }
 
 #[test]
 fn sigint_while_a_later_batch_is_planned_leaves_no_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let program = dir.path().join("zigzag.ngc");
-    std::fs::write(&program, zigzag(60)).unwrap();
+    let (dir, program) = zigzag_in_temp_dir(60);
     let target = dir.path().join("out.csv");
     let mut child = Command::new(BIN)
         .args(["plan", program.to_str().unwrap(), "-q", "-o"])
@@ -257,9 +259,9 @@ fn sigint_while_a_later_batch_is_planned_leaves_no_file() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("interrupted by a signal"), "{err}");
-    let left: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    assert_eq!(left, ["zigzag.ngc"], "no output, no temporary file");
+    assert_eq!(
+        crate::util::entries(dir.path()),
+        ["zigzag.ngc"],
+        "no output, no temporary file"
+    );
 }
