@@ -189,41 +189,45 @@ fn a_streamed_file_passes_check_and_agrees_with_its_header_clock_and_report() {
 fn a_later_batch_over_the_sample_bound_leaves_no_file() {
     let (dir, program) = zigzag_in_temp_dir(9);
     let out = dir.path().join("out.csv");
-    let whole = nanofeed(&[
-        "plan",
-        program.to_str().unwrap(),
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(whole.status.success());
+    let plan = |limit: &str| {
+        nanofeed(&[
+            "plan",
+            program.to_str().unwrap(),
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+            "--batch-sections",
+            "2",
+            "--max-samples",
+            limit,
+        ])
+    };
+    let streamed = plan("1000000000");
+    assert!(streamed.status.success());
     let rows = std::fs::read_to_string(&out).unwrap().lines().count() - 1;
     std::fs::remove_file(&out).unwrap();
+    // The bound is exact: the rows of the streamed file, gaps included, are allowed, one less
+    // is not (the servo check's slow-downs counted).
+    assert!(plan(&rows.to_string()).status.success());
+    std::fs::remove_file(&out).unwrap();
     // The first batches fit, the whole does not; the bound before planning (length / feed:
-    // 1 ms a leg) is far below it.
-    let limit = (rows * 3 / 5).to_string();
-    let o = nanofeed(&[
-        "plan",
-        program.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--batch-sections",
-        "2",
-        "--max-samples",
-        &limit,
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(
-        err.contains(&format!("more than the {limit} allowed")),
-        "{err}"
-    );
-    assert!(err.contains("out.csv was not written"), "{err}");
-    assert_eq!(
-        crate::util::entries(dir.path()),
-        ["zigzag.ngc"],
-        "no output, no temporary file"
-    );
+    // 1 ms a leg) is far below either.
+    for limit in [rows - 1, rows * 3 / 5] {
+        let limit = limit.to_string();
+        let o = plan(&limit);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&format!("more than the {limit} allowed")),
+            "{err}"
+        );
+        assert!(err.contains("out.csv was not written"), "{err}");
+        assert_eq!(
+            crate::util::entries(dir.path()),
+            ["zigzag.ngc"],
+            "no output, no temporary file"
+        );
+    }
 }
 
 #[test]

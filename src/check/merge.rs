@@ -45,7 +45,9 @@ fn join_row(mine: &mut LimitRow, later: LimitRow) {
     match mine.quantity {
         Quantity::StartAtRest => {}
         Quantity::EndAtRest => *mine = later,
-        _ if later.peak > mine.peak || mine.peak.is_nan() => *mine = later,
+        // A NaN peak stays (the checker's own maximum keeps it).
+        _ if mine.peak.is_nan() => {}
+        _ if later.peak > mine.peak || later.peak.is_nan() => *mine = later,
         _ => {}
     }
     if !matches!(mine.quantity, Quantity::StartAtRest | Quantity::EndAtRest) {
@@ -125,5 +127,18 @@ mod tests {
         a.append(&b, 2.0, 3);
         assert_eq!(a.rows[0].peak, 0.9);
         assert!(!a.rows[0].ok && !a.ok);
+    }
+
+    #[test]
+    fn a_nan_peak_of_either_piece_stays() {
+        let nan = |first: bool| {
+            let peak = |is_nan| if is_nan { f64::NAN } else { 0.5 };
+            let mut a = report(vec![row(Quantity::Jerk, peak(first), 1.0, !first)], 2.0, 5);
+            let b = report(vec![row(Quantity::Jerk, peak(!first), 0.5, first)], 1.0, 3);
+            a.append(&b, 2.0, 3);
+            assert!(a.rows[0].peak.is_nan() && !a.ok, "NaN first: {first}");
+        };
+        nan(true);
+        nan(false);
     }
 }

@@ -280,7 +280,7 @@ pub(super) fn finish(
 /// Whether the plan is written batch by batch ([`pipeline::stream`]): a program of more than
 /// one batch of sections, written into a file that is replaced at the end (a failure in a
 /// later batch then leaves nothing behind; a pipe or a device would keep the rows already
-/// written), without a recording (which shows the whole trajectory).
+/// written), without a recording (which shows the whole trajectory), by the heuristic planner.
 fn streams(
     args: &Args,
     setpoints: Option<&Path>,
@@ -288,7 +288,12 @@ fn streams(
     planner: &PlannerOptions,
 ) -> bool {
     let replaced = setpoints.is_some_and(|p| OutputKind::of(p).is_ok_and(|k| k.is_replaced()));
-    replaced && args.rerun.is_none() && toolpath.sections().len() > planner.batch_sections
+    // The time-optimal planner plans in one batch: nothing to stream.
+    let heuristic = planner.kind == PlannerKind::Heuristic;
+    replaced
+        && heuristic
+        && args.rerun.is_none()
+        && toolpath.sections().len() > planner.batch_sections
 }
 
 /// The program's warnings and the rows the samples cannot verify, on stderr.

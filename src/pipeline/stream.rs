@@ -8,7 +8,12 @@
 //! it reads, so the stream puts [`BATCH_GAP_ROWS`] rest rows between batches: every difference
 //! window of the written stream then lies within one batch's check (it cannot reach motion of
 //! two batches), and the batches' reports joined ([`CheckReport::append`]) are the report of
-//! the stream. The cost is those rows: BATCH_GAP_ROWS · T a batch, 0.25 ms at 20 kHz.
+//! the stream. The cost is those rows: BATCH_GAP_ROWS · T a batch, 0.3 ms at 20 kHz.
+//!
+//! The joined report is at least as strict as `check` of the file, not always equal: a row's
+//! rounding allowance (2ⁿ·ε·max|x|/Tⁿ) grows with the largest |x| read, which for a batch is
+//! at most the file's; a peak between the two allowances fails the batch's row (and is
+//! repaired by slowing down) where the file's check would pass it.
 //!
 //! A batch is written before the next is planned, so an error in a later batch comes after
 //! rows were written: stream only into outputs that are committed at the end (the CLI's
@@ -20,6 +25,7 @@ use crate::path::Toolpath;
 use crate::planner::{self, Plan, PlanContext, PlannerKind, PlannerOptions};
 use crate::stage::Stage;
 use crate::trajectory::Trajectory;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rest rows written between two batches: the checker's padding plus one, so that no
 /// difference window (at most the checker's 5 padding rows + 1) touches motion of two batches.
@@ -94,13 +100,15 @@ impl super::PlanRecord for StreamedPlan<'_> {
 /// by batch; each verified batch goes to `on_batch(trajectory, rest_rows)`, which writes the
 /// trajectory's samples (t = k·T on its own clock, shifted by the rows before it) and then
 /// `rest_rows` copies of its last row (at rest). `warnings` are the program's; once `cancel`
-/// is set the planner stops at its next section ([`planner::PlanError::Interrupted`]).
+/// is set, planning stops at the next section, or before the batch's verification
+/// ([`planner::PlanError::Interrupted`]). The record keeps totals (durations, bounds, knot
+/// count, scan durations, repairs), not per-section records, even when `options` record.
 pub fn plan_streamed<'a, E: std::error::Error + 'static>(
     toolpath: &'a Toolpath,
     stage: &Stage,
     (options, max_samples): (&PlannerOptions, Option<u64>),
     warnings: Vec<String>,
-    (cancel, on_batch): (&std::sync::atomic::AtomicBool, &mut BatchSink<'_, E>),
+    (cancel, on_batch): (&AtomicBool, &mut BatchSink<'_, E>),
 ) -> Result<StreamedPlan<'a>, StreamError<E>> {
     let period_s = stage.period_s();
     let max_order = match options.kind {
@@ -130,6 +138,10 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
             None => out.check = Some(report),
             Some(check) => check.append(&report, offset_s, rows),
         }
+        if let Some(check) = &mut out.check {
+            // The gap's rows are the next piece's clock too (rest: nothing to check).
+            check.samples += gap;
+        }
         on_batch(&trajectory, gap).map_err(StreamError::Sink)?;
         out.samples += rows + gap;
         out.duration_s = offset_s + trajectory.duration_s() + gap as f64 * period_s;
@@ -151,9 +163,21 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
                 limit,
             }));
         }
+        if cancel.load(Ordering::Relaxed) {
+            return Err(planner::PlanError::Interrupted.into());
+        }
         let sections = std::mem::take(&mut batch.sections);
         let verified =
             servo_check::verify(sections, toolpath, stage, max_order).map_err(JobError::from)?;
+        // Exactly, once the servo check's slow-downs are in: the rows this batch writes.
+        let rows = before + verified.trajectory.sample_count(period_s);
+        if let Some(limit) = max_samples.filter(|&l| rows > l) {
+            return Err(StreamError::Job(JobError::TooManySamples {
+                samples: rows as f64,
+                duration_s: rows as f64 * period_s,
+                limit,
+            }));
+        }
         batch.phases.verification_s = verified.elapsed_s;
         let planned_s = batch.duration_s * verified.slowdown;
         out.warnings.extend(
@@ -167,9 +191,13 @@ pub fn plan_streamed<'a, E: std::error::Error + 'static>(
                 .iter()
                 .map(|r| format!("batch {batch_index}: {r}")),
         );
-        // Totals only: like its sections, a streamed plan's per-section statistics (64 bytes
-        // a section) are not kept past their batch.
+        // Totals only: like its sections, a streamed plan's per-section records (statistics,
+        // 64 bytes a section; knots, reference curves and scan speeds when recording) are
+        // not kept past their batch.
         batch.section_stats = Vec::new();
+        batch.knots = Vec::new();
+        batch.reference = Vec::new();
+        batch.scans.iter_mut().for_each(|s| s.knot_ud = Vec::new());
         out.plan.append_record(&batch);
         batch_index += 1;
         if let Some(previous) = pending.replace((verified.trajectory, verified.report)) {

@@ -269,8 +269,9 @@ pub fn plan_with(
 /// [`PlannerOptions::batch_sections`] sections (the time-optimal planner: one batch). The batches
 /// [`Plan::append`]ed are the plan of [`plan_with`]; a caller that verifies and writes each
 /// batch before the next keeps one batch's sections in memory, not the program's. Each
-/// batch's `planning_s` and phases are its own wall times. `cancel` is looked at before each
-/// section: once set, planning stops with [`PlanError::Interrupted`].
+/// batch's `planning_s` and phases are its own wall times. `cancel` is looked at after a
+/// batch's references and before each section: once set, planning stops with
+/// [`PlanError::Interrupted`].
 pub fn plan_batched<E: From<PlanError>>(
     toolpath: &Toolpath,
     ctx: &PlanContext,
@@ -348,6 +349,9 @@ pub fn plan_batched<E: From<PlanError>>(
             &sections[span.clone()],
             &mut reference_s,
         );
+        if cancel.load(Ordering::Relaxed) {
+            return Err(PlanError::Interrupted.into());
+        }
         let planned = plan_chains(
             (toolpath, ctx, options, &chk),
             &sections,
