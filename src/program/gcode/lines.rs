@@ -1,5 +1,7 @@
-//! The program's lines, parsed on first use and kept (loops and subroutines run lines again;
-//! each is parsed once). Lines after the end of the program are never parsed.
+//! The program's lines, parsed on first use and kept when the program has O-words (loops and
+//! subroutines run lines again; each is parsed once). Without O-words every line runs at most
+//! once, in order, and its parse is not kept: a 10⁶-line program held ~640 bytes a line of
+//! parsed lines it never read again. Lines after the end of the program are never parsed.
 
 use super::grammar::{read_line, source_lines};
 use super::syntax::{Line, LineBody, OKind, OName};
@@ -10,13 +12,19 @@ pub(super) struct Lines<'s> {
     name: &'s str,
     source: &'s str,
     texts: Vec<&'s str>,
+    /// Empty when no line can start with an O-word (nothing runs twice).
     parsed: Vec<Option<Rc<Line<'s>>>>,
 }
 
 impl<'s> Lines<'s> {
     pub(super) fn new(name: &'s str, source: &'s str) -> Self {
         let texts: Vec<&str> = source_lines(source).map(|(_, t)| t).collect();
-        let parsed = vec![None; texts.len()];
+        let control_flow = texts.iter().any(|t| may_start_with_o(t));
+        let parsed = if control_flow {
+            vec![None; texts.len()]
+        } else {
+            Vec::new()
+        };
         Lines {
             name,
             source,
@@ -31,7 +39,7 @@ impl<'s> Lines<'s> {
 
     /// Line `index` (0-based), parsed.
     pub(super) fn get(&mut self, index: usize) -> Result<Rc<Line<'s>>, Diagnostic> {
-        if let Some(line) = &self.parsed[index] {
+        if let Some(Some(line)) = self.parsed.get(index) {
             return Ok(Rc::clone(line));
         }
         let line = Rc::new(read_line(
@@ -40,7 +48,9 @@ impl<'s> Lines<'s> {
             index + 1,
             self.texts[index],
         )?);
-        self.parsed[index] = Some(Rc::clone(&line));
+        if let Some(slot) = self.parsed.get_mut(index) {
+            *slot = Some(Rc::clone(&line));
+        }
         Ok(line)
     }
 
