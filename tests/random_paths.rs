@@ -12,8 +12,8 @@
 //! --nocapture` (prints the tally; figures in the README, "Reliability").
 
 use nanofeed::check::{CheckReport, check_stream};
-use nanofeed::emit::{self, Column, Emission, Format};
-use nanofeed::pipeline::stream::{self, StreamError};
+use nanofeed::emit::{self, Column, Format};
+use nanofeed::pipeline::stream::StreamError;
 use nanofeed::pipeline::{self, JobOptions, PlanRecord, Scaling};
 use nanofeed::planner::PlannerOptions;
 use nanofeed::program::ParseOptions;
@@ -416,34 +416,19 @@ fn emit_streamed(
     };
     let mut file = std::io::Cursor::new(Vec::new());
     let cancel = AtomicBool::new(false);
-    let period_s = stage.period_s();
     let streamed = {
         let mut sink = emit::sink(Format::Bin, &mut file);
-        let columns = Column::with_extras(&[]);
-        let mut progress = |_, _| {};
-        let mut emission = Emission::start(
-            &toolpath,
-            (&columns, period_s, 0),
-            &mut *sink,
-            (&cancel, &mut progress),
-        )
-        .map_err(|e| Outcome::Violation(format!("emission failed: {e}")))?;
-        let streamed = stream::plan_streamed(
+        let (streamed, summary) = emit::emit_streamed(
             &toolpath,
             stage,
-            (&planner, options.max_samples),
-            warnings,
-            (&cancel, &mut |trajectory, rest_rows| {
-                emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
-            }),
+            (&planner, options.max_samples, warnings),
+            (&Column::with_extras(&[]), &mut *sink),
+            (&cancel, &mut |_, _| {}),
         )
         .map_err(|e| match e {
             StreamError::Job(e) => Outcome::Refused(e.to_string()),
             StreamError::Sink(e) => Outcome::Violation(format!("emission failed: {e}")),
         })?;
-        let summary = emission
-            .finish(streamed.duration_s())
-            .map_err(|e| Outcome::Violation(format!("emission failed: {e}")))?;
         if summary.samples != streamed.sample_count() {
             return Err(Outcome::Violation(format!(
                 "{} rows written, the stream counted {}",

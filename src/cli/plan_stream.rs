@@ -9,10 +9,10 @@ use super::plan::{
     stop_if_interrupted,
 };
 use anyhow::{Context, Result};
-use nanofeed::emit::{self, Column, Emission, Format};
+use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::Toolpath;
-use nanofeed::pipeline::stream::{self, StreamError};
-use nanofeed::pipeline::{JobOptions, PlanRecord};
+use nanofeed::pipeline::stream::StreamError;
+use nanofeed::pipeline::JobOptions;
 use nanofeed::stage::Stage;
 use std::path::{Path, PathBuf};
 
@@ -41,32 +41,20 @@ impl Streamed<'_> {
         let (path, mut out) = open_output(path, "output")?;
         let bar = progress_bar(0, args.quiet);
         let mut progress = |done: u64, _total: u64| bar.set_position(done);
-        let period_s = self.stage.period_s();
         let (streamed, summary) = {
             let mut sink = emit::sink(self.format, out.file());
-            let mut emission = Emission::start(
-                toolpath,
-                (self.columns, period_s, 0),
-                &mut *sink,
-                (&cancel, &mut progress),
-            )
-            .map_err(emit_error)?;
-            let streamed = stream::plan_streamed(
+            emit::emit_streamed(
                 toolpath,
                 self.stage,
-                (&self.options.planner, self.options.max_samples),
-                warnings,
-                (&cancel, &mut |trajectory, rest_rows| {
-                    emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
-                }),
+                (&self.options.planner, self.options.max_samples, warnings),
+                (self.columns, &mut *sink),
+                (&cancel, &mut progress),
             )
             .map_err(|e| match e {
                 StreamError::Job(e) => job_error(&args.program, e),
                 StreamError::Sink(e) => emit_error(e),
             })
-            .with_context(|| format!("{} was not written", path.display()))?;
-            let summary = emission.finish(streamed.duration_s()).map_err(emit_error)?;
-            (streamed, summary)
+            .with_context(|| format!("{} was not written", path.display()))?
         };
         bar.finish_and_clear();
         if self.format == Format::Bin {

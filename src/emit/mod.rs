@@ -19,7 +19,7 @@ pub mod report;
 pub(crate) mod stream;
 
 pub use columns::Column;
-pub use stream::{Emission, EmitError, EmitSummary, emit};
+pub use stream::{Emission, EmitError, EmitSummary, emit, emit_streamed};
 
 /// Output format of a setpoint file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]

@@ -5,7 +5,10 @@
 use super::RowSink;
 use super::columns::{Column, SampleState};
 use crate::path::{ToolSwitches, Toolpath};
-use crate::pipeline::VerifiedPlan;
+use crate::pipeline::stream::{StreamError, StreamedPlan, plan_streamed};
+use crate::pipeline::{PlanRecord, VerifiedPlan};
+use crate::planner::PlannerOptions;
+use crate::stage::Stage;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -73,6 +76,36 @@ pub fn emit(
     )?;
     emission.write(trajectory, 0..total, 0)?;
     emission.finish(trajectory.duration_s())
+}
+
+/// Plans `toolpath` batch by batch ([`crate::pipeline::stream::plan_streamed`]) and writes
+/// each verified batch into `sink` as it comes, with the rest rows between batches. The
+/// header's count is 0 (unknown): a binary file's is set afterwards
+/// ([`super::bin::set_count`], the summary's `samples`).
+pub fn emit_streamed<'t>(
+    toolpath: &'t Toolpath,
+    stage: &Stage,
+    job: (&PlannerOptions, Option<u64>, Vec<String>),
+    (columns, sink): (&[Column], &mut dyn RowSink),
+    (cancel, progress): (&AtomicBool, &mut dyn FnMut(u64, u64)),
+) -> Result<(StreamedPlan<'t>, EmitSummary), StreamError<EmitError>> {
+    let period_s = stage.period_s();
+    let mut emission = Emission::start(toolpath, (columns, period_s, 0), sink, (cancel, progress))
+        .map_err(StreamError::Sink)?;
+    let (options, max_samples, warnings) = job;
+    let streamed = plan_streamed(
+        toolpath,
+        stage,
+        (options, max_samples),
+        warnings,
+        (cancel, &mut |trajectory, rest_rows| {
+            emission.write(trajectory, 0..trajectory.sample_count(period_s), rest_rows)
+        }),
+    )?;
+    let summary = emission
+        .finish(streamed.duration_s())
+        .map_err(StreamError::Sink)?;
+    Ok((streamed, summary))
 }
 
 /// A setpoint stream written piece by piece: the samples of one or more verified trajectories
