@@ -11,8 +11,8 @@ use super::plan::{
 use anyhow::{Context, Result};
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::Toolpath;
-use nanofeed::pipeline::stream::StreamError;
 use nanofeed::pipeline::JobOptions;
+use nanofeed::pipeline::stream::StreamError;
 use nanofeed::stage::Stage;
 use std::path::{Path, PathBuf};
 
