@@ -14,7 +14,7 @@ use super::joint::JointLimits;
 use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use super::samples::SampleSet;
-use super::state::FEASIBLE;
+use super::state::{FEASIBLE, search_margin};
 use crate::constraints::Constraint;
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
@@ -37,6 +37,8 @@ pub(crate) struct Checker<'a> {
     speed_dependent: Vec<usize>,
     /// Some speed-dependent constraint reads the axis derivatives (computed once per sample).
     needs_axis: bool,
+    /// The search's margin below the limits ([`super::state::search_margin`]).
+    pub(crate) margin: f64,
 }
 
 impl<'a> Checker<'a> {
@@ -46,6 +48,7 @@ impl<'a> Checker<'a> {
         m: f64,
     ) -> Self {
         let mut orders = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
+        let margin = search_margin(orders);
         if joint.active() {
             // the joint check also needs the next order (its window term)
             orders = orders.max(3).max(joint.highest_order() + 1);
@@ -67,7 +70,13 @@ impl<'a> Checker<'a> {
             order_of: constraints.iter().map(|c| c.order().min(5)).collect(),
             speed_dependent,
             needs_axis,
+            margin,
         }
+    }
+
+    /// A search trial is accepted when every utilisation on its samples is at most this.
+    pub(crate) fn search_feasible(&self) -> f64 {
+        FEASIBLE - self.margin
     }
 
     /// u̇ = g^(1/m) (g ≥ 0).

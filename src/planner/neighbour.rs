@@ -18,7 +18,7 @@
 
 use super::bspline::KnotVector;
 use super::repair::span_excess;
-use super::state::{SEARCH_MARGIN, State};
+use super::state::State;
 use crate::path::Toolpath;
 use std::ops::Range;
 
@@ -144,7 +144,7 @@ pub(crate) fn scale_to_limits(st: &mut State) -> bool {
     if !(worst > 0.0 && worst.is_finite()) {
         return false;
     }
-    let g_factor = ((1.0 - 2.0 * SEARCH_MARGIN) / worst).powf(st.chk.m);
+    let g_factor = ((1.0 - 2.0 * st.chk.margin) / worst).powf(st.chk.m);
     let n = st.controls();
     for c in &mut st.c[1..n - 1] {
         *c *= g_factor;

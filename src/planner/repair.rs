@@ -11,7 +11,7 @@
 //! original profile (no compounding), and keeps the first that is feasible. Never a global
 //! scale-down here: one hot spot must not slow the whole section (the caller's last resort).
 
-use super::state::{SEARCH_FEASIBLE, SEARCH_MARGIN, State};
+use super::state::State;
 
 /// Knots on each side over which a local lowering fades out.
 pub(crate) const TAPER_KNOTS: usize = 4;
@@ -23,17 +23,17 @@ pub(crate) fn span_excess(st: &State) -> Vec<f64> {
         .collect()
 }
 
-/// Lowering factors (per control point) for spans `bad` = (span, excess), fading out over
-/// `taper` knots on each side.
+/// Lowering factors (per control point) for spans `bad` = (span, excess), to `margin` below
+/// the limits, fading out over `taper` knots on each side.
 pub(crate) fn local_factors(
-    n: usize,
+    (n, margin): (usize, f64),
     taper: usize,
     bad: impl Iterator<Item = (usize, f64)>,
 ) -> Vec<f64> {
     let mut factor = vec![1.0f64; n];
     for (s, e) in bad {
         let f = if e.is_finite() {
-            (1.0 - 2.0 * SEARCH_MARGIN) / e
+            (1.0 - 2.0 * margin) / e
         } else {
             0.5
         };
@@ -56,17 +56,18 @@ pub(crate) fn local_factors(
 /// (the profile is then left as it was).
 pub(crate) fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
     let ex = span_excess(st);
-    if ex.iter().all(|&e| e <= SEARCH_FEASIBLE) {
+    let feasible = st.chk.search_feasible();
+    if ex.iter().all(|&e| e <= feasible) {
         return Some(0);
     }
     let bad: Vec<(usize, f64)> = ex
         .iter()
         .enumerate()
-        .filter(|(_, e)| **e > SEARCH_FEASIBLE)
+        .filter(|(_, e)| **e > feasible)
         .map(|(s, &e)| (s, e))
         .collect();
     repair_tapered(st, max_rounds, &bad, |st| {
-        span_excess(st).iter().all(|&e| e <= SEARCH_FEASIBLE)
+        span_excess(st).iter().all(|&e| e <= feasible)
     })
 }
 
@@ -81,7 +82,7 @@ pub(crate) fn repair_tapered(
     let saved = st.c.clone();
     let mut taper = TAPER_KNOTS;
     for _ in 0..rounds {
-        let factor = local_factors(st.controls(), taper, bad.iter().copied());
+        let factor = local_factors((st.controls(), st.chk.margin), taper, bad.iter().copied());
         lower(st, &factor);
         if ok(st) {
             return Some(taper);

@@ -257,7 +257,7 @@ pub(crate) fn plan_section(
             let worst = super::repair::span_excess(&st)
                 .into_iter()
                 .fold(1.0, f64::max);
-            let f = (1.0 - super::state::SEARCH_MARGIN) / worst;
+            let f = (1.0 - st.chk.margin) / worst;
             repairs.push(format!(
                 "warm start of level {level} ({spans} spans) not repairable locally; slowed by {f:.5}"
             ));

@@ -19,11 +19,24 @@ pub(crate) fn violates(x: f64) -> bool {
     x.is_nan() || x > FEASIBLE
 }
 /// Margin kept by the search below the limits, so that the dense verification (which sees
-/// points between the search samples) rarely finds the profile over a limit. Costs at most
-/// about this fraction of the time.
+/// points between the search samples) rarely finds the profile over a limit; it costs about
+/// this fraction of the time. With jerk or higher limits the chain-rule terms of the highest
+/// order vary fast between the samples (the dense check finds peaks a few 10⁻⁴ above them)…
 pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
-/// A search trial is accepted when every utilisation on its samples is at most this.
-pub(crate) const SEARCH_FEASIBLE: f64 = FEASIBLE - SEARCH_MARGIN;
+/// …while velocity and acceleration utilisations are smooth between samples: with every
+/// constraint of order ≤ 2 the search keeps only this (measured: every `programs/` file on
+/// `stage-va` verifies without a repair at it, 14 of 15 plans 1.5–2·10⁻⁴ faster, the Lissajous
+/// at 1k knots 2.5·10⁻⁴ from the optimum instead of 4.3·10⁻⁴). See [`search_margin`].
+pub(crate) const SEARCH_MARGIN_VA: f64 = 2e-5;
+
+/// The search margin for constraints whose highest order is `max_order`.
+pub(crate) fn search_margin(max_order: usize) -> f64 {
+    if max_order <= 2 {
+        SEARCH_MARGIN_VA
+    } else {
+        SEARCH_MARGIN
+    }
+}
 
 pub(crate) struct State<'a> {
     pub(crate) kv: KnotVector,

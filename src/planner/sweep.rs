@@ -10,7 +10,7 @@
 //! the number of threads. A short section is one chunk: the paper's sequential sweep.
 
 use super::rest_power::RestPower;
-use super::state::{SEARCH_FEASIBLE, State};
+use super::state::State;
 use rayon::prelude::*;
 
 /// Search kind of the single-knot search (window widths are kinds 1, 2, …).
@@ -108,7 +108,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
         let old = std::mem::replace(&mut self.c[i], x);
         let ok = self
             .st
-            .within_c(&self.c, (i, i), SEARCH_FEASIBLE, &mut self.culprit);
+            .within_c(&self.c, (i, i), self.st.chk.search_feasible(), &mut self.culprit);
         self.c[i] = old;
         ok
     }
@@ -121,7 +121,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
         self.c[lo..=hi].copy_from_slice(values);
         let ok = self
             .st
-            .within_c(&self.c, (lo, hi), SEARCH_FEASIBLE, &mut self.culprit);
+            .within_c(&self.c, (lo, hi), self.st.chk.search_feasible(), &mut self.culprit);
         self.c[lo..=hi].copy_from_slice(&saved);
         ok
     }

@@ -11,7 +11,7 @@
 use super::feasibility::order_excess;
 use super::profile::SplineProfile;
 use super::repair::{lower, repair_tapered};
-use super::state::{SEARCH_MARGIN, State, violates};
+use super::state::{State, violates};
 use crate::path::Toolpath;
 use rayon::prelude::*;
 
@@ -31,8 +31,6 @@ const MAX_MARCH_CHUNKS: usize = 32;
 const LOCAL_ROUNDS: usize = 5;
 /// Uniform slow-down rounds before giving up.
 const GLOBAL_ROUNDS: usize = 4;
-/// Safety factor on the uniform slow-down.
-const GLOBAL_MARGIN: f64 = 1.0 - SEARCH_MARGIN;
 
 /// A violation found by the dense check.
 #[derive(Debug, Clone, PartialEq)]
@@ -165,7 +163,7 @@ pub(crate) fn verify_and_repair(
             return Ok(repairs);
         }
         let lambda = v[0].excess.max(1.0);
-        let f = GLOBAL_MARGIN / lambda;
+        let f = (1.0 - st.chk.margin) / lambda;
         repairs.push(format!(
             "global: section [{:.6}, {:.6}] slowed uniformly by {:.6} (worst {} {:.5}× limit)",
             st.kv.a(),
