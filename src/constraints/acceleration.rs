@@ -6,8 +6,8 @@
 //! intersection.
 
 use super::{
-    Constraint, UNBOUNDED, axis_acceleration, axis_limits, intersect, linear_ddu_interval,
-    max_ratio, reciprocals,
+    Constraint, UNBOUNDED, axis_acceleration, axis_limits, intersect, line_axis_weight,
+    linear_ddu_interval, max_ratio, reciprocals,
 };
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
@@ -37,6 +37,9 @@ impl Constraint for Acceleration {
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
         let a = axis_acceleration(sample, motion.0[0], motion.0[1]);
         max_ratio(&a, &self.inverse_limits)
+    }
+    fn line_weight(&self, sample: &PathSample) -> Option<f64> {
+        Some(line_axis_weight(sample, &self.inverse_limits))
     }
     fn ddu_bounds(&self, sample: &PathSample, ud: f64) -> Option<(f64, f64)> {
         let x = ud * ud;

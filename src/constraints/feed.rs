@@ -37,6 +37,14 @@ impl Constraint for Feed {
         }
         sample.d[1].norm() * motion.ud().abs() / cap
     }
+    fn line_weight(&self, sample: &PathSample) -> Option<f64> {
+        let cap = self.cap(sample);
+        Some(if cap.is_infinite() {
+            0.0
+        } else {
+            sample.d[1].norm() / cap
+        })
+    }
     /// cap / |P'|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {
         Some(self.cap(sample) / sample.d[1].norm())

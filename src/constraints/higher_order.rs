@@ -10,7 +10,7 @@
 //! Orders above 2 involve derivatives of u above ü, so they have no ü interval (the
 //! time-optimal reference ignores them; the smooth planner checks them).
 
-use super::{Constraint, axis_limits, max_ratio, reciprocals};
+use super::{Constraint, axis_limits, line_axis_weight, max_ratio, reciprocals};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 use crate::stage::Stage;
 use nalgebra::Vector3;
@@ -59,6 +59,9 @@ impl Constraint for AxisOrderLimit {
     }
     fn uses_axis_derivatives(&self) -> bool {
         true
+    }
+    fn line_weight(&self, sample: &PathSample) -> Option<f64> {
+        Some(line_axis_weight(sample, &self.inverse_limits))
     }
     fn utilisation_with(
         &self,

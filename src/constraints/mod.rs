@@ -65,6 +65,27 @@ pub trait Constraint: Send + Sync {
     fn ud_max(&self, _sample: &PathSample) -> Option<f64> {
         None
     }
+
+    /// At a sample on a line (P'' = … = P⁽⁵⁾ = 0, so every axis quantity of order o is
+    /// P'·u⁽ᵒ⁾): the weight w with utilisation = |u⁽ᵒ⁾|·w (o the constraint's order), for
+    /// constraints of that form. Consistently `Some` or `None` for a given constraint (`None`:
+    /// position-dependent forms such as the piezo envelope). The search computes w once per
+    /// sample, so that a trial there costs one product instead of the axis derivatives.
+    fn line_weight(&self, _sample: &PathSample) -> Option<f64> {
+        None
+    }
+}
+
+/// True when the sample's path derivatives beyond P' are zero: a point of a line, where
+/// [`Constraint::line_weight`] applies.
+pub fn on_line(sample: &PathSample) -> bool {
+    sample.d[2..].iter().all(|d| *d == Vector3::zeros())
+}
+
+/// The weight of a per-axis limit at a line sample: max over limited axes of |P'ₖ|/limitₖ
+/// (see [`Constraint::line_weight`]).
+pub(crate) fn line_axis_weight(sample: &PathSample, inverse_limits: &[Option<f64>; 3]) -> f64 {
+    max_ratio(&sample.d[1], inverse_limits)
 }
 
 /// The interval of all ü: the constraint does not restrict ü at this u̇.
@@ -140,4 +161,69 @@ pub fn for_stage(stage: &Stage) -> Vec<Box<dyn Constraint>> {
         }
     }
     list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::axis_derivatives;
+    use approx::assert_relative_eq;
+
+    /// A line sample through `x` with unit direction `dir` and block feed cap `feed`.
+    fn line_sample(x: [f64; 3], dir: [f64; 3], feed: f64) -> PathSample {
+        let zero = Vector3::zeros();
+        PathSample {
+            u: 1.0,
+            d: [
+                Vector3::from(x),
+                Vector3::from(dir).normalize(),
+                zero,
+                zero,
+                zero,
+                zero,
+            ],
+            feed_cap: feed,
+        }
+    }
+
+    /// Every constraint with a line weight: |u⁽ᵒ⁾|·w equals its full utilisation at line
+    /// samples (directions along an axis, diagonal, skew; motions of both signs; a feed cap
+    /// and none), and the ones without (travel, piezo) say so for every sample.
+    #[test]
+    fn line_weights_equal_the_full_utilisation_on_lines() {
+        let stage = Stage::builtin_default();
+        let constraints = for_stage(&stage);
+        let cases: [([f64; 3], [f64; 3], f64); 4] = [
+            ([50.0, 50.0, 0.0], [1.0, 0.0, 0.0], f64::INFINITY),
+            ([10.0, 80.0, 0.0], [1.0, -1.0, 0.0], 800.0),
+            ([95.0, 5.0, 0.0], [0.3, 0.9, 0.0], 50.0),
+            ([0.0, 0.0, 0.0], [-0.2, -0.7, 0.0], f64::INFINITY),
+        ];
+        let motions = [
+            UMotion([1.5e3, 2.0e5, -3.0e7, 1.0e11, -4.0e14]),
+            UMotion([0.5, -1.0e4, 2.0e8, -5.0e10, 3.0e14]),
+        ];
+        let mut weighted = 0;
+        for (x, dir, feed) in cases {
+            let s = line_sample(x, dir, feed);
+            assert!(on_line(&s));
+            for c in &constraints {
+                let Some(w) = c.line_weight(&s) else {
+                    assert!(matches!(c.name(), "travel" | "piezo"), "{}", c.name());
+                    continue;
+                };
+                weighted += 1;
+                for m in &motions {
+                    let full = c.utilisation_with(&s, m, &axis_derivatives(&s, m));
+                    let by_weight = m.0[c.order() - 1].abs() * w;
+                    assert_relative_eq!(by_weight, full, max_relative = 1e-12);
+                }
+            }
+        }
+        // velocity, feed, acceleration, jerk, jounce, crackle at each of the 4 samples
+        assert_eq!(weighted, 6 * 4);
+        let mut curved = line_sample([1.0; 3], [1.0, 0.0, 0.0], f64::INFINITY);
+        curved.d[2] = Vector3::new(0.0, 1e-3, 0.0);
+        assert!(!on_line(&curved));
+    }
 }

@@ -3,7 +3,10 @@
 //! Order 1: it bounds u̇ only, so its ü interval is all of ℝ when u̇|P'_k| ≤ V_k on every
 //! axis, else empty.
 
-use super::{Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, max_ratio, reciprocals};
+use super::{
+    Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, line_axis_weight, max_ratio,
+    reciprocals,
+};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
@@ -33,6 +36,9 @@ impl Constraint for Velocity {
         max_ratio(&axis_velocity(sample, motion.ud()), &self.inverse_limits)
     }
     /// min over limited axes of V_k / |P'_k|.
+    fn line_weight(&self, sample: &PathSample) -> Option<f64> {
+        Some(line_axis_weight(sample, &self.inverse_limits))
+    }
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {
         Some(
             (0..3)

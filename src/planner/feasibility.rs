@@ -15,7 +15,7 @@ use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use super::samples::SampleSet;
 use super::state::{FEASIBLE, search_margin};
-use crate::constraints::Constraint;
+use crate::constraints::{Constraint, on_line};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
 /// Everything needed to judge a motion at a path sample.
@@ -39,6 +39,10 @@ pub(crate) struct Checker<'a> {
     needs_axis: bool,
     /// The search's margin below the limits ([`super::state::search_margin`]).
     pub(crate) margin: f64,
+    /// Speed-dependent constraints without a line weight (evaluated in full at line samples
+    /// too), and whether one of them reads the axis derivatives.
+    line_general: Vec<usize>,
+    line_general_axis: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -59,6 +63,15 @@ impl<'a> Checker<'a> {
         let needs_axis = speed_dependent
             .iter()
             .any(|&i| constraints[i].uses_axis_derivatives());
+        let probe = line_probe();
+        let line_general: Vec<usize> = speed_dependent
+            .iter()
+            .copied()
+            .filter(|&i| constraints[i].line_weight(&probe).is_none())
+            .collect();
+        let line_general_axis = line_general
+            .iter()
+            .any(|&i| constraints[i].uses_axis_derivatives());
         Checker {
             constraints,
             joint,
@@ -71,7 +84,55 @@ impl<'a> Checker<'a> {
             speed_dependent,
             needs_axis,
             margin,
+            line_general,
+            line_general_axis,
         }
+    }
+
+    /// At a line sample, the largest line weight per order of the speed-dependent constraints
+    /// that have one ([`Constraint::line_weight`]); None elsewhere.
+    pub(crate) fn line_weights(&self, path: &PathSample) -> Option<[f64; 6]> {
+        if !on_line(path) {
+            return None;
+        }
+        let mut w = [0.0f64; 6];
+        for &i in &self.speed_dependent {
+            if let Some(wi) = self.constraints[i].line_weight(path) {
+                let o = self.order_of[i];
+                w[o] = w[o].max(wi);
+            }
+        }
+        Some(w)
+    }
+
+    /// [`Self::by_order`] at a line sample with weights `w` ([`Self::line_weights`]): the
+    /// weighted orders as |u⁽ᵒ⁾|·wₒ, the other constraints in full.
+    fn by_order_line(&self, path: &PathSample, m: &UMotion, w: &[f64; 6]) -> [f64; 6] {
+        let mut by_order = [0.0f64; 6];
+        for o in 1..6 {
+            if w[o] > 0.0 {
+                let u = m.0[o - 1].abs() * w[o];
+                by_order[o] = if u.is_nan() { f64::INFINITY } else { u };
+            }
+        }
+        if self.line_general.is_empty() {
+            return by_order;
+        }
+        let axis = if self.line_general_axis {
+            axis_derivatives(path, m)
+        } else {
+            [path.d[0]; 6]
+        };
+        for &i in &self.line_general {
+            let u = self.constraints[i].utilisation_with(path, m, &axis);
+            let o = self.order_of[i];
+            by_order[o] = if u.is_nan() {
+                f64::INFINITY
+            } else {
+                by_order[o].max(u)
+            };
+        }
+        by_order
     }
 
     /// A search trial is accepted when every utilisation on its samples is at most this.
@@ -218,7 +279,10 @@ impl<'a> Checker<'a> {
         }
         let over = |i: usize| {
             let m = self.motion(&set.g_ders(i, c));
-            let u = self.by_order(&set.path[i], &m);
+            let u = match set.line_weights(i) {
+                Some(w) => self.by_order_line(&set.path[i], &m, w),
+                None => self.by_order(&set.path[i], &m),
+            };
             // Where standing still already uses more than the margin allows (a piezo near
             // its retracted end without preload: F = 0 is the envelope's edge), the margin
             // cannot be kept: the limit itself applies there.
@@ -269,4 +333,71 @@ pub(crate) fn order_excess(by_order: &[f64; 6]) -> f64 {
         e = e.max(by_order[5].powf(0.2));
     }
     e
+}
+
+/// A point of the line P(u) = u·x̂ (for asking constraints whether they have a line weight).
+fn line_probe() -> PathSample {
+    let zero = nalgebra::Vector3::zeros();
+    PathSample {
+        u: 0.0,
+        d: [zero, nalgebra::Vector3::x(), zero, zero, zero, zero],
+        feed_cap: f64::INFINITY,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::for_stage;
+    use crate::stage::Stage;
+    use approx::assert_relative_eq;
+    use nalgebra::Vector3;
+
+    /// At line samples the weighted evaluation (piezo in full) gives every order's
+    /// utilisation of the full one, on the built-in stage (all five orders and the piezo).
+    #[test]
+    fn line_evaluation_matches_the_full_one() {
+        let stage = Stage::builtin_default();
+        let constraints = for_stage(&stage);
+        let joint = JointLimits::new(1e-4, [[None; 6]; 3]);
+        let chk = Checker::new(&constraints, &joint, 1.25);
+        assert!(!chk.line_general.is_empty(), "the piezo has no line weight");
+        let zero = Vector3::zeros();
+        let points = [
+            ([20.0, 60.0, 0.0], [0.6, 0.8, 0.0]),
+            ([90.0, 3.0, 0.0], [-1.0, 0.0, 0.0]),
+        ];
+        let motions = [
+            UMotion([900.0, 1.2e5, -2.0e7, 4.0e10, 1.0e14]),
+            UMotion([3.0, -2.0e3, 5.0e6, -1.0e10, -2.0e13]),
+        ];
+        for (x, dir) in points {
+            let s = PathSample {
+                u: 0.5,
+                d: [Vector3::from(x), Vector3::from(dir), zero, zero, zero, zero],
+                feed_cap: 600.0,
+            };
+            let w = chk.line_weights(&s).expect("a line sample");
+            for m in &motions {
+                let (line, full) = (chk.by_order_line(&s, m, &w), chk.by_order(&s, m));
+                for o in 1..6 {
+                    assert_relative_eq!(line[o], full[o], max_relative = 1e-12);
+                }
+            }
+        }
+        let mut arc = PathSample {
+            u: 0.5,
+            d: [
+                Vector3::new(1.0, 1.0, 0.0),
+                Vector3::x(),
+                zero,
+                zero,
+                zero,
+                zero,
+            ],
+            feed_cap: 600.0,
+        };
+        arc.d[2] = Vector3::new(0.0, 0.04, 0.0);
+        assert!(chk.line_weights(&arc).is_none());
+    }
 }

@@ -43,6 +43,9 @@ pub(crate) struct SampleSet {
     /// Per sample, the utilisation at rest where it is above [`REST_FLOOR_MIN`] (empty
     /// when no sample's is): a search trial may use up to it there (see `Checker::within`).
     rest_floor: Vec<f64>,
+    /// Per sample on a line, the largest line weight per order of the constraints that have
+    /// one (`Checker::line_weights`); empty when no sample is on a line.
+    line: Vec<Option<[f64; 6]>>,
 }
 
 /// Rest utilisations below this are not recorded (far below any search cutoff).
@@ -113,6 +116,7 @@ impl SampleSet {
             joints: Vec::new(),
             joint_start: vec![0; kv.spans() + 1],
             rest_floor: Vec::new(),
+            line: Vec::new(),
         };
         let mut joint_spans = Vec::new();
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
@@ -154,6 +158,21 @@ impl SampleSet {
         } else {
             Vec::new()
         };
+    }
+
+    /// Records each sample's line weights (see the field); none when no sample has them.
+    pub(crate) fn set_line_weights(&mut self, weights: impl Fn(&PathSample) -> Option<[f64; 6]>) {
+        let line: Vec<Option<[f64; 6]>> = self.path.iter().map(weights).collect();
+        self.line = if line.iter().any(Option::is_some) {
+            line
+        } else {
+            Vec::new()
+        };
+    }
+
+    /// The line weights per order of sample i, when it is on a line.
+    pub(crate) fn line_weights(&self, i: usize) -> Option<&[f64; 6]> {
+        self.line.get(i).and_then(Option::as_ref)
     }
 
     /// The utilisation at rest of sample i (0 when not recorded).

@@ -106,9 +106,12 @@ impl<'s, 'a> Sweep<'s, 'a> {
     pub(crate) fn feasible_single(&mut self, i: usize, x: f64) -> bool {
         self.trials += 1;
         let old = std::mem::replace(&mut self.c[i], x);
-        let ok = self
-            .st
-            .within_c(&self.c, (i, i), self.st.chk.search_feasible(), &mut self.culprit);
+        let ok = self.st.within_c(
+            &self.c,
+            (i, i),
+            self.st.chk.search_feasible(),
+            &mut self.culprit,
+        );
         self.c[i] = old;
         ok
     }
@@ -119,9 +122,12 @@ impl<'s, 'a> Sweep<'s, 'a> {
         let hi = lo + values.len() - 1;
         let saved: Vec<f64> = self.c[lo..=hi].to_vec();
         self.c[lo..=hi].copy_from_slice(values);
-        let ok = self
-            .st
-            .within_c(&self.c, (lo, hi), self.st.chk.search_feasible(), &mut self.culprit);
+        let ok = self.st.within_c(
+            &self.c,
+            (lo, hi),
+            self.st.chk.search_feasible(),
+            &mut self.culprit,
+        );
         self.c[lo..=hi].copy_from_slice(&saved);
         ok
     }
