@@ -74,7 +74,19 @@ pub trait Constraint: Send + Sync {
     fn line_weight(&self, _sample: &PathSample) -> Option<f64> {
         None
     }
+
+    /// At a line sample, for an order-2 constraint whose utilisation there is
+    /// max over rows of |a + b·u̇ + c·ü| with a, b, c fixed by the sample (the piezo envelope:
+    /// per axis F = m·P'ₖ·ü + c·P'ₖ·u̇ + static force): appends those rows and returns true.
+    /// Consistently true or false for a given constraint (false, the default: no such form).
+    fn line_rows(&self, _sample: &PathSample, _rows: &mut Vec<LineRow>) -> bool {
+        false
+    }
 }
+
+/// A row (a, b, c) of an order-2 utilisation on a line: |a + b·u̇ + c·ü|
+/// ([`Constraint::line_rows`]).
+pub type LineRow = [f64; 3];
 
 /// True when the sample's path derivatives beyond P' are zero: a point of a line, where
 /// [`Constraint::line_weight`] applies.
@@ -188,7 +200,7 @@ mod tests {
 
     /// Every constraint with a line weight: |u⁽ᵒ⁾|·w equals its full utilisation at line
     /// samples (directions along an axis, diagonal, skew; motions of both signs; a feed cap
-    /// and none), and the ones without (travel, piezo) say so for every sample.
+    /// and none); the piezo's line rows give its utilisation; travel has neither.
     #[test]
     fn line_weights_equal_the_full_utilisation_on_lines() {
         let stage = Stage::builtin_default();
@@ -209,7 +221,20 @@ mod tests {
             assert!(on_line(&s));
             for c in &constraints {
                 let Some(w) = c.line_weight(&s) else {
-                    assert!(matches!(c.name(), "travel" | "piezo"), "{}", c.name());
+                    let mut rows = Vec::new();
+                    if c.line_rows(&s, &mut rows) {
+                        assert_eq!(c.name(), "piezo");
+                        for m in &motions {
+                            let by_rows = rows
+                                .iter()
+                                .map(|r| (r[0] + r[1] * m.0[0] + r[2] * m.0[1]).abs())
+                                .fold(0.0, f64::max);
+                            let full = c.utilisation(&s, m);
+                            assert_relative_eq!(by_rows, full, max_relative = 1e-12);
+                        }
+                    } else {
+                        assert_eq!(c.name(), "travel");
+                    }
                     continue;
                 };
                 weighted += 1;

@@ -10,7 +10,7 @@
 //! (1 at both edges, 0 in its middle); ∞ beyond the free stroke (F_max ≤ 0).
 
 use super::linear_ddu_interval;
-use super::{Constraint, UNBOUNDED, axis_acceleration, axis_velocity, intersect};
+use super::{Constraint, LineRow, UNBOUNDED, axis_acceleration, axis_velocity, intersect};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::{Piezo, Stage};
 
@@ -54,6 +54,27 @@ impl Constraint for PiezoForce {
             worst = worst.max((2.0 * f - f_max).abs() / f_max);
         }
         worst
+    }
+    /// On a line P''ₖ = 0, so F = F_s + m·s·P'ₖ·ü + c·s·P'ₖ·u̇ (F_s the static force) and
+    /// |2F − F_max|/F_max = |(2F_s − F_max)/F_max + (2c·s·P'ₖ/F_max)·u̇ + (2m·s·P'ₖ/F_max)·ü|.
+    fn line_rows(&self, sample: &PathSample, rows: &mut Vec<LineRow>) -> bool {
+        let s = self.metres_per_unit;
+        for (k, p) in self.piezos.iter().enumerate() {
+            let Some(p) = p else { continue };
+            let x = sample.d[0][k];
+            let (_, f_max) = p.envelope_n(x, s);
+            if f_max <= 0.0 {
+                rows.push([f64::INFINITY, 0.0, 0.0]);
+                continue;
+            }
+            let p1 = sample.d[1][k];
+            rows.push([
+                (2.0 * p.static_force_n(x, s) - f_max) / f_max,
+                2.0 * p.damping_n_s_per_m * s * p1 / f_max,
+                2.0 * p.moving_mass_kg * s * p1 / f_max,
+            ]);
+        }
+        true
     }
     fn ddu_bounds(&self, sample: &PathSample, ud: f64) -> Option<(f64, f64)> {
         let s = self.metres_per_unit;

@@ -15,7 +15,7 @@ use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use super::samples::SampleSet;
 use super::state::{FEASIBLE, search_margin};
-use crate::constraints::{Constraint, on_line};
+use crate::constraints::{Constraint, LineRow, on_line};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
 /// Everything needed to judge a motion at a path sample.
@@ -39,8 +39,8 @@ pub(crate) struct Checker<'a> {
     needs_axis: bool,
     /// The search's margin below the limits ([`super::state::search_margin`]).
     pub(crate) margin: f64,
-    /// Speed-dependent constraints without a line weight (evaluated in full at line samples
-    /// too), and whether one of them reads the axis derivatives.
+    /// Speed-dependent constraints with neither a line weight nor line rows (evaluated in
+    /// full at line samples too), and whether one of them reads the axis derivatives.
     line_general: Vec<usize>,
     line_general_axis: bool,
 }
@@ -67,7 +67,10 @@ impl<'a> Checker<'a> {
         let line_general: Vec<usize> = speed_dependent
             .iter()
             .copied()
-            .filter(|&i| constraints[i].line_weight(&probe).is_none())
+            .filter(|&i| {
+                constraints[i].line_weight(&probe).is_none()
+                    && !constraints[i].line_rows(&probe, &mut Vec::new())
+            })
             .collect();
         let line_general_axis = line_general
             .iter()
@@ -90,30 +93,48 @@ impl<'a> Checker<'a> {
     }
 
     /// At a line sample, the largest line weight per order of the speed-dependent constraints
-    /// that have one ([`Constraint::line_weight`]); None elsewhere.
-    pub(crate) fn line_weights(&self, path: &PathSample) -> Option<[f64; 6]> {
+    /// that have one ([`Constraint::line_weight`]), the others' rows appended to `rows`
+    /// ([`Constraint::line_rows`]); None elsewhere.
+    pub(crate) fn line_form(&self, path: &PathSample, rows: &mut Vec<LineRow>) -> Option<[f64; 6]> {
         if !on_line(path) {
             return None;
         }
         let mut w = [0.0f64; 6];
         for &i in &self.speed_dependent {
-            if let Some(wi) = self.constraints[i].line_weight(path) {
+            let c = &self.constraints[i];
+            if let Some(wi) = c.line_weight(path) {
                 let o = self.order_of[i];
                 w[o] = w[o].max(wi);
+            } else {
+                c.line_rows(path, rows);
             }
         }
         Some(w)
     }
 
-    /// [`Self::by_order`] at a line sample with weights `w` ([`Self::line_weights`]): the
-    /// weighted orders as |u⁽ᵒ⁾|·wₒ, the other constraints in full.
-    fn by_order_line(&self, path: &PathSample, m: &UMotion, w: &[f64; 6]) -> [f64; 6] {
+    /// [`Self::by_order`] at a line sample of form (`w`, `rows`) ([`Self::line_form`]): the
+    /// weighted orders as |u⁽ᵒ⁾|·wₒ, the rows as |a + b·u̇ + c·ü|, the other constraints in
+    /// full.
+    fn by_order_line(
+        &self,
+        path: &PathSample,
+        m: &UMotion,
+        (w, rows): (&[f64; 6], &[LineRow]),
+    ) -> [f64; 6] {
         let mut by_order = [0.0f64; 6];
         for o in 1..6 {
             if w[o] > 0.0 {
                 let u = m.0[o - 1].abs() * w[o];
                 by_order[o] = if u.is_nan() { f64::INFINITY } else { u };
             }
+        }
+        for r in rows {
+            let u = (r[0] + r[1] * m.0[0] + r[2] * m.0[1]).abs();
+            by_order[2] = if u.is_nan() {
+                f64::INFINITY
+            } else {
+                by_order[2].max(u)
+            };
         }
         if self.line_general.is_empty() {
             return by_order;
@@ -279,8 +300,8 @@ impl<'a> Checker<'a> {
         }
         let over = |i: usize| {
             let m = self.motion(&set.g_ders(i, c));
-            let u = match set.line_weights(i) {
-                Some(w) => self.by_order_line(&set.path[i], &m, w),
+            let u = match set.line_form(i) {
+                Some(form) => self.by_order_line(&set.path[i], &m, form),
                 None => self.by_order(&set.path[i], &m),
             };
             // Where standing still already uses more than the margin allows (a piezo near
@@ -353,7 +374,7 @@ mod tests {
     use approx::assert_relative_eq;
     use nalgebra::Vector3;
 
-    /// At line samples the weighted evaluation (piezo in full) gives every order's
+    /// At line samples the weighted evaluation (the piezo by its rows) gives every order's
     /// utilisation of the full one, on the built-in stage (all five orders and the piezo).
     #[test]
     fn line_evaluation_matches_the_full_one() {
@@ -361,7 +382,7 @@ mod tests {
         let constraints = for_stage(&stage);
         let joint = JointLimits::new(1e-4, [[None; 6]; 3]);
         let chk = Checker::new(&constraints, &joint, 1.25);
-        assert!(!chk.line_general.is_empty(), "the piezo has no line weight");
+        assert!(chk.line_general.is_empty(), "every limit has a line form");
         let zero = Vector3::zeros();
         let points = [
             ([20.0, 60.0, 0.0], [0.6, 0.8, 0.0]),
@@ -377,9 +398,12 @@ mod tests {
                 d: [Vector3::from(x), Vector3::from(dir), zero, zero, zero, zero],
                 feed_cap: 600.0,
             };
-            let w = chk.line_weights(&s).expect("a line sample");
+            let mut rows = Vec::new();
+            let w = chk.line_form(&s, &mut rows).expect("a line sample");
+            assert_eq!(rows.len(), 2, "one piezo row per axis");
             for m in &motions {
-                let (line, full) = (chk.by_order_line(&s, m, &w), chk.by_order(&s, m));
+                let line = chk.by_order_line(&s, m, (&w, &rows));
+                let full = chk.by_order(&s, m);
                 for o in 1..6 {
                     assert_relative_eq!(line[o], full[o], max_relative = 1e-12);
                 }
@@ -398,6 +422,6 @@ mod tests {
             feed_cap: 600.0,
         };
         arc.d[2] = Vector3::new(0.0, 0.04, 0.0);
-        assert!(chk.line_weights(&arc).is_none());
+        assert!(chk.line_form(&arc, &mut Vec::new()).is_none());
     }
 }

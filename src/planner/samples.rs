@@ -9,6 +9,7 @@
 //! exactly the samples of spans i−5 … i.
 
 use super::bspline::{KnotVector, ORDER};
+use crate::constraints::LineRow;
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
@@ -44,9 +45,14 @@ pub(crate) struct SampleSet {
     /// when no sample's is): a search trial may use up to it there (see `Checker::within`).
     rest_floor: Vec<f64>,
     /// Per sample on a line, the largest line weight per order of the constraints that have
-    /// one (`Checker::line_weights`); empty when no sample is on a line.
-    line: Vec<Option<[f64; 6]>>,
+    /// one and the range of its rows in `line_rows` (`Checker::line_form`); empty when no
+    /// sample is on a line.
+    line: Vec<Option<LineSample>>,
+    line_rows: Vec<LineRow>,
 }
+
+/// A line sample's weights per order and the range of its rows in `SampleSet::line_rows`.
+type LineSample = ([f64; 6], (u32, u32));
 
 /// Rest utilisations below this are not recorded (far below any search cutoff).
 const REST_FLOOR_MIN: f64 = 0.99;
@@ -117,6 +123,7 @@ impl SampleSet {
             joint_start: vec![0; kv.spans() + 1],
             rest_floor: Vec::new(),
             line: Vec::new(),
+            line_rows: Vec::new(),
         };
         let mut joint_spans = Vec::new();
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
@@ -160,19 +167,31 @@ impl SampleSet {
         };
     }
 
-    /// Records each sample's line weights (see the field); none when no sample has them.
-    pub(crate) fn set_line_weights(&mut self, weights: impl Fn(&PathSample) -> Option<[f64; 6]>) {
-        let line: Vec<Option<[f64; 6]>> = self.path.iter().map(weights).collect();
-        self.line = if line.iter().any(Option::is_some) {
-            line
-        } else {
-            Vec::new()
-        };
+    /// Records each sample's line form (see the field; `form` appends its rows and returns
+    /// its weights); none when no sample has one.
+    pub(crate) fn set_line_forms(
+        &mut self,
+        form: impl Fn(&PathSample, &mut Vec<LineRow>) -> Option<[f64; 6]>,
+    ) {
+        let mut rows = Vec::new();
+        let line: Vec<Option<LineSample>> = self
+            .path
+            .iter()
+            .map(|p| {
+                let from = rows.len() as u32;
+                form(p, &mut rows).map(|w| (w, (from, rows.len() as u32)))
+            })
+            .collect();
+        if line.iter().any(Option::is_some) {
+            self.line = line;
+            self.line_rows = rows;
+        }
     }
 
-    /// The line weights per order of sample i, when it is on a line.
-    pub(crate) fn line_weights(&self, i: usize) -> Option<&[f64; 6]> {
-        self.line.get(i).and_then(Option::as_ref)
+    /// The line weights per order and rows of sample i, when it is on a line.
+    pub(crate) fn line_form(&self, i: usize) -> Option<(&[f64; 6], &[LineRow])> {
+        let (w, (from, to)) = self.line.get(i)?.as_ref()?;
+        Some((w, &self.line_rows[*from as usize..*to as usize]))
     }
 
     /// The utilisation at rest of sample i (0 when not recorded).

@@ -88,7 +88,7 @@ impl<'a> State<'a> {
     ) -> Self {
         let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra);
         set.set_rest_utilisation(|p| chk.rest_utilisation(p));
-        set.set_line_weights(|p| chk.line_weights(p));
+        set.set_line_forms(|p, rows| chk.line_form(p, rows));
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();
