@@ -44,12 +44,17 @@ pub(crate) struct SampleSet {
     /// Per sample, the utilisation at rest where it is above [`REST_FLOOR_MIN`] (empty
     /// when no sample's is): a search trial may use up to it there (see `Checker::within`).
     rest_floor: Vec<f64>,
-    /// Per sample on a line, the largest line weight per order of the constraints that have
-    /// one and the range of its rows in `line_rows` (`Checker::line_form`); empty when no
-    /// sample is on a line.
-    line: Vec<Option<LineSample>>,
+    /// Per sample, the index of its line form in `line_forms` (`NOT_ON_LINE`: none); empty
+    /// when no sample is on a line. A form is the largest line weight per order of the
+    /// constraints that have one and the range of its rows in `line_rows`
+    /// (`Checker::line_form`).
+    line_index: Vec<u32>,
+    line_forms: Vec<LineSample>,
     line_rows: Vec<LineRow>,
 }
+
+/// `SampleSet::line_index` of a sample that is not on a line.
+const NOT_ON_LINE: u32 = u32::MAX;
 
 /// A line sample's weights per order and the range of its rows in `SampleSet::line_rows`.
 type LineSample = ([f64; 6], (u32, u32));
@@ -122,7 +127,8 @@ impl SampleSet {
             joints: Vec::new(),
             joint_start: vec![0; kv.spans() + 1],
             rest_floor: Vec::new(),
-            line: Vec::new(),
+            line_index: Vec::new(),
+            line_forms: Vec::new(),
             line_rows: Vec::new(),
         };
         let mut joint_spans = Vec::new();
@@ -173,24 +179,32 @@ impl SampleSet {
         &mut self,
         form: impl Fn(&PathSample, &mut Vec<LineRow>) -> Option<[f64; 6]>,
     ) {
-        let mut rows = Vec::new();
-        let line: Vec<Option<LineSample>> = self
+        let (mut rows, mut forms) = (Vec::new(), Vec::new());
+        let index: Vec<u32> = self
             .path
             .iter()
             .map(|p| {
                 let from = rows.len() as u32;
-                form(p, &mut rows).map(|w| (w, (from, rows.len() as u32)))
+                match form(p, &mut rows) {
+                    Some(w) => {
+                        forms.push((w, (from, rows.len() as u32)));
+                        forms.len() as u32 - 1
+                    }
+                    None => NOT_ON_LINE,
+                }
             })
             .collect();
-        if line.iter().any(Option::is_some) {
-            self.line = line;
+        if !forms.is_empty() {
+            self.line_index = index;
+            self.line_forms = forms;
             self.line_rows = rows;
         }
     }
 
     /// The line weights per order and rows of sample i, when it is on a line.
     pub(crate) fn line_form(&self, i: usize) -> Option<(&[f64; 6], &[LineRow])> {
-        let (w, (from, to)) = self.line.get(i)?.as_ref()?;
+        let k = *self.line_index.get(i)?;
+        let (w, (from, to)) = self.line_forms.get(k as usize)?;
         Some((w, &self.line_rows[*from as usize..*to as usize]))
     }
 
