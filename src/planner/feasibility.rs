@@ -122,38 +122,40 @@ impl<'a> Checker<'a> {
         (w, rows): (&[f64; 6], &[LineRow]),
     ) -> [f64; 6] {
         let mut by_order = [0.0f64; 6];
-        for o in 1..6 {
-            if w[o] > 0.0 {
-                let u = m.0[o - 1].abs() * w[o];
-                by_order[o] = if u.is_nan() { f64::INFINITY } else { u };
+        for (o, &wo) in w.iter().enumerate().skip(1) {
+            if wo > 0.0 {
+                fold_in(&mut by_order, o, m.0[o - 1].abs() * wo);
             }
         }
         for r in rows {
-            let u = (r[0] + r[1] * m.0[0] + r[2] * m.0[1]).abs();
-            by_order[2] = if u.is_nan() {
-                f64::INFINITY
-            } else {
-                by_order[2].max(u)
-            };
+            fold_in(
+                &mut by_order,
+                2,
+                (r[0] + r[1] * m.0[0] + r[2] * m.0[1]).abs(),
+            );
         }
-        if self.line_general.is_empty() {
-            return by_order;
-        }
-        let axis = if self.line_general_axis {
-            axis_derivatives(path, m)
-        } else {
-            [path.d[0]; 6]
-        };
-        for &i in &self.line_general {
-            let u = self.constraints[i].utilisation_with(path, m, &axis);
-            let o = self.order_of[i];
-            by_order[o] = if u.is_nan() {
-                f64::INFINITY
+        if !self.line_general.is_empty() {
+            let axis = if self.line_general_axis {
+                axis_derivatives(path, m)
             } else {
-                by_order[o].max(u)
+                [path.d[0]; 6]
             };
+            self.fold_full(&mut by_order, &self.line_general, (path, m, &axis));
         }
         by_order
+    }
+
+    /// Folds the full utilisations of the constraints `which` (indices) into `by_order`.
+    fn fold_full(
+        &self,
+        by_order: &mut [f64; 6],
+        which: &[usize],
+        (path, m, axis): (&PathSample, &UMotion, &[nalgebra::Vector3<f64>; 6]),
+    ) {
+        for &i in which {
+            let u = self.constraints[i].utilisation_with(path, m, axis);
+            fold_in(by_order, self.order_of[i], u);
+        }
     }
 
     /// A search trial is accepted when every utilisation on its samples is at most this.
@@ -185,16 +187,7 @@ impl<'a> Checker<'a> {
     fn by_order(&self, path: &PathSample, m: &UMotion) -> [f64; 6] {
         let axis = self.axis(path, m);
         let mut by_order = [0.0f64; 6];
-        for &i in &self.speed_dependent {
-            let c = &self.constraints[i];
-            let u = c.utilisation_with(path, m, &axis);
-            let o = self.order_of[i];
-            by_order[o] = if u.is_nan() {
-                f64::INFINITY
-            } else {
-                by_order[o].max(u)
-            };
-        }
+        self.fold_full(&mut by_order, &self.speed_dependent, (path, m, &axis));
         by_order
     }
 
@@ -336,6 +329,15 @@ impl<'a> Checker<'a> {
         }
         true
     }
+}
+
+/// Folds utilisation u of order o into `by_order` (NaN counts as infinite).
+fn fold_in(by_order: &mut [f64; 6], o: usize, u: f64) {
+    by_order[o] = if u.is_nan() {
+        f64::INFINITY
+    } else {
+        by_order[o].max(u)
+    };
 }
 
 /// max over orders o of U_o^(1/o) from the largest utilisation per order.
