@@ -5,7 +5,10 @@
 //! previous piece at a piece end; a point found within `ACCEPT_REL` of the path's extent is
 //! the answer (the distance cannot be smaller than 0, so a near-zero local minimum is global
 //! up to that tolerance).
-//! Exact search otherwise, over every piece: on C(s), s ∈ [0, len], the squared distance is
+//! Exact search otherwise, over every piece whose bounding box is nearer than the best point
+//! found so far (the fast path's local minimum to start with: a sample a few ulps off an
+//! arc fails the fast path's tolerance, and a search of every piece of a 3,000-piece program
+//! for every such sample took 90 s): on C(s), s ∈ [0, len], the squared distance is
 //! extremal where f(s) = (C(s) − p)·C'(s) = 0, a polynomial of degree 5; its real roots in
 //! [0, len] are isolated between the roots of f' (recursively down to degree 1) and found by
 //! bisection, so no local minimum is missed however the piece bends (near-cusps included).
@@ -23,6 +26,9 @@ const ACCEPT_REL: f64 = 1e-12;
 const MAX_STEPS: usize = 80;
 /// Grid points per non-cubic piece (per quarter turn for arcs) in the exact search.
 const SEARCH_GRID_PER_PIECE: usize = 64;
+/// The pieces' bounding boxes are widened by this fraction of the path's extent (their
+/// extrema come from root searches, exact to rounding).
+const BOX_PAD_REL: f64 = 1e-9;
 
 /// Nearest-point distance to a toolpath; remembers the last nearest point (piece and
 /// parameter) to start the next search from.
@@ -31,17 +37,30 @@ pub struct PathDistance<'a> {
     piece: usize,
     s: f64,
     accept: f64,
+    /// Each piece's bounding box, widened by [`BOX_PAD_REL`].
+    boxes: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
 impl<'a> PathDistance<'a> {
     /// A distance query on `toolpath`, starting at its first piece.
     pub fn new(toolpath: &'a Toolpath) -> Self {
         let (lo, hi) = toolpath.bounding_box();
+        let extent = (hi - lo).norm().max(1.0);
+        let pad = Vector3::repeat(BOX_PAD_REL * extent);
+        let boxes = toolpath
+            .segments
+            .iter()
+            .map(|seg| {
+                let (a, b) = seg.curve.bounds();
+                (a - pad, b + pad)
+            })
+            .collect();
         PathDistance {
             toolpath,
             piece: 0,
             s: 0.0,
-            accept: ACCEPT_REL * (hi - lo).norm().max(1.0),
+            accept: ACCEPT_REL * extent,
+            boxes,
         }
     }
 
@@ -51,11 +70,15 @@ impl<'a> PathDistance<'a> {
         if segs.is_empty() {
             return (p - self.toolpath.origin).norm();
         }
-        if let Some(d) = self.follow(p) {
+        let (found, d) = self.follow(p);
+        if d <= self.accept {
             return d;
         }
-        let mut best = (f64::INFINITY, 0, 0.0);
+        let mut best = (d, found.0, found.1);
         for (i, seg) in segs.iter().enumerate() {
+            if box_distance(&self.boxes[i], p) >= best.0 {
+                continue;
+            }
             let (d, s) = exact_on_piece(&seg.curve, p);
             if d < best.0 {
                 best = (d, i, s);
@@ -66,9 +89,10 @@ impl<'a> PathDistance<'a> {
     }
 
     /// Newton from the previous nearest point; a minimum clamped at a piece end moves on to
-    /// the neighbouring piece, so only an interior minimum (or one at the path's ends) is
-    /// accepted.
-    fn follow(&mut self, p: Vector3<f64>) -> Option<f64> {
+    /// the neighbouring piece. Returns the point reached (piece, parameter) and its distance;
+    /// the caller accepts it when within `accept` (an interior minimum or one at the path's
+    /// ends), else it bounds the exact search.
+    fn follow(&mut self, p: Vector3<f64>) -> ((usize, f64), f64) {
         let segs = &self.toolpath.segments;
         const MAX_HOPS: usize = 4;
         for _ in 0..MAX_HOPS {
@@ -90,11 +114,16 @@ impl<'a> PathDistance<'a> {
                     continue;
                 }
             }
-            let d = (c.position(s) - p).norm();
-            return (d <= self.accept).then_some(d);
+            return ((self.piece, s), (c.position(s) - p).norm());
         }
-        None
+        let c = &segs[self.piece].curve;
+        ((self.piece, self.s), (c.position(self.s) - p).norm())
     }
+}
+
+/// Distance from p to an axis-aligned box (0 inside).
+fn box_distance((lo, hi): &(Vector3<f64>, Vector3<f64>), p: Vector3<f64>) -> f64 {
+    (lo - p).sup(&(p - hi)).sup(&Vector3::zeros()).norm()
 }
 
 /// Local minimum of |C(s) − p| near s₀: Newton on f = (C − p)·C' (f' = |C'|² + (C − p)·C''),
@@ -228,6 +257,7 @@ fn bisect(poly: &[f64], mut a: f64, mut b: f64, fa: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::exact_arc::ArcShape;
     use crate::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
     use crate::units::LengthUnit;
     use approx::assert_relative_eq;
@@ -253,6 +283,61 @@ mod tests {
         assert_relative_eq!(d.distance(p(9.0, 5.0)), 1.0, epsilon = 1e-12);
         assert_relative_eq!(d.distance(p(12.0, -1.0)), 5f64.sqrt(), epsilon = 1e-12);
         assert_relative_eq!(d.distance(p(3.0, 0.0)), 0.0, epsilon = 1e-12);
+    }
+
+    /// Two identical passes of lines joined by quarter arcs (a contour milled twice, as the
+    /// corpus's looping programs do): the pruned search (fast path, then only pieces whose
+    /// box is nearer than the best so far) gives the exhaustive minimum over every piece, for
+    /// points along the path, off it by up to 3 µm, inside the corners and far away.
+    #[test]
+    fn pruned_search_equals_every_piece() {
+        let p = |x, y| Vector3::new(x, y, 0.0);
+        let arc = |cx: f64, cy: f64, theta0: f64| ArcShape {
+            center: p(cx, cy),
+            axes: [Vector3::x(), Vector3::y(), Vector3::z()],
+            theta0,
+            sweep: std::f64::consts::FRAC_PI_2,
+            r0: 5.0,
+            rho: 0.0,
+            nu: 0.0,
+        };
+        use std::f64::consts::PI;
+        let mut b = ToolpathBuilder::new(LengthUnit::Um, p(5.0, 0.0));
+        for _ in 0..2 {
+            b.push_line(p(5.0, 0.0), p(45.0, 0.0), meta());
+            b.push_arc(arc(45.0, 5.0, -0.5 * PI), meta());
+            b.push_line(p(50.0, 5.0), p(50.0, 45.0), meta());
+            b.push_arc(arc(45.0, 45.0, 0.0), meta());
+            b.push_line(p(45.0, 50.0), p(5.0, 50.0), meta());
+            b.push_arc(arc(5.0, 45.0, 0.5 * PI), meta());
+            b.push_line(p(0.0, 45.0), p(0.0, 5.0), meta());
+            b.push_arc(arc(5.0, 5.0, PI), meta());
+        }
+        let tp = b.finish(1);
+        let mut d = PathDistance::new(&tp);
+        let every = |q: Vector3<f64>| {
+            tp.segments
+                .iter()
+                .map(|s| exact_on_piece(&s.curve, q).0)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut checked = 0;
+        for k in 0..400 {
+            let u = tp.length() * k as f64 / 400.0;
+            let on = tp.sample(u).d[0];
+            let off = 3.0 * ((k * 37 % 17) as f64 / 16.0 - 0.5);
+            for q in [
+                on,
+                on + p(off, -0.5 * off),
+                p(25.0, 25.0),
+                p(2.0, 2.0),
+                p(90.0, -40.0),
+            ] {
+                assert_relative_eq!(d.distance(q), every(q), epsilon = 1e-9);
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 2000);
     }
 
     /// A Bézier that nearly doubles back on itself (|P'| ≈ 0.1 at the turn): every point on
