@@ -76,7 +76,9 @@ impl<'a> PathDistance<'a> {
         }
         let mut best = (d, found.0, found.1);
         for (i, seg) in segs.iter().enumerate() {
-            if box_distance(&self.boxes[i], p) >= best.0 {
+            if box_distance(&self.boxes[i], p) >= best.0
+                || arc_distance_bound(&seg.curve, p) >= best.0
+            {
                 continue;
             }
             let (d, s) = exact_on_piece(&seg.curve, p);
@@ -124,6 +126,26 @@ impl<'a> PathDistance<'a> {
 /// Distance from p to an axis-aligned box (0 inside).
 fn box_distance((lo, hi): &(Vector3<f64>, Vector3<f64>), p: Vector3<f64>) -> f64 {
     (lo - p).sup(&(p - hi)).sup(&Vector3::zeros()).norm()
+}
+
+/// A lower bound of the distance from p to an exact arc (0 for other pieces): its point at
+/// angle φ has radius r(φ) and normal coordinate n(φ), so the distance is at least the gaps
+/// from p's in-plane radius to [r_min, r_max] and from its normal coordinate to [n_min, n_max]
+/// (a pass milled again over an arc is skipped without its grid search). Shrunk by
+/// [`BOX_PAD_REL`] relatively, for rounding.
+fn arc_distance_bound(curve: &Curve, p: Vector3<f64>) -> f64 {
+    let crate::path::Shape::Arc(a) = &curve.shape else {
+        return 0.0;
+    };
+    let q = p - a.center;
+    let [ea, eb, en] = a.axes;
+    let radius = q.dot(&ea).hypot(q.dot(&eb));
+    let gap = |x: f64, (lo, hi): (f64, f64)| (lo - x).max(x - hi).max(0.0);
+    let r_end = a.r0 + a.rho * a.sweep;
+    let n_end = a.nu * a.sweep;
+    let radial = gap(radius, (a.r0.min(r_end), a.r0.max(r_end)));
+    let normal = gap(q.dot(&en), (n_end.min(0.0), n_end.max(0.0)));
+    radial.hypot(normal) * (1.0 - BOX_PAD_REL)
 }
 
 /// Local minimum of |C(s) − p| near s₀: Newton on f = (C − p)·C' (f' = |C'|² + (C − p)·C''),
@@ -288,7 +310,8 @@ mod tests {
     /// Two identical passes of lines joined by quarter arcs (a contour milled twice, as the
     /// corpus's looping programs do): the pruned search (fast path, then only pieces whose
     /// box is nearer than the best so far) gives the exhaustive minimum over every piece, for
-    /// points along the path, off it by up to 3 µm, inside the corners and far away.
+    /// points along the path, off it by up to 3 µm, inside the corners and far away; the same
+    /// on a spiral helix (the arc bound's radius and height ranges).
     #[test]
     fn pruned_search_equals_every_piece() {
         let p = |x, y| Vector3::new(x, y, 0.0);
@@ -315,12 +338,7 @@ mod tests {
         }
         let tp = b.finish(1);
         let mut d = PathDistance::new(&tp);
-        let every = |q: Vector3<f64>| {
-            tp.segments
-                .iter()
-                .map(|s| exact_on_piece(&s.curve, q).0)
-                .fold(f64::INFINITY, f64::min)
-        };
+        let every = |q: Vector3<f64>| every_in(&tp, q);
         let mut checked = 0;
         for k in 0..400 {
             let u = tp.length() * k as f64 / 400.0;
@@ -338,6 +356,67 @@ mod tests {
             }
         }
         assert_eq!(checked, 2000);
+        // A spiral helix (radius 5 → 5.5, rising 1) between two lines, twice.
+        let r_end = 5.5;
+        let spiral = ArcShape {
+            rho: 0.5 / PI,
+            nu: 1.0 / PI,
+            sweep: PI,
+            ..arc(20.0, 20.0, -0.5 * PI)
+        };
+        let q = |x, y, z| Vector3::new(x, y, z);
+        let mut b = ToolpathBuilder::new(LengthUnit::Um, p(5.0, 15.0));
+        for _ in 0..2 {
+            b.push_line(p(5.0, 15.0), p(20.0, 15.0), meta());
+            b.push_arc(spiral, meta());
+            b.push_line(
+                q(20.0, 20.0 + r_end, 1.0),
+                q(5.0, 20.0 + r_end, 1.0),
+                meta(),
+            );
+        }
+        let tp = b.finish(1);
+        // The arc bound is a lower bound, and tight for points on the arc's cylinder band.
+        let helix = &tp.segments[1].curve;
+        let mut tight = 0;
+        for i in 0..20 {
+            for j in 0..20 {
+                for z in [-2.0, 0.0, 0.4, 1.0, 3.0] {
+                    let pt = q(10.0 + i as f64, 10.0 + j as f64, z);
+                    let (exact, bound) =
+                        (exact_on_piece(helix, pt).0, arc_distance_bound(helix, pt));
+                    assert!(bound <= exact + 1e-12, "{pt:?}: bound {bound} > {exact}");
+                    tight += usize::from(bound > 0.5 * exact);
+                }
+            }
+        }
+        assert!(tight > 100, "the bound prunes: {tight}");
+        let end = tp.segments[1].curve.end();
+        assert_relative_eq!(
+            (end - q(20.0, 20.0 + r_end, 1.0)).norm(),
+            0.0,
+            epsilon = 1e-9
+        );
+        let mut d = PathDistance::new(&tp);
+        for k in 0..300 {
+            let on = tp.sample(tp.length() * k as f64 / 300.0).d[0];
+            let off = 2.0 * ((k * 29 % 13) as f64 / 12.0 - 0.5);
+            for q in [
+                on + q(off, 0.3 * off, -0.7 * off),
+                q(20.0, 20.0, 0.5),
+                q(27.0, 20.0, -1.0),
+            ] {
+                assert_relative_eq!(d.distance(q), every_in(&tp, q), epsilon = 1e-9);
+            }
+        }
+    }
+
+    /// The smallest distance from q over every piece of `tp` (each searched exactly).
+    fn every_in(tp: &crate::path::Toolpath, q: Vector3<f64>) -> f64 {
+        tp.segments
+            .iter()
+            .map(|s| exact_on_piece(&s.curve, q).0)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// A Bézier that nearly doubles back on itself (|P'| ≈ 0.1 at the turn): every point on
