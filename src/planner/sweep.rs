@@ -53,6 +53,8 @@ pub(crate) struct Sweep<'s, 'a> {
     /// The sample that failed the last trial of the current search (checked first; starts
     /// from the one that failed this search last time, [`State::culprit`]).
     culprit: usize,
+    /// A window trial's values swapped in and out (no allocation per trial).
+    scratch: Vec<f64>,
 }
 
 impl<'s, 'a> Sweep<'s, 'a> {
@@ -64,6 +66,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
             log: Vec::new(),
             trials: 0,
             culprit: usize::MAX,
+            scratch: Vec::new(),
         }
     }
 
@@ -120,15 +123,16 @@ impl<'s, 'a> Sweep<'s, 'a> {
     pub(crate) fn feasible_values(&mut self, lo: usize, values: &[f64]) -> bool {
         self.trials += 1;
         let hi = lo + values.len() - 1;
-        let saved: Vec<f64> = self.c[lo..=hi].to_vec();
-        self.c[lo..=hi].copy_from_slice(values);
+        self.scratch.clear();
+        self.scratch.extend_from_slice(values);
+        self.c[lo..=hi].swap_with_slice(&mut self.scratch);
         let ok = self.st.within_c(
             &self.c,
             (lo, hi),
             self.st.chk.search_feasible(),
             &mut self.culprit,
         );
-        self.c[lo..=hi].copy_from_slice(&saved);
+        self.c[lo..=hi].swap_with_slice(&mut self.scratch);
         ok
     }
 
