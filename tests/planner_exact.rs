@@ -106,3 +106,35 @@ fn double_s_formula_by_simulation() {
     assert!(vel.abs() < 1e-2 * v);
     assert_relative_eq!(total, len / v + v / a + a / j, max_relative = 1e-12);
 }
+
+/// `programs/line.ngc` on a v/a stage whose piezo envelope binds (limits raised far above
+/// it): the envelope has a static part that time does not scale, so the search keeps the
+/// 2·10⁻⁴ margin there (at the v/a stages' 2·10⁻⁵ this failed: "piezo at 1.0001× the limit
+/// after every repair").
+#[test]
+fn line_on_a_velocity_acceleration_stage_with_piezos() {
+    let piezo = "moving_mass_kg = 0.15\nflexure_stiffness_n_per_m = 1.0e6\ndamping_n_s_per_m = 15.0\n\
+                 blocked_force_n = 1000.0\nfree_stroke_um = 120.0\npreload_n = 20.0\nretracted_at = 0.0\n";
+    let axis = |a: &str| {
+        format!(
+            "[axes.{a}]\ntravel = [0.0, 100.0]\nvelocity = 3.0e5\nacceleration = 1.0e10\n[axes.{a}.piezo]\n{piezo}"
+        )
+    };
+    let src = format!(
+        "units = \"um\"\nsample_rate_hz = 20000\n{}{}",
+        axis("x"),
+        axis("y")
+    );
+    let st = nanofeed::stage::Stage::from_toml("va-piezo.toml", &src).expect("stage");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let program = std::fs::read_to_string(root.join("programs/line.ngc")).expect("line.ngc");
+    let job = nanofeed::pipeline::JobOptions::default();
+    let (tp, _) = nanofeed::pipeline::program_toolpath("line.ngc", &program, &st, &job).unwrap();
+    let plan = plan(&tp, &st, &PlannerOptions::default()).expect("plans");
+    assert!(servo_max_utilisation(&tp, &plan, &st) <= 1.0 + 1e-9);
+    assert!(
+        plan.repairs.iter().all(|r| !r.starts_with("global")),
+        "{:?}",
+        plan.repairs
+    );
+}

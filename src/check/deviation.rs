@@ -26,8 +26,8 @@ const ACCEPT_REL: f64 = 1e-12;
 const MAX_STEPS: usize = 80;
 /// Grid points per non-cubic piece (per quarter turn for arcs) in the exact search.
 const SEARCH_GRID_PER_PIECE: usize = 64;
-/// The pieces' bounding boxes are widened by this fraction of the path's extent (their
-/// extrema come from root searches, exact to rounding).
+/// The pieces' bounding boxes are widened by this fraction of the path's extent (rounding of
+/// the cubics' extrema and of the coefficient sums, see [`search_box`]).
 const BOX_PAD_REL: f64 = 1e-9;
 
 /// Nearest-point distance to a toolpath; remembers the last nearest point (piece and
@@ -44,17 +44,19 @@ pub struct PathDistance<'a> {
 impl<'a> PathDistance<'a> {
     /// A distance query on `toolpath`, starting at its first piece.
     pub fn new(toolpath: &'a Toolpath) -> Self {
-        let (lo, hi) = toolpath.bounding_box();
-        let extent = (hi - lo).norm().max(1.0);
-        let pad = Vector3::repeat(BOX_PAD_REL * extent);
-        let boxes = toolpath
+        let boxes: Vec<(Vector3<f64>, Vector3<f64>)> = toolpath
             .segments
             .iter()
-            .map(|seg| {
-                let (a, b) = seg.curve.bounds();
-                (a - pad, b + pad)
-            })
+            .map(|seg| search_box(&seg.curve))
             .collect();
+        let (lo, hi) = boxes
+            .iter()
+            .fold((toolpath.origin, toolpath.origin), |(lo, hi), (a, b)| {
+                (lo.inf(a), hi.sup(b))
+            });
+        let extent = (hi - lo).norm().max(1.0);
+        let pad = Vector3::repeat(BOX_PAD_REL * extent);
+        let boxes = boxes.into_iter().map(|(a, b)| (a - pad, b + pad)).collect();
         PathDistance {
             toolpath,
             piece: 0,
@@ -74,7 +76,13 @@ impl<'a> PathDistance<'a> {
         if d <= self.accept {
             return d;
         }
-        let mut best = (d, found.0, found.1);
+        // A non-finite point (a diverging simulation) bounds nothing and must not leave the
+        // follower at a NaN parameter: the search below then resets it, as for any miss.
+        let mut best = if d.is_finite() {
+            (d, found.0, found.1)
+        } else {
+            (f64::INFINITY, 0, 0.0)
+        };
         for (i, seg) in segs.iter().enumerate() {
             if box_distance(&self.boxes[i], p) >= best.0
                 || arc_distance_bound(&seg.curve, p) >= best.0
@@ -120,6 +128,23 @@ impl<'a> PathDistance<'a> {
         }
         let c = &segs[self.piece].curve;
         ((self.piece, self.s), (c.position(self.s) - p).norm())
+    }
+}
+
+/// A box that holds the whole piece: exact for cubics (their extrema in closed form) and
+/// arcs (one extremum per quarter turn); for higher-degree polynomials a₀ + Σ aₖtᵏ, t ∈ [0, 1],
+/// the coefficient sums a₀ + Σ min(aₖ, 0) … a₀ + Σ max(aₖ, 0), since `Curve::bounds` finds
+/// their extrema on a grid and can miss a close pair inside one cell.
+fn search_box(curve: &Curve) -> (Vector3<f64>, Vector3<f64>) {
+    match &curve.shape {
+        crate::path::Shape::Poly(p) if curve.as_cubic().is_none() => {
+            let zero = Vector3::zeros();
+            let higher = &p.a[1..=p.degree];
+            let lo = higher.iter().fold(p.a[0], |acc, a| acc + a.inf(&zero));
+            let hi = higher.iter().fold(p.a[0], |acc, a| acc + a.sup(&zero));
+            (lo, hi)
+        }
+        _ => curve.bounds(),
     }
 }
 
@@ -305,6 +330,11 @@ mod tests {
         assert_relative_eq!(d.distance(p(9.0, 5.0)), 1.0, epsilon = 1e-12);
         assert_relative_eq!(d.distance(p(12.0, -1.0)), 5f64.sqrt(), epsilon = 1e-12);
         assert_relative_eq!(d.distance(p(3.0, 0.0)), 0.0, epsilon = 1e-12);
+        // A non-finite point (a diverging simulation) is infinitely far, and the next one is
+        // measured as before.
+        assert_eq!(d.distance(p(f64::NAN, 1.0)), f64::INFINITY);
+        assert_eq!(d.distance(p(f64::INFINITY, 1.0)), f64::INFINITY);
+        assert_relative_eq!(d.distance(p(9.0, 5.0)), 1.0, epsilon = 1e-12);
     }
 
     /// Two identical passes of lines joined by quarter arcs (a contour milled twice, as the
@@ -417,6 +447,41 @@ mod tests {
             .iter()
             .map(|s| exact_on_piece(&s.curve, q).0)
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The search box holds every point of a quartic whose y has a minimum–maximum–minimum
+    /// triple within 0.01 of t (inside one cell of `Curve::bounds`' grid, whose box misses the
+    /// bump's top) and of a degree-9 piece with mixed-sign coefficients.
+    #[test]
+    fn search_boxes_hold_their_pieces() {
+        use crate::path::poly::Poly;
+        let v = Vector3::new;
+        // y = 10⁸·(t − 0.51)²(t − 0.52)²: a bump 6.25·10⁻⁶ high at t = 0.515
+        let (a, b, k) = (0.51f64, 0.52f64, 1e8);
+        let quartic = [
+            v(0.0, k * a * a * b * b, 0.0),
+            v(10.0, -2.0 * k * a * b * (a + b), 0.0),
+            v(0.0, k * (a * a + 4.0 * a * b + b * b), 0.0),
+            v(0.0, -2.0 * k * (a + b), 0.0),
+            v(0.0, k, 0.0),
+        ];
+        let wavy: Vec<Vector3<f64>> = (0..10)
+            .map(|j| v(1.0 + j as f64, (-1.5f64).powi(j), 0.3 * (j as f64).sin()))
+            .collect();
+        for coefficients in [quartic.to_vec(), wavy] {
+            let poly = Poly::new(&coefficients);
+            let curve = Curve::poly(poly).expect("a curve");
+            let (lo, hi) = search_box(&curve);
+            for i in 0..=100_000 {
+                let x = poly.position_t(i as f64 / 100_000.0);
+                for k in 0..3 {
+                    assert!(
+                        lo[k] <= x[k] && x[k] <= hi[k],
+                        "{x:?} outside {lo:?} … {hi:?}"
+                    );
+                }
+            }
+        }
     }
 
     /// A Bézier that nearly doubles back on itself (|P'| ≈ 0.1 at the turn): every point on

@@ -35,10 +35,10 @@ impl Constraint for Velocity {
     fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
         max_ratio(&axis_velocity(sample, motion.ud()), &self.inverse_limits)
     }
-    /// min over limited axes of V_k / |P'_k|.
     fn line_weight(&self, sample: &PathSample) -> Option<f64> {
         Some(line_axis_weight(sample, &self.inverse_limits))
     }
+    /// min over limited axes of V_k / |P'_k|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {
         Some(
             (0..3)

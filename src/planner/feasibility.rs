@@ -61,7 +61,6 @@ impl<'a> Checker<'a> {
         m: f64,
     ) -> Self {
         let mut orders = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
-        let margin = search_margin(orders);
         if joint.active() {
             // the joint check also needs the next order (its window term)
             orders = orders.max(3).max(joint.highest_order() + 1);
@@ -83,6 +82,11 @@ impl<'a> Checker<'a> {
         let line_general_axis = line_general
             .iter()
             .any(|&i| constraints[i].uses_axis_derivatives());
+        // The joint check (active only with limits of order ≥ 3) raised `orders` above; the
+        // margin follows the constraints' own highest order.
+        let constraint_order = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
+        let homogeneous = line_rowed.is_empty() && line_general.is_empty();
+        let margin = search_margin(constraint_order, homogeneous);
         Checker {
             constraints,
             joint,
@@ -280,8 +284,9 @@ impl<'a> Checker<'a> {
     }
 
     /// Is the excess over spans lo..=hi at most `cutoff`? Equal to
-    /// `max_util(…) <= cutoff` but compares each order's utilisation with cutoff^o (no roots)
-    /// and stops at the first sample over.
+    /// `max_util(…) <= cutoff` (up to rounding at line samples, which use their line forms) but
+    /// compares each order's utilisation with cutoff^o (no roots) and stops at the first sample
+    /// over.
     ///
     /// `culprit` is a sample index checked first (the one that failed the last trial of the
     /// same search: a search's failing trials mostly fail at the same sample, so they end after

@@ -26,9 +26,9 @@ pub(crate) fn span_excess(st: &State) -> Vec<f64> {
 /// Lowering factors (per control point) for spans `bad` = (span, excess), to `margin` below
 /// the limits, fading out over `taper` knots on each side.
 pub(crate) fn local_factors(
-    (n, margin): (usize, f64),
-    taper: usize,
-    bad: impl Iterator<Item = (usize, f64)>,
+    n: usize,
+    margin: f64,
+    (taper, bad): (usize, impl Iterator<Item = (usize, f64)>),
 ) -> Vec<f64> {
     let mut factor = vec![1.0f64; n];
     for (s, e) in bad {
@@ -82,7 +82,7 @@ pub(crate) fn repair_tapered(
     let saved = st.c.clone();
     let mut taper = TAPER_KNOTS;
     for _ in 0..rounds {
-        let factor = local_factors((st.controls(), st.chk.margin), taper, bad.iter().copied());
+        let factor = local_factors(st.controls(), st.chk.margin, (taper, bad.iter().copied()));
         lower(st, &factor);
         if ok(st) {
             return Some(taper);

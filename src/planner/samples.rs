@@ -49,7 +49,7 @@ pub(crate) struct SampleSet {
     /// constraints that have one and the range of its rows in `line_rows`
     /// (`Checker::line_form`).
     line_index: Vec<u32>,
-    line_forms: Vec<LineSample>,
+    line_forms: Vec<LineForm>,
     line_rows: Vec<LineRow>,
 }
 
@@ -57,7 +57,7 @@ pub(crate) struct SampleSet {
 const NOT_ON_LINE: u32 = u32::MAX;
 
 /// A line sample's weights per order and the range of its rows in `SampleSet::line_rows`.
-type LineSample = ([f64; 6], (u32, u32));
+type LineForm = ([f64; 6], (u32, u32));
 
 /// Rest utilisations below this are not recorded (far below any search cutoff).
 const REST_FLOOR_MIN: f64 = 0.99;

@@ -23,15 +23,20 @@ pub(crate) fn violates(x: f64) -> bool {
 /// this fraction of the time. With jerk or higher limits the chain-rule terms of the highest
 /// order vary fast between the samples (the dense check finds peaks a few 10⁻⁴ above them)…
 pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
-/// …while velocity and acceleration utilisations are smooth between samples: with every
-/// constraint of order ≤ 2 the search keeps only this (measured: every `programs/` file on
-/// `stage-va` verifies without a repair at it, 14 of 15 plans 1.5–2·10⁻⁴ faster, the Lissajous
-/// at 1k knots 2.5·10⁻⁴ from the optimum instead of 4.3·10⁻⁴). See [`search_margin`].
+/// …while velocity, feed and acceleration utilisations are smooth between samples and scale
+/// exactly with time, so the repairs' factors (1 − margin)/E land: with only such limits the
+/// search keeps this (measured: every `programs/` file on `stage-va` verifies without a repair
+/// at it, 15 of 16 plans 1–2·10⁻⁴ faster, the Lissajous at 1k knots 2.5·10⁻⁴ from the optimum
+/// instead of 4.3·10⁻⁴). A piezo envelope has a static part that time does not scale, and at
+/// this margin a one-shot repair can stop 1e-4 short (a v/a stage with piezos failed a line
+/// that plans at 2·10⁻⁴). See [`search_margin`].
 pub(crate) const SEARCH_MARGIN_VA: f64 = 2e-5;
 
-/// The search margin for constraints whose highest order is `max_order`.
-pub(crate) fn search_margin(max_order: usize) -> f64 {
-    if max_order <= 2 {
+/// The search margin for limits whose highest order is `max_order`, `homogeneous` when every
+/// one scales exactly with time (a line weight, [`crate::constraints::Constraint::line_weight`]:
+/// velocity, feed, acceleration, …).
+pub(crate) fn search_margin(max_order: usize, homogeneous: bool) -> f64 {
+    if max_order <= 2 && homogeneous {
         SEARCH_MARGIN_VA
     } else {
         SEARCH_MARGIN
