@@ -440,4 +440,54 @@ mod tests {
         arc.d[2] = Vector3::new(0.0, 0.04, 0.0);
         assert!(chk.line_form(&arc, &mut Vec::new()).is_none());
     }
+
+    /// A limit on |jerk| of the path's x axis with neither line form (the trait's default).
+    struct JerkWithoutLineForm;
+    impl Constraint for JerkWithoutLineForm {
+        fn name(&self) -> &'static str {
+            "test jerk"
+        }
+        fn order(&self) -> usize {
+            3
+        }
+        fn utilisation(&self, sample: &PathSample, motion: &UMotion) -> f64 {
+            axis_derivatives(sample, motion)[3][0].abs() / 1e6
+        }
+    }
+
+    /// A constraint without a line form is evaluated in full at line samples, beside the
+    /// weighted ones: the line evaluation still equals the full one, and its order is the
+    /// largest of the two there.
+    #[test]
+    fn constraints_without_line_forms_are_evaluated_in_full() {
+        let stage = Stage::builtin_default();
+        let mut constraints = for_stage(&stage);
+        constraints.push(Box::new(JerkWithoutLineForm));
+        let joint = JointLimits::new(1e-4, [[None; 6]; 3]);
+        let chk = Checker::new(&constraints, &joint, 1.25);
+        assert_eq!(chk.line_general, vec![constraints.len() - 1]);
+        let zero = Vector3::zeros();
+        let s = PathSample {
+            u: 0.5,
+            d: [
+                Vector3::new(50.0, 50.0, 0.0),
+                Vector3::new(0.8, 0.6, 0.0),
+                zero,
+                zero,
+                zero,
+                zero,
+            ],
+            feed_cap: f64::INFINITY,
+        };
+        let mut rows = Vec::new();
+        let w = chk.line_form(&s, &mut rows).expect("a line sample");
+        let m = UMotion([900.0, 1.2e5, -2.0e9, 4.0e10, 1.0e14]);
+        let line = chk.by_order_line(&s, &m, (&w, &rows));
+        let full = chk.by_order(&s, &m);
+        for o in 1..6 {
+            assert_relative_eq!(line[o], full[o], max_relative = 1e-12);
+        }
+        // the test jerk (0.8·2e9/1e6 = 1600) dominates the stage's own jerk limit here
+        assert_relative_eq!(line[3], 1600.0, max_relative = 1e-12);
+    }
 }
