@@ -2,8 +2,9 @@
 //!
 //! A warm start (the reference optimum, or a level's profile on newly placed samples) or the
 //! dense verification may find samples with excess E = max U^(1/o) > 1. The control points
-//! acting on that span are lowered in u̇ by the factor f = (1 − margin)/E, which alone would make
-//! that sample feasible (stretching time locally by E scales an order-o quantity by E^−o), and
+//! acting on that span are lowered in u̇ by the factor f = (1 − 2·margin)/E, which alone would
+//! make that sample feasible with the search's margin to spare (stretching time locally by E
+//! scales an order-o quantity by E^−o; not so a piezo envelope's static part), and
 //! the lowering is tapered (f^w, w a cos² weight) over a number of knots on each side: an
 //! abrupt dip where the acceleration already binds creates new violations on its flanks, since
 //! lowering u̇ by a fraction ε over a width W costs an extra acceleration ≈ ε·u̇²/W. So the
