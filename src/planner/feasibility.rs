@@ -60,7 +60,8 @@ impl<'a> Checker<'a> {
         joint: &'a JointLimits,
         m: f64,
     ) -> Self {
-        let mut orders = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
+        let constraint_order = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
+        let mut orders = constraint_order;
         if joint.active() {
             // the joint check also needs the next order (its window term)
             orders = orders.max(3).max(joint.highest_order() + 1);
@@ -82,9 +83,8 @@ impl<'a> Checker<'a> {
         let line_general_axis = line_general
             .iter()
             .any(|&i| constraints[i].uses_axis_derivatives());
-        // The joint check (active only with limits of order ≥ 3) raised `orders` above; the
-        // margin follows the constraints' own highest order.
-        let constraint_order = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
+        // The margin follows the constraints' own highest order, not the joint check's
+        // (which is active only with limits of order ≥ 3 anyway).
         let homogeneous = line_rowed.is_empty() && line_general.is_empty();
         let margin = search_margin(constraint_order, homogeneous);
         Checker {

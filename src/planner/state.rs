@@ -24,7 +24,7 @@ pub(crate) fn violates(x: f64) -> bool {
 /// order vary fast between the samples (the dense check finds peaks a few 10⁻⁴ above them)…
 pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
 /// …while velocity, feed and acceleration utilisations are smooth between samples and scale
-/// exactly with time, so the repairs' factors (1 − margin)/E land: with only such limits the
+/// exactly with time, so the repairs' factors (1 − 2·margin)/E land: with only such limits the
 /// search keeps this (measured: every `programs/` file on `stage-va` verifies without a repair
 /// at it, 15 of 16 plans 1–2·10⁻⁴ faster, the Lissajous at 1k knots 2.5·10⁻⁴ from the optimum
 /// instead of 4.3·10⁻⁴). A piezo envelope has a static part that time does not scale, and at
