@@ -6,7 +6,7 @@
 //! intersection.
 
 use super::{
-    Constraint, UNBOUNDED, axis_acceleration, axis_limits, intersect, line_axis_weight,
+    Constraint, PhaseRow, UNBOUNDED, axis_acceleration, axis_limits, intersect, line_axis_weight,
     linear_ddu_interval, max_ratio, reciprocals,
 };
 use crate::kinematics::{PathSample, UMotion};
@@ -40,6 +40,15 @@ impl Constraint for Acceleration {
     }
     fn line_weight(&self, sample: &PathSample) -> Option<f64> {
         Some(line_axis_weight(sample, &self.inverse_limits))
+    }
+    /// One row per limited axis: (P''ₖ/Aₖ, P'ₖ/Aₖ).
+    fn phase_rows(&self, sample: &PathSample, rows: &mut Vec<PhaseRow>) -> bool {
+        for k in 0..3 {
+            if let Some(inv) = self.inverse_limits[k] {
+                rows.push([sample.d[2][k] * inv, sample.d[1][k] * inv]);
+            }
+        }
+        true
     }
     fn ddu_bounds(&self, sample: &PathSample, ud: f64) -> Option<(f64, f64)> {
         let x = ud * ud;

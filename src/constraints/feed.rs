@@ -3,7 +3,7 @@
 //! The block's cap comes from its F word (∞ for rapids, which use the stage limits); the
 //! stage's optional `feed` caps everything. Order 1, like `super::velocity`.
 
-use super::{Constraint, EMPTY, UNBOUNDED};
+use super::{Constraint, EMPTY, PhaseRow, UNBOUNDED};
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
 
@@ -44,6 +44,17 @@ impl Constraint for Feed {
         } else {
             sample.d[1].norm() / cap
         })
+    }
+    /// One row: U² = (|P'|/cap)²·u̇² (0 without a cap).
+    fn phase_rows(&self, sample: &PathSample, rows: &mut Vec<PhaseRow>) -> bool {
+        let cap = self.cap(sample);
+        let w = if cap.is_infinite() {
+            0.0
+        } else {
+            sample.d[1].norm() / cap
+        };
+        rows.push([w * w, 0.0]);
+        true
     }
     /// cap / |P'|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {

@@ -82,7 +82,21 @@ pub trait Constraint: Send + Sync {
     fn line_rows(&self, _sample: &PathSample, _rows: &mut Vec<LineRow>) -> bool {
         false
     }
+
+    /// For a constraint of order o ≤ 2 whose utilisation U at the sample has TOPP-RA's
+    /// second-order form U^(2/o) = max over rows (α, β) of |α·u̇² + β·ü|, with α, β fixed by
+    /// the sample: velocity and feed (o = 1, U² = (P'ₖ/Vₖ)²·u̇², β = 0), acceleration
+    /// (U = |P''ₖu̇² + P'ₖü|/Aₖ). Appends the rows and returns true. Consistently true or false
+    /// for a given constraint (false, the default: no such form — the piezo envelope's static
+    /// force and damping term do not fit it). With g = u̇² the rows are linear in g and g'
+    /// (ü = g'/2), so the search can raise one knot to its limit in closed form.
+    fn phase_rows(&self, _sample: &PathSample, _rows: &mut Vec<PhaseRow>) -> bool {
+        false
+    }
 }
+
+/// A row (α, β) of a second-order form: |α·u̇² + β·ü| ([`Constraint::phase_rows`]).
+pub type PhaseRow = [f64; 2];
 
 /// A row (a, b, c) of an order-2 utilisation on a line: |a + b·u̇ + c·ü|
 /// ([`Constraint::line_rows`]).
@@ -250,5 +264,44 @@ mod tests {
         let mut curved = line_sample([1.0; 3], [1.0, 0.0, 0.0], f64::INFINITY);
         curved.d[2] = Vector3::new(0.0, 1e-3, 0.0);
         assert!(!on_line(&curved));
+    }
+
+    /// Velocity, feed and acceleration in second-order form: U^(2/o) = max |α·u̇² + β·ü| over
+    /// their rows at curved samples (both signs of ü, a feed cap and none); the piezo, travel
+    /// and the higher orders have no rows.
+    #[test]
+    fn phase_rows_give_the_utilisation_in_second_order_form() {
+        let stage = Stage::builtin_default();
+        let constraints = for_stage(&stage);
+        let mut sample = line_sample([30.0, 40.0, 0.0], [0.6, -0.8, 0.0], 700.0);
+        sample.d[2] = Vector3::new(0.05, 0.03, 0.0);
+        let mut uncapped = sample;
+        uncapped.feed_cap = f64::INFINITY;
+        let motions = [
+            UMotion([800.0, 3.0e4, 0.0, 0.0, 0.0]),
+            UMotion([120.0, -9.0e4, 0.0, 0.0, 0.0]),
+        ];
+        let mut with_rows = Vec::new();
+        for c in &constraints {
+            for s in [&sample, &uncapped] {
+                let mut rows = Vec::new();
+                if !c.phase_rows(s, &mut rows) {
+                    continue;
+                }
+                with_rows.push(c.name());
+                for m in &motions {
+                    let x = m.ud() * m.ud();
+                    let form = rows
+                        .iter()
+                        .map(|[a, b]| (a * x + b * m.0[1]).abs())
+                        .fold(0.0, f64::max);
+                    let u = c.utilisation(s, m);
+                    let expected = if c.order() == 1 { u * u } else { u };
+                    assert_relative_eq!(form, expected, max_relative = 1e-12);
+                }
+            }
+        }
+        with_rows.dedup();
+        assert_eq!(with_rows, ["velocity", "feed", "acceleration"]);
     }
 }

@@ -4,8 +4,8 @@
 //! axis, else empty.
 
 use super::{
-    Constraint, EMPTY, UNBOUNDED, axis_limits, axis_velocity, line_axis_weight, max_ratio,
-    reciprocals,
+    Constraint, EMPTY, PhaseRow, UNBOUNDED, axis_limits, axis_velocity, line_axis_weight,
+    max_ratio, reciprocals,
 };
 use crate::kinematics::{PathSample, UMotion};
 use crate::stage::Stage;
@@ -37,6 +37,12 @@ impl Constraint for Velocity {
     }
     fn line_weight(&self, sample: &PathSample) -> Option<f64> {
         Some(line_axis_weight(sample, &self.inverse_limits))
+    }
+    /// One row: U² = (max over limited axes of |P'ₖ|/Vₖ)²·u̇².
+    fn phase_rows(&self, sample: &PathSample, rows: &mut Vec<PhaseRow>) -> bool {
+        let w = max_ratio(&sample.d[1], &self.inverse_limits);
+        rows.push([w * w, 0.0]);
+        true
     }
     /// min over limited axes of V_k / |P'_k|.
     fn ud_max(&self, sample: &PathSample) -> Option<f64> {

@@ -22,7 +22,7 @@ use super::motion::ChainRule;
 use super::rest_power::RestPower;
 use super::samples::SampleSet;
 use super::state::{FEASIBLE, search_margin};
-use crate::constraints::{Constraint, LineRow, on_line};
+use crate::constraints::{Constraint, LineRow, PhaseRow, on_line};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
 
 /// Everything needed to judge a motion at a path sample.
@@ -52,6 +52,10 @@ pub(crate) struct Checker<'a> {
     /// them reads the axis derivatives.
     line_general: Vec<usize>,
     line_general_axis: bool,
+    /// g = u̇² and every speed-dependent constraint has second-order rows
+    /// ([`Constraint::phase_rows`]), no joint check: a single knot's largest feasible value
+    /// has a closed form ([`super::exact_raise`]).
+    pub(crate) phase_rowed: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -87,6 +91,12 @@ impl<'a> Checker<'a> {
         // (which is active only with limits of order ≥ 3 anyway).
         let homogeneous = line_rowed.is_empty() && line_general.is_empty();
         let margin = search_margin(constraint_order, homogeneous);
+        let phase_rowed = m == 2.0
+            && orders >= 2
+            && !joint.active()
+            && speed_dependent.iter().all(|&i| {
+                constraints[i].order() <= 2 && constraints[i].phase_rows(&probe, &mut Vec::new())
+            });
         Checker {
             constraints,
             joint,
@@ -102,6 +112,15 @@ impl<'a> Checker<'a> {
             line_rowed,
             line_general,
             line_general_axis,
+            phase_rowed,
+        }
+    }
+
+    /// Appends the second-order rows of every speed-dependent constraint at a sample (see
+    /// [`Self::phase_rowed`]).
+    pub(crate) fn phase_rows(&self, path: &PathSample, rows: &mut Vec<PhaseRow>) {
+        for &i in &self.speed_dependent {
+            self.constraints[i].phase_rows(path, rows);
         }
     }
 

@@ -12,7 +12,8 @@
 //!
 //! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …), [`rest_power`] (u̇ = g^r),
 //! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
-//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`sweep`] (their order,
+//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`exact_raise`] (a knot's
+//! largest value in closed form under velocity/acceleration limits), [`sweep`] (their order,
 //! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement),
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
@@ -20,6 +21,7 @@
 pub mod api;
 mod assemble;
 pub mod bspline;
+pub mod exact_raise;
 pub mod feasibility;
 pub mod joint;
 pub mod knots;

@@ -9,7 +9,7 @@
 //! exactly the samples of spans i−5 … i.
 
 use super::bspline::{KnotVector, ORDER};
-use crate::constraints::LineRow;
+use crate::constraints::{LineRow, PhaseRow};
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
@@ -51,6 +51,11 @@ pub(crate) struct SampleSet {
     line_index: Vec<u32>,
     line_forms: Vec<LineForm>,
     line_rows: Vec<LineRow>,
+    /// Per sample, the start of its second-order rows in `phase_rows` (one entry more than
+    /// samples); empty unless the search raises knots in closed form
+    /// ([`super::exact_raise`]).
+    phase_start: Vec<u32>,
+    phase_rows: Vec<PhaseRow>,
 }
 
 /// `SampleSet::line_index` of a sample that is not on a line.
@@ -130,6 +135,8 @@ impl SampleSet {
             line_index: Vec::new(),
             line_forms: Vec::new(),
             line_rows: Vec::new(),
+            phase_start: Vec::new(),
+            phase_rows: Vec::new(),
         };
         let mut joint_spans = Vec::new();
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
@@ -199,6 +206,52 @@ impl SampleSet {
             self.line_forms = forms;
             self.line_rows = rows;
         }
+    }
+
+    /// Records each sample's second-order rows (`rows` appends them), the rows with β = 0
+    /// (speed caps) merged into one with the largest α: |α·u̇²| is largest where α is.
+    pub(crate) fn set_phase_rows(&mut self, rows: impl Fn(&PathSample, &mut Vec<PhaseRow>)) {
+        let (mut start, mut all) = (Vec::with_capacity(self.len() + 1), Vec::new());
+        let mut scratch = Vec::new();
+        for p in &self.path {
+            start.push(all.len() as u32);
+            scratch.clear();
+            rows(p, &mut scratch);
+            let cap = scratch
+                .iter()
+                .filter(|r| r[1] == 0.0)
+                .fold(0.0f64, |a, r| a.max(r[0].abs()));
+            all.push([cap, 0.0]);
+            all.extend(scratch.iter().filter(|r| r[1] != 0.0));
+        }
+        start.push(all.len() as u32);
+        self.phase_start = start;
+        self.phase_rows = all;
+    }
+
+    /// The second-order rows of sample i (empty when not recorded).
+    pub(crate) fn phase_rows(&self, i: usize) -> &[PhaseRow] {
+        match (self.phase_start.get(i), self.phase_start.get(i + 1)) {
+            (Some(&a), Some(&b)) => &self.phase_rows[a as usize..b as usize],
+            _ => &[],
+        }
+    }
+
+    /// Whether second-order rows are recorded.
+    pub(crate) fn has_phase_rows(&self) -> bool {
+        !self.phase_start.is_empty()
+    }
+
+    /// The span of sample i.
+    pub(crate) fn span(&self, i: usize) -> usize {
+        self.span[i] as usize
+    }
+
+    /// (Nⱼ, Nⱼ') at sample i of the j-th basis function nonzero on its span (j < 6; needs
+    /// two basis rows).
+    pub(crate) fn basis_value_slope(&self, i: usize, j: usize) -> (f64, f64) {
+        let base = i * self.nd * ORDER;
+        (self.basis[base + j], self.basis[base + ORDER + j])
     }
 
     /// The line weights per order and rows of sample i, when it is on a line.

@@ -13,6 +13,12 @@
 //! and search δ the same way (doubling, then bisection, then retraction). A smooth bump keeps
 //! the derivatives of the profile small where one lone knot would need a sharp one.
 //!
+//! Where every limit is second-order and g = u̇² (velocity/acceleration stages), both searches
+//! are answered in closed form instead ([`super::exact_raise`]: the largest accepted value,
+//! one pass over the same samples, no tolerance); the window's bump is then a change of g,
+//! 2·gⱼ·b(j)·δ, the first-order form of the searched one. Measured on `stage-va`: the Lissajous
+//! at 1k knots 5.8·10⁻⁴ → 3.1·10⁻⁴ from the optimum with a quarter of the trials.
+//!
 //! Both run through [`super::sweep`], which runs distant parts of a long section in parallel.
 
 use super::state::State;
@@ -124,7 +130,10 @@ fn single_knot(sw: &mut Sweep, p: &ScanParams, i: usize) {
         COLD_STEP_REL * p.g_scale
     };
     let tol = (SEARCH_REL_TOL, step0 * SEARCH_REL_TOL);
-    let xmax = largest_feasible(x0, step0, tol, |x| sw.feasible_single(i, x));
+    let xmax = match sw.exact_step(i, &[1.0]) {
+        Some(t) => x0 + t,
+        None => largest_feasible(x0, step0, tol, |x| sw.feasible_single(i, x)),
+    };
     if xmax > x0 {
         let (u0, u1) = (sw.speed_of(x0), sw.speed_of(xmax));
         let x = sw.g_of(u0 + p.retract * (u1 - u0)).min(xmax);
@@ -170,6 +179,10 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
             (0.5 * std::f64::consts::PI * x).cos().powi(2)
         })
         .collect();
+    if let Some(dir) = exact_direction(sw, lo, &bump) {
+        exact_window(sw, p, (kind, i, lo), &dir);
+        return;
+    }
     let to_g = sw.g_power();
     let values = |d: f64, out: &mut Vec<f64>| {
         out.clear();
@@ -197,5 +210,32 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
         sw.raise(kind, i, lo, &trial, dmax);
     } else {
         sw.stuck(kind, i);
+    }
+}
+
+/// Where windows are searched in closed form (g = u̇², [`super::exact_raise`]): the bump as a
+/// change of g, δⱼ = 2·gⱼ·b(j) (g·(1 + t·b)² to first order in t, so t is the relative bump
+/// of u̇, as in the searched move); None elsewhere.
+fn exact_direction(sw: &Sweep, lo: usize, bump: &[f64]) -> Option<Vec<f64>> {
+    sw.exact_available().then(|| {
+        bump.iter()
+            .enumerate()
+            .map(|(k, b)| 2.0 * sw.c[lo + k] * b)
+            .collect()
+    })
+}
+
+/// The window move along `dir` (see [`exact_direction`]): the largest step t, retracted to ρ·t.
+fn exact_window(sw: &mut Sweep, p: &ScanParams, (kind, i, lo): (usize, usize, usize), dir: &[f64]) {
+    match sw.exact_step(lo, dir) {
+        Some(t) if t > 0.0 => {
+            let values: Vec<f64> = dir
+                .iter()
+                .enumerate()
+                .map(|(k, d)| sw.c[lo + k] + p.retract * t * d)
+                .collect();
+            sw.raise(kind, i, lo, &values, t);
+        }
+        _ => sw.stuck(kind, i),
     }
 }

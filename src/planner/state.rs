@@ -6,6 +6,7 @@
 //! of knots. The total is re-summed from the span times after every scan (no drift).
 
 use super::bspline::KnotVector;
+use super::exact_raise;
 use super::feasibility::Checker;
 use super::samples::SampleSet;
 use super::span_time::TimeQuadrature;
@@ -94,6 +95,9 @@ impl<'a> State<'a> {
         let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra);
         set.set_rest_utilisation(|p| chk.rest_utilisation(p));
         set.set_line_forms(|p, rows| chk.line_form(p, rows));
+        if chk.phase_rowed {
+            set.set_phase_rows(|p, rows| chk.phase_rows(p, rows));
+        }
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();
@@ -140,6 +144,19 @@ impl<'a> State<'a> {
     ) -> bool {
         let span_range = self.spans_of(lo, hi);
         self.chk.within(&self.set, c, span_range, cutoff, culprit)
+    }
+
+    /// The largest step t ≥ 0 along `dir` (on controls first…) that a search trial accepts,
+    /// in closed form where the limits allow ([`super::exact_raise`]; None elsewhere, or when
+    /// nothing bounds it), with the controls `c`.
+    pub(crate) fn largest_step(&self, c: &[f64], (first, dir): (usize, &[f64])) -> Option<f64> {
+        if !self.set.has_phase_rows() || dir.is_empty() {
+            return None;
+        }
+        let spans = self.spans_of(first, first + dir.len() - 1);
+        let cutoff = self.chk.search_feasible();
+        let t = exact_raise::largest_step(&self.set, c, (first, dir), spans, cutoff);
+        t.is_finite().then_some(t)
     }
 
     /// The relative raise search `kind` last found at `centre` (NaN: none yet).

@@ -119,6 +119,19 @@ impl<'s, 'a> Sweep<'s, 'a> {
         ok
     }
 
+    /// Whether [`Self::exact_step`] answers (the limits have the closed form).
+    pub(crate) fn exact_available(&self) -> bool {
+        self.st.set.has_phase_rows()
+    }
+
+    /// The largest step along `dir` (on controls first…) a trial accepts, in closed form
+    /// where the limits allow (counted as one trial; None elsewhere: search it).
+    pub(crate) fn exact_step(&mut self, first: usize, dir: &[f64]) -> Option<f64> {
+        let t = self.st.largest_step(&self.c, (first, dir))?;
+        self.trials += 1;
+        Some(t)
+    }
+
     /// Are controls lo.. at `values` feasible (one trial)?
     pub(crate) fn feasible_values(&mut self, lo: usize, values: &[f64]) -> bool {
         self.trials += 1;
