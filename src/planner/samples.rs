@@ -70,7 +70,14 @@ const REST_FLOOR_MIN: f64 = 0.99;
 impl SampleSet {
     /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)),
     /// plus the points `extra` (where a dense check found a peak between the others).
-    pub(crate) fn new(toolpath: &Toolpath, kv: &KnotVector, nd: usize, extra: &[f64]) -> Self {
+    /// `geometry` is [`section_geometry`] of the section (the same for every level).
+    pub(crate) fn new(
+        toolpath: &Toolpath,
+        kv: &KnotVector,
+        nd: usize,
+        extra: &[f64],
+        geometry: &[(f64, usize)],
+    ) -> Self {
         let (a, b) = (kv.a(), kv.b());
         let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
         let spans = kv.spans();
@@ -106,19 +113,12 @@ impl SampleSet {
         }
         let first = toolpath.locate(a);
         let last = segment_before(toolpath, b);
-        for seg in first..=last {
-            let sg = &toolpath.segments[seg];
-            if seg > first {
-                pts.push((sg.u_start, seg - 1, false));
-                pts.push((sg.u_start, seg, true));
-            }
-            for s in geometry_points(&sg.curve) {
-                let u = sg.u_start + s;
-                if u > a && u < b {
-                    pts.push((u, seg, false));
-                }
-            }
+        for seg in first + 1..=last {
+            let u = toolpath.segments[seg].u_start;
+            pts.push((u, seg - 1, false));
+            pts.push((u, seg, true));
         }
+        pts.extend(geometry.iter().map(|&(u, seg)| (u, seg, false)));
         // joint-right flags first among equal (u, segment), so dedup keeps the flag
         pts.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(y.2.cmp(&x.2)));
         pts.dedup_by(|x, y| x.0 == y.0 && x.1 == y.1);
@@ -288,6 +288,25 @@ impl SampleSet {
         }
         out
     }
+}
+
+/// The axis-velocity extrema and curvature maxima (u, segment) strictly inside section
+/// [a, b]: properties of the path alone, found once per section (every level's samples
+/// include them).
+pub(crate) fn section_geometry(toolpath: &Toolpath, (a, b): (f64, f64)) -> Vec<(f64, usize)> {
+    let first = toolpath.locate(a);
+    let last = segment_before(toolpath, b);
+    let mut out = Vec::new();
+    for seg in first..=last {
+        let sg = &toolpath.segments[seg];
+        for s in geometry_points(&sg.curve) {
+            let u = sg.u_start + s;
+            if u > a && u < b {
+                out.push((u, seg));
+            }
+        }
+    }
+    out
 }
 
 /// The segment that ends at or contains b from the left (for the one-sided end sample).

@@ -227,6 +227,8 @@ pub(crate) fn plan_section(
     let levels = level_spans(finest_spans, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
     let mut g_scale = 1.0;
+    let geometry: std::sync::Arc<[(f64, usize)]> =
+        super::samples::section_geometry(toolpath, (a, b)).into();
     for (level, &spans) in levels.iter().enumerate() {
         let kv = level_knots(
             toolpath,
@@ -247,7 +249,7 @@ pub(crate) fn plan_section(
         };
         c[0] = 0.0;
         c[n - 1] = 0.0;
-        let mut st = State::new(toolpath, kv, c, chk);
+        let mut st = State::with_geometry(toolpath, kv, c, chk, (&[], geometry.clone()));
         if level == 0 {
             rest_check(&st)?;
         }
@@ -347,7 +349,13 @@ fn relearned<'a>(
     if learned.len() == before {
         return Relearn::Stuck;
     }
-    let mut better = State::with_samples(toolpath, st.kv.clone(), st.c.clone(), st.chk, learned);
+    let mut better = State::with_geometry(
+        toolpath,
+        st.kv.clone(),
+        st.c.clone(),
+        st.chk,
+        (learned, st.geometry.clone()),
+    );
     // The memo stays exact: added samples only make a trial stricter, so a search that failed
     // fails again until a control it reads changes.
     better.adopt_memo(st);

@@ -8,9 +8,10 @@
 use super::bspline::KnotVector;
 use super::exact_raise;
 use super::feasibility::Checker;
-use super::samples::SampleSet;
+use super::samples::{SampleSet, section_geometry};
 use super::span_time::TimeQuadrature;
 use crate::path::Toolpath;
+use std::sync::Arc;
 
 /// A profile is feasible when every utilisation is at most this (1 = at the limit).
 pub(crate) const FEASIBLE: f64 = 1.0;
@@ -69,12 +70,15 @@ pub(crate) struct State<'a> {
     /// never the answer: a search's failing trials mostly fail at the sample that failed its
     /// previous trials, scan after scan.
     culprits: Vec<Vec<usize>>,
+    /// The section's geometry points ([`section_geometry`]), for the states that follow.
+    pub(crate) geometry: Arc<[(f64, usize)]>,
 }
 
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
 pub(crate) const SEARCH_KINDS: usize = 3;
 
 impl<'a> State<'a> {
+    #[cfg(test)]
     pub(crate) fn new(
         toolpath: &Toolpath,
         kv: KnotVector,
@@ -92,7 +96,21 @@ impl<'a> State<'a> {
         chk: &'a Checker<'a>,
         extra: &[f64],
     ) -> Self {
-        let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra);
+        let (a, b) = (kv.a(), kv.b());
+        let geometry = section_geometry(toolpath, (a, b)).into();
+        Self::with_geometry(toolpath, kv, c, chk, (extra, geometry))
+    }
+
+    /// [`Self::with_samples`] with the section's geometry points already found
+    /// ([`section_geometry`]; another state of the same section has them in `geometry`).
+    pub(crate) fn with_geometry(
+        toolpath: &Toolpath,
+        kv: KnotVector,
+        c: Vec<f64>,
+        chk: &'a Checker<'a>,
+        (extra, geometry): (&[f64], Arc<[(f64, usize)]>),
+    ) -> Self {
+        let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra, &geometry);
         set.set_rest_utilisation(|p| chk.rest_utilisation(p));
         set.set_line_forms(|p, rows| chk.line_form(p, rows));
         if chk.phase_rowed {
@@ -113,6 +131,7 @@ impl<'a> State<'a> {
             failed: vec![vec![0; n]; SEARCH_KINDS],
             last_found: vec![vec![f64::NAN; n]; SEARCH_KINDS],
             culprits: vec![vec![usize::MAX; n]; SEARCH_KINDS],
+            geometry,
         }
     }
 
