@@ -76,7 +76,7 @@ impl SampleSet {
         kv: &KnotVector,
         nd: usize,
         extra: &[f64],
-        geometry: &[(f64, usize)],
+        geometry: &[GeometryPoint],
     ) -> Self {
         let (a, b) = (kv.a(), kv.b());
         let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
@@ -290,10 +290,13 @@ impl SampleSet {
     }
 }
 
+/// A geometry sample point: (u, segment).
+pub(crate) type GeometryPoint = (f64, usize);
+
 /// The axis-velocity extrema and curvature maxima (u, segment) strictly inside section
 /// [a, b]: properties of the path alone, found once per section (every level's samples
 /// include them).
-pub(crate) fn section_geometry(toolpath: &Toolpath, (a, b): (f64, f64)) -> Vec<(f64, usize)> {
+pub(crate) fn section_geometry(toolpath: &Toolpath, (a, b): (f64, f64)) -> Vec<GeometryPoint> {
     let first = toolpath.locate(a);
     let last = segment_before(toolpath, b);
     let mut out = Vec::new();

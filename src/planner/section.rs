@@ -227,7 +227,7 @@ pub(crate) fn plan_section(
     let levels = level_spans(finest_spans, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
     let mut g_scale = 1.0;
-    let geometry: std::sync::Arc<[(f64, usize)]> =
+    let geometry: std::sync::Arc<[super::samples::GeometryPoint]> =
         super::samples::section_geometry(toolpath, (a, b)).into();
     for (level, &spans) in levels.iter().enumerate() {
         let kv = level_knots(

@@ -8,7 +8,7 @@
 use super::bspline::KnotVector;
 use super::exact_raise;
 use super::feasibility::Checker;
-use super::samples::{SampleSet, section_geometry};
+use super::samples::{GeometryPoint, SampleSet, section_geometry};
 use super::span_time::TimeQuadrature;
 use crate::path::Toolpath;
 use std::sync::Arc;
@@ -71,7 +71,7 @@ pub(crate) struct State<'a> {
     /// previous trials, scan after scan.
     culprits: Vec<Vec<usize>>,
     /// The section's geometry points ([`section_geometry`]), for the states that follow.
-    pub(crate) geometry: Arc<[(f64, usize)]>,
+    pub(crate) geometry: Arc<[GeometryPoint]>,
 }
 
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
@@ -108,7 +108,7 @@ impl<'a> State<'a> {
         kv: KnotVector,
         c: Vec<f64>,
         chk: &'a Checker<'a>,
-        (extra, geometry): (&[f64], Arc<[(f64, usize)]>),
+        (extra, geometry): (&[f64], Arc<[GeometryPoint]>),
     ) -> Self {
         let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra, &geometry);
         set.set_rest_utilisation(|p| chk.rest_utilisation(p));
