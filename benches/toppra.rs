@@ -5,9 +5,18 @@
 //!
 //! Before the timed groups it prints, once, each method's traverse time relative to the
 //! converged optimum (nanofeed's reference on a 4·10⁵-interval grid): the accuracy at which the
-//! timings are compared. TOPP-RA (Python `toppra`, seidel solver, collocation) runs through
-//! `benches/toppra_path.py` when `python3 -c "import toppra"` works; otherwise the stored
-//! measurement below is printed with its provenance. `NANOFEED_BENCH_LARGE=1` adds 100k knots.
+//! timings are compared. TOPP-RA (Python `toppra`, seidel solver, both discretisations of the
+//! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
+//! toppra"` works; otherwise the stored measurement below is printed with its provenance.
+//! `NANOFEED_BENCH_LARGE=1` adds 100k knots.
+//!
+//! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
+//! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü
+//! solution goes over the acceleration limit between them (on this path by 21 % at a 10³ grid).
+//! So each TOPP-RA line also gives its largest excess between grid points and its error once
+//! made feasible: stretched uniformly by that excess (feasible: velocity and acceleration scale
+//! exactly with time), and stretched interval by interval (an optimistic bound on any local
+//! repair).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nanofeed::constraints::for_stage;
@@ -21,13 +30,65 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-/// TOPP-RA 0.6.10 on this path (seidel, collocation, CPU seconds best of 3; measured
-/// 2026-12-15 on the shared 2-core machine with `benches/toppra_path.py`): grid → (time
-/// relative to the converged optimum − 1, CPU s). Printed when toppra is not installed.
-const STORED_TOPPRA: [(usize, f64, f64); 3] = [
-    (1_000, 3.08e-4, 0.0184),
-    (10_000, 3.72e-6, 0.177),
-    (100_000, 7.0e-8, 1.84),
+/// TOPP-RA 0.6.10 on this path (seidel, CPU seconds best of 3; measured 2026-12-21 on the
+/// shared 2-core machine with `benches/toppra_path.py`), printed when toppra is not installed:
+/// scheme, grid, then relative to the converged optimum − 1: the raw time, its largest excess
+/// between grid points, uniformly stretched, locally stretched; CPU s.
+const STORED_TOPPRA: [(&str, usize, f64, f64, f64, f64, f64); 6] = [
+    (
+        "Collocation",
+        1_000,
+        3.08e-4,
+        1.09922,
+        9.96e-2,
+        2.41e-3,
+        0.0202,
+    ),
+    (
+        "Collocation",
+        10_000,
+        3.72e-6,
+        1.00764,
+        7.64e-3,
+        1.40e-4,
+        0.196,
+    ),
+    (
+        "Collocation",
+        100_000,
+        7.09e-8,
+        1.00059,
+        5.88e-4,
+        1.29e-5,
+        2.09,
+    ),
+    (
+        "Interpolation",
+        1_000,
+        1.54e-3,
+        1.00502,
+        6.57e-3,
+        1.59e-3,
+        0.0186,
+    ),
+    (
+        "Interpolation",
+        10_000,
+        1.56e-4,
+        1.00050,
+        6.60e-4,
+        1.56e-4,
+        0.179,
+    ),
+    (
+        "Interpolation",
+        100_000,
+        1.56e-5,
+        1.00001,
+        2.24e-5,
+        1.56e-5,
+        2.07,
+    ),
 ];
 
 fn root() -> PathBuf {
@@ -82,7 +143,18 @@ fn path_json(tp: &Toolpath, stage: &Stage) -> String {
     )
 }
 
-fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<(usize, f64, f64)>> {
+/// One TOPP-RA solve as `toppra_path.py` prints it.
+struct ToppraRow {
+    scheme: String,
+    grid: usize,
+    duration_s: f64,
+    cpu_s: f64,
+    excess: f64,
+    stretched_s: f64,
+    local_s: f64,
+}
+
+fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<ToppraRow>> {
     let ok = Command::new("python3")
         .args(["-c", "import toppra"])
         .output()
@@ -102,15 +174,20 @@ fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<(usize, f64, f64)>> {
         .ok()?;
     let _ = std::fs::remove_dir_all(&dir);
     let text = String::from_utf8_lossy(&out.stdout);
-    let rows: Vec<(usize, f64, f64)> = text
+    let rows: Vec<ToppraRow> = text
         .lines()
         .filter_map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).ok()?;
-            Some((
-                v["grid"].as_u64()? as usize,
-                v["duration_s"].as_f64()?,
-                v["cpu_s"].as_f64()?,
-            ))
+            let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+            Some(ToppraRow {
+                scheme: v["scheme"].as_str()?.to_string(),
+                grid: v["grid"].as_u64()? as usize,
+                duration_s: f("duration_s"),
+                cpu_s: f("cpu_s"),
+                excess: f("excess"),
+                stretched_s: f("stretched_s"),
+                local_s: f("local_s"),
+            })
         })
         .collect();
     (!rows.is_empty()).then_some(rows)
@@ -156,22 +233,44 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
     }
     match toppra_rows(tp, stage) {
         Some(rows) => {
-            for (n, t, cpu) in rows {
-                println!(
-                    "TOPP-RA (measured now) grid {n:>7}: {:+.2e} relative, {cpu:.4} s",
-                    t / converged - 1.0
+            for r in rows {
+                let rel = |t: f64| t / converged - 1.0;
+                print_toppra(
+                    "measured now",
+                    (&r.scheme, r.grid),
+                    [
+                        rel(r.duration_s),
+                        r.excess,
+                        rel(r.stretched_s),
+                        rel(r.local_s),
+                    ],
+                    r.cpu_s,
                 );
             }
         }
         None => {
             println!(
-                "TOPP-RA not available (python3 with toppra); stored measurement (toppra 0.6.10, 2026-12-15):"
+                "TOPP-RA not available (python3 with toppra); stored measurement (toppra 0.6.10, 2026-12-21):"
             );
-            for (n, rel, cpu) in STORED_TOPPRA {
-                println!("TOPP-RA (stored)      grid {n:>7}: {rel:+.2e} relative, {cpu:.4} s");
+            for (scheme, grid, raw, excess, stretched, local, cpu) in STORED_TOPPRA {
+                print_toppra(
+                    "stored",
+                    (scheme, grid),
+                    [raw, excess, stretched, local],
+                    cpu,
+                );
             }
         }
     }
+}
+
+/// One TOPP-RA line: [raw error, excess between grid points, stretched, locally stretched].
+fn print_toppra(source: &str, (scheme, grid): (&str, usize), v: [f64; 4], cpu_s: f64) {
+    println!(
+        "TOPP-RA ({source}) {scheme:<13} grid {grid:>7}: {:+.2e} relative at its grid points, {cpu_s:.4} s; \
+         between them {:.5}x the limits; within them: {:+.2e} stretched, {:+.2e} locally (optimistic)",
+        v[0], v[1], v[2], v[3]
+    );
 }
 
 fn bench(c: &mut Criterion) {
