@@ -25,6 +25,7 @@ use nanofeed::pipeline::{JobOptions, program_toolpath};
 use nanofeed::planner::{PlannerOptions, plan};
 use nanofeed::reference;
 use nanofeed::stage::Stage;
+use nanofeed::trajectory::Trajectory;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::process::Command;
@@ -223,12 +224,14 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
         };
         let t0 = Instant::now();
         let p = plan(tp, stage, &options).expect("plan");
+        let elapsed = t0.elapsed().as_secs_f64();
+        let (rel, phases) = (p.duration_s / converged - 1.0, p.phases.clone());
         println!(
-            "nanofeed heuristic knots {knots:>6}: {:+.2e} relative, {:.3} s (reference {:.3} s, search {:.3} s)",
-            p.duration_s / converged - 1.0,
-            t0.elapsed().as_secs_f64(),
-            p.phases.reference_s,
-            p.phases.search_s
+            "nanofeed heuristic knots {knots:>6}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
+            rel,
+            phases.reference_s,
+            phases.search_s,
+            largest_excess(tp, &cons, p, stage.period_s() / 16.0)
         );
     }
     match toppra_rows(tp, stage) {
@@ -262,6 +265,28 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
             }
         }
     }
+}
+
+/// The largest excess max(U_v, √U_a) of a plan's trajectory at points `step_s` apart (the same
+/// measure as TOPP-RA's between its grid points).
+fn largest_excess(
+    tp: &Toolpath,
+    cons: &[Box<dyn nanofeed::constraints::Constraint>],
+    p: nanofeed::planner::Plan,
+    step_s: f64,
+) -> f64 {
+    let traj = Trajectory::new(p.sections);
+    let n = (traj.duration_s() / step_s).ceil() as usize;
+    (0..=n)
+        .map(|k| {
+            let (u, m) = traj.at_time(k as f64 * step_s);
+            let sample = tp.sample(u);
+            cons.iter()
+                .filter(|c| c.order() > 0)
+                .map(|c| c.utilisation(&sample, &m).powf(1.0 / c.order() as f64))
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// One TOPP-RA line: [raw error, excess between grid points, stretched, locally stretched].

@@ -32,6 +32,13 @@ pub(crate) fn local_factors(
     (taper, bad): (usize, impl Iterator<Item = (usize, f64)>),
 ) -> Vec<f64> {
     let mut factor = vec![1.0f64; n];
+    let weight: Vec<f64> = (0..=taper)
+        .map(|d| {
+            (0.5 * std::f64::consts::PI * d as f64 / (taper as f64 + 1.0))
+                .cos()
+                .powi(2)
+        })
+        .collect();
     for (s, e) in bad {
         let f = if e.is_finite() {
             (1.0 - 2.0 * margin) / e
@@ -42,11 +49,12 @@ pub(crate) fn local_factors(
         let from = lo.saturating_sub(taper);
         let to = (hi + taper).min(n - 1);
         for (i, fi) in factor.iter_mut().enumerate().take(to + 1).skip(from) {
+            // f^w ≥ f (f < 1, w ≤ 1): a factor already at most f stays
+            if *fi <= f {
+                continue;
+            }
             let d = lo.saturating_sub(i).max(i.saturating_sub(hi));
-            let w = (0.5 * std::f64::consts::PI * d as f64 / (taper as f64 + 1.0))
-                .cos()
-                .powi(2);
-            *fi = fi.min(f.powf(w));
+            *fi = fi.min(f.powf(weight[d]));
         }
     }
     factor
@@ -61,31 +69,48 @@ pub(crate) fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
     if ex.iter().all(|&e| e <= feasible) {
         return Some(0);
     }
+    if ex.iter().any(|e| e.is_nan()) {
+        // no lowering makes a NaN span feasible
+        return None;
+    }
     let bad: Vec<(usize, f64)> = ex
         .iter()
         .enumerate()
         .filter(|(_, e)| **e > feasible)
         .map(|(s, &e)| (s, e))
         .collect();
-    repair_tapered(st, max_rounds, &bad, |st| {
-        span_excess(st).iter().all(|&e| e <= feasible)
+    // Spans no lowered control acts on keep their (feasible) excess: only the others are
+    // checked again.
+    repair_tapered(st, max_rounds, &bad, |st, factor| {
+        lowered_spans(st, factor)
+            .all(|s| st.chk.max_util(&st.set, &st.c, s, s, feasible) <= feasible)
+    })
+}
+
+/// The spans on which some control with factor < 1 acts, in order.
+fn lowered_spans<'s>(st: &'s State, factor: &'s [f64]) -> impl Iterator<Item = usize> + 's {
+    // span s is acted on by controls s … s + 5
+    (0..st.kv.spans()).filter(move |&s| {
+        factor[s..(s + 6).min(factor.len())]
+            .iter()
+            .any(|&f| f < 1.0)
     })
 }
 
 /// Tries tapers TAPER_KNOTS·2^r for r < rounds on the original profile; keeps the first that
-/// `ok` accepts.
+/// `ok` accepts (given the lowered profile and the factors applied).
 pub(crate) fn repair_tapered(
     st: &mut State,
     rounds: usize,
     bad: &[(usize, f64)],
-    mut ok: impl FnMut(&State) -> bool,
+    mut ok: impl FnMut(&State, &[f64]) -> bool,
 ) -> Option<usize> {
     let saved = st.c.clone();
     let mut taper = TAPER_KNOTS;
     for _ in 0..rounds {
         let factor = local_factors(st.controls(), st.chk.margin, (taper, bad.iter().copied()));
         lower(st, &factor);
-        if ok(st) {
+        if ok(st, &factor) {
             return Some(taper);
         }
         st.c.copy_from_slice(&saved);

@@ -142,7 +142,7 @@ pub(crate) fn verify_and_repair(
     }
     let first = v[0].clone();
     let bad: Vec<(usize, f64)> = v.iter().map(|x| (st.kv.span_of(x.u), x.excess)).collect();
-    let fixed = repair_tapered(st, LOCAL_ROUNDS, &bad, |st| {
+    let fixed = repair_tapered(st, LOCAL_ROUNDS, &bad, |st, _| {
         violations(toolpath, st, period_s, 1).is_empty()
     });
     if let Some(taper) = fixed {
