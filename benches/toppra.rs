@@ -225,7 +225,7 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
         let t0 = Instant::now();
         let p = plan(tp, stage, &options).expect("plan");
         let elapsed = t0.elapsed().as_secs_f64();
-        let (rel, phases) = (p.duration_s / converged - 1.0, p.phases.clone());
+        let (rel, phases) = (p.duration_s / converged - 1.0, p.phases);
         println!(
             "nanofeed heuristic knots {knots:>6}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
             rel,
