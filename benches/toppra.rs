@@ -12,7 +12,7 @@
 //!
 //! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
 //! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü
-//! solution goes over the acceleration limit between them (on this path by 21 % at a 10³ grid).
+//! solution goes over the acceleration limit between them (on this path by 22 % at a 10³ grid).
 //! So each TOPP-RA line also gives its largest excess between grid points and its error once
 //! made feasible: stretched uniformly by that excess (feasible: velocity and acceleration scale
 //! exactly with time), and stretched interval by interval (an optimistic bound on any local
@@ -40,55 +40,55 @@ const STORED_TOPPRA: [(&str, usize, f64, f64, f64, f64, f64); 6] = [
         "Collocation",
         1_000,
         3.08e-4,
-        1.09922,
-        9.96e-2,
-        2.41e-3,
-        0.0202,
+        1.10230,
+        1.03e-1,
+        2.48e-3,
+        0.0189,
     ),
     (
         "Collocation",
         10_000,
         3.72e-6,
-        1.00764,
-        7.64e-3,
-        1.40e-4,
-        0.196,
+        1.00788,
+        7.89e-3,
+        1.44e-4,
+        0.185,
     ),
     (
         "Collocation",
         100_000,
         7.09e-8,
-        1.00059,
-        5.88e-4,
-        1.29e-5,
-        2.09,
+        1.00061,
+        6.13e-4,
+        1.33e-5,
+        1.92,
     ),
     (
         "Interpolation",
         1_000,
         1.54e-3,
-        1.00502,
-        6.57e-3,
+        1.00511,
+        6.66e-3,
         1.59e-3,
-        0.0186,
+        0.0181,
     ),
     (
         "Interpolation",
         10_000,
         1.56e-4,
-        1.00050,
-        6.60e-4,
+        1.00053,
+        6.87e-4,
         1.56e-4,
-        0.179,
+        0.176,
     ),
     (
         "Interpolation",
         100_000,
         1.56e-5,
         1.00001,
-        2.24e-5,
+        2.22e-5,
         1.56e-5,
-        2.07,
+        1.91,
     ),
 ];
 

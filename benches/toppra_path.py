@@ -97,7 +97,9 @@ def interval_excess(path, grid, sd, v, a, per_interval=16):
     interval by its own E ("local_s") is an optimistic bound on a local repair."""
     n = len(grid) - 1
     x = sd**2
-    tau = (np.arange(per_interval) + 0.5) / per_interval
+    # tau in (0, 1]: the interval's far end, where collocation does not check its u_ddot,
+    # included
+    tau = (np.arange(per_interval) + 1.0) / per_interval
     s = (grid[:-1, None] + np.diff(grid)[:, None] * tau[None, :]).ravel()
     xs = (x[:-1, None] + np.diff(x)[:, None] * tau[None, :]).ravel()
     udd = np.repeat(np.diff(x) / (2 * np.diff(grid)), per_interval)

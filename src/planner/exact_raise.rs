@@ -21,7 +21,8 @@
 //!
 //! Preconditions: every speed-dependent limit has the form and the samples carry their rows
 //! ([`super::samples::SampleSet::set_phase_rows`]); no sampled-joint check (it exists for
-//! orders ≥ 3 only); x₀ feasible (else the result is below x₀, and nothing is raised).
+//! orders ≥ 3 only). A start that some row already refuses (or a NaN) gives
+//! [`ALREADY_OVER`]: nothing is raised, as every trial would be refused.
 
 use super::bspline::ORDER;
 use super::samples::SampleSet;
@@ -30,9 +31,13 @@ use super::samples::SampleSet;
 /// quantities, whose rounding differs from r's by far less.
 const ROUNDING_SLACK: f64 = 1e-9;
 
+/// What [`largest_step`] returns when the controls c are already refused: some row of the
+/// samples is over ±cutoff² or not a number (a trial would refuse every step).
+pub(crate) const ALREADY_OVER: f64 = -1.0;
+
 /// The largest t ≥ 0 for which the controls c + t·δ keep every row of the samples of spans
 /// lo..=hi within ±cutoff² (see the module doc), δ zero except `dir` on controls
-/// `first`…; +∞ when no row limits it; below 0 when c itself is over.
+/// `first`…; +∞ when no row limits it; [`ALREADY_OVER`] when c itself is refused.
 pub(crate) fn largest_step(
     set: &SampleSet,
     c: &[f64],
@@ -40,25 +45,29 @@ pub(crate) fn largest_step(
     (lo, hi): (usize, usize),
     cutoff: f64,
 ) -> f64 {
-    let limit = cutoff * cutoff * (1.0 - ROUNDING_SLACK);
+    let bound = cutoff * cutoff;
+    let limit = bound * (1.0 - ROUNDING_SLACK);
     let mut best = f64::INFINITY;
     for s in set.range(lo, hi) {
         let (n, dn) = direction_at(set, s, (first, dir));
-        if n == 0.0 && dn == 0.0 {
-            continue;
-        }
         let gd = set.g_ders(s, c);
         let (g, slope) = (gd[0], 0.5 * gd[1]);
         let half_dn = 0.5 * dn;
         for &[alpha, beta] in set.phase_rows(s) {
-            let d = alpha * n + beta * half_dn;
             let r0 = alpha * g + beta * slope;
+            // a NaN is refused too, as the trials refuse it
+            if r0.is_nan() || r0.abs() > bound {
+                return ALREADY_OVER;
+            }
+            let d = alpha * n + beta * half_dn;
             let room = if d > 0.0 {
                 (limit - r0) / d
             } else if d < 0.0 {
                 (limit + r0) / -d
-            } else {
+            } else if d == 0.0 {
                 continue;
+            } else {
+                return ALREADY_OVER;
             };
             best = best.min(room);
         }
@@ -88,49 +97,10 @@ mod tests {
     use super::super::feasibility::Checker;
     use super::super::joint::JointLimits;
     use super::super::state::State;
+    use super::super::test_support::{STAGE_VA, path, start};
+    use super::ALREADY_OVER;
     use crate::constraints::for_stage;
-    use crate::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
     use crate::stage::Stage;
-    use crate::units::LengthUnit;
-    use nalgebra::Vector3;
-
-    const STAGE_VA: &str = "units = \"um\"\nsample_rate_hz = 20000\n\
-        [axes.x]\ntravel = [-100.0, 100.0]\nvelocity = 3000.0\nacceleration = 2.0e5\n\
-        [axes.y]\ntravel = [-100.0, 100.0]\nvelocity = 2000.0\nacceleration = 1.0e5\n";
-
-    /// A line into an S-shaped Bézier (curvature of both signs, a joint where P'' jumps).
-    fn path() -> Toolpath {
-        let meta = SegmentMeta {
-            line: 1,
-            kind: MotionKind::Linear,
-            feed_cap: 2500.0,
-            blend: BlendMode::ExactPath,
-        };
-        let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);
-        let mut b = ToolpathBuilder::new(LengthUnit::Um, v(0.0, 0.0));
-        b.push_line(v(0.0, 0.0), v(20.0, 0.0), meta);
-        b.push_bezier(
-            [v(20.0, 0.0), v(40.0, 0.0), v(30.0, 30.0), v(60.0, 25.0)],
-            meta,
-        );
-        b.finish(1)
-    }
-
-    /// A feasible smooth start: g = u̇² of a bump well under the limits.
-    fn start(kv: &KnotVector) -> Vec<f64> {
-        let n = kv.controls();
-        let (a, b) = (kv.a(), kv.b());
-        (0..n)
-            .map(|i| {
-                let x = (kv.greville(i) - a) / (b - a);
-                if i == 0 || i + 1 == n {
-                    0.0
-                } else {
-                    (300.0 * (std::f64::consts::PI * x).sin()).powi(2)
-                }
-            })
-            .collect()
-    }
 
     /// The closed form agrees with the trials it replaces: each knot (and a window along a
     /// bump) at the step found is accepted by `within`, a step 10⁻⁵ larger is refused, on the
@@ -185,9 +155,10 @@ mod tests {
         assert!(!accepts(&moved(t * (1.0 + 1e-5)), lo, hi));
     }
 
-    /// From an infeasible start the step is negative (the search then raises nothing).
+    /// From an infeasible start (×30, ×100, ×400 the feasible one) every knot whose samples a
+    /// trial refuses gets `ALREADY_OVER`, and only those; a window over refused samples too.
     #[test]
-    fn an_infeasible_start_gives_a_negative_step() {
+    fn a_refused_start_raises_nothing() {
         let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
         let constraints = for_stage(&stage);
         let joint = JointLimits::new(stage.period_s(), [[None; 6]; 3]);
@@ -195,9 +166,28 @@ mod tests {
         let tp = path();
         let (a, b) = tp.sections()[0];
         let kv = KnotVector::uniform(a, b, 24);
-        let c: Vec<f64> = start(&kv).iter().map(|g| g * 400.0).collect();
-        let st = State::new(&tp, kv, c.clone(), &chk);
-        let t = st.largest_step(&c, (12, &[1.0])).expect("bounded");
-        assert!(t < 0.0, "{t}");
+        let cutoff = chk.search_feasible();
+        let mut refused = 0;
+        for scale in [30.0, 100.0, 400.0] {
+            let c: Vec<f64> = start(&kv).iter().map(|g| g * scale).collect();
+            let st = State::new(&tp, kv.clone(), c.clone(), &chk);
+            for i in 1..c.len() - 1 {
+                let mut culprit = usize::MAX;
+                let accepted = st.within_c(&c, (i, i), cutoff, &mut culprit);
+                let t = st.largest_step(&c, (i, &[1.0]));
+                if accepted {
+                    assert!(t.is_some_and(|t| t >= 0.0), "knot {i} ×{scale}: {t:?}");
+                } else {
+                    refused += 1;
+                    assert_eq!(t, Some(ALREADY_OVER), "knot {i} ×{scale}");
+                }
+            }
+            let dir = vec![1.0; 5];
+            let mut culprit = usize::MAX;
+            if !st.within_c(&c, (10, 14), cutoff, &mut culprit) {
+                assert_eq!(st.largest_step(&c, (10, &dir)), Some(ALREADY_OVER));
+            }
+        }
+        assert!(refused > 0, "the scaled starts are refused somewhere");
     }
 }

@@ -38,6 +38,8 @@ pub mod section;
 pub mod span_time;
 pub mod state;
 pub mod sweep;
+#[cfg(test)]
+mod test_support;
 pub mod verify;
 
 pub use api::{

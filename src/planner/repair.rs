@@ -82,15 +82,15 @@ pub(crate) fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
     // Spans no lowered control acts on keep their (feasible) excess: only the others are
     // checked again.
     repair_tapered(st, max_rounds, &bad, |st, factor| {
-        lowered_spans(st, factor)
+        lowered_spans(st.kv.spans(), factor)
             .all(|s| st.chk.max_util(&st.set, &st.c, s, s, feasible) <= feasible)
     })
 }
 
-/// The spans on which some control with factor < 1 acts, in order.
-fn lowered_spans<'s>(st: &'s State, factor: &'s [f64]) -> impl Iterator<Item = usize> + 's {
-    // span s is acted on by controls s … s + 5
-    (0..st.kv.spans()).filter(move |&s| {
+/// The spans (of `spans`) on which some control with factor < 1 acts, in order: span s is
+/// acted on by controls s … s + 5.
+fn lowered_spans(spans: usize, factor: &[f64]) -> impl Iterator<Item = usize> + '_ {
+    (0..spans).filter(move |&s| {
         factor[s..(s + 6).min(factor.len())]
             .iter()
             .any(|&f| f < 1.0)
@@ -133,4 +133,71 @@ pub(crate) fn lower(st: &mut State, factor: &[f64]) {
         }
     }
     st.retime_edited(|i| i > 0 && i + 1 < n && factor[i] < 1.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::bspline::KnotVector;
+    use super::super::feasibility::Checker;
+    use super::super::joint::JointLimits;
+    use super::super::state::State;
+    use super::super::test_support::{STAGE_VA, path, start};
+    use super::*;
+    use crate::constraints::for_stage;
+    use crate::stage::Stage;
+
+    /// Control j acts on spans j − 5 … j (clipped to the section).
+    #[test]
+    fn a_lowered_control_marks_the_six_spans_it_acts_on() {
+        let spans = 10;
+        let cases: [(usize, std::ops::RangeInclusive<usize>); 4] =
+            [(0, 0..=0), (3, 0..=3), (8, 3..=8), (14, 9..=9)];
+        for (j, want) in cases {
+            let mut factor = vec![1.0; spans + 5];
+            factor[j] = 0.9;
+            let got: Vec<usize> = lowered_spans(spans, &factor).collect();
+            assert_eq!(got, want.collect::<Vec<_>>(), "control {j}");
+        }
+        assert_eq!(lowered_spans(spans, &vec![1.0; spans + 5]).count(), 0);
+    }
+
+    /// A local repair re-checks only the spans a lowered knot acts on; whenever it reports
+    /// success every span is within the search's cutoff, from starts raised above the limits in
+    /// one place (one knot, a few) or everywhere.
+    #[test]
+    fn a_local_repair_leaves_every_span_feasible() {
+        let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
+        let constraints = for_stage(&stage);
+        let joint = JointLimits::new(stage.period_s(), [[None; 6]; 3]);
+        let chk = Checker::new(&constraints, &joint, 2.0);
+        let tp = path();
+        let (a, b) = tp.sections()[0];
+        let kv = KnotVector::uniform(a, b, 48);
+        let feasible = chk.search_feasible();
+        let mut repaired = 0;
+        let raised: [(std::ops::Range<usize>, f64); 5] = [
+            (20..21, 40.0),
+            (30..34, 25.0),
+            (10..14, 60.0),
+            (1..52, 30.0),
+            (40..52, 100.0),
+        ];
+        for (knots, scale) in raised {
+            let mut c = start(&kv);
+            for i in knots.clone() {
+                c[i] *= scale;
+            }
+            let mut st = State::new(&tp, kv.clone(), c, &chk);
+            assert!(
+                span_excess(&st).iter().any(|&e| e > feasible),
+                "knots {knots:?} ×{scale} start over the limits"
+            );
+            if repair_local(&mut st, 8).is_some() {
+                repaired += 1;
+                let worst = span_excess(&st).into_iter().fold(0.0, f64::max);
+                assert!(worst <= feasible, "knots {knots:?} ×{scale}: {worst}");
+            }
+        }
+        assert!(repaired >= 3, "{repaired} repairs");
+    }
 }

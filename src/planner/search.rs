@@ -179,8 +179,9 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
             (0.5 * std::f64::consts::PI * x).cos().powi(2)
         })
         .collect();
-    if let Some(dir) = exact_direction(sw, lo, &bump) {
-        exact_window(sw, p, (kind, i, lo), &dir);
+    if let Some(dir) = exact_direction(sw, lo, &bump)
+        && exact_window(sw, p, (kind, i, lo), &dir)
+    {
         return;
     }
     let to_g = sw.g_power();
@@ -226,7 +227,13 @@ fn exact_direction(sw: &Sweep, lo: usize, bump: &[f64]) -> Option<Vec<f64>> {
 }
 
 /// The window move along `dir` (see [`exact_direction`]): the largest step t, retracted to ρ·t.
-fn exact_window(sw: &mut Sweep, p: &ScanParams, (kind, i, lo): (usize, usize, usize), dir: &[f64]) {
+/// False when nothing bounds the step (the searched move then runs instead).
+fn exact_window(
+    sw: &mut Sweep,
+    p: &ScanParams,
+    (kind, i, lo): (usize, usize, usize),
+    dir: &[f64],
+) -> bool {
     match sw.exact_step(lo, dir) {
         Some(t) if t > 0.0 => {
             let values: Vec<f64> = dir
@@ -236,6 +243,8 @@ fn exact_window(sw: &mut Sweep, p: &ScanParams, (kind, i, lo): (usize, usize, us
                 .collect();
             sw.raise(kind, i, lo, &values, t);
         }
-        _ => sw.stuck(kind, i),
+        Some(_) => sw.stuck(kind, i),
+        None => return false,
     }
+    true
 }
