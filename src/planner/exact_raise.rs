@@ -93,33 +93,24 @@ fn direction_at(set: &SampleSet, s: usize, (first, dir): (usize, &[f64])) -> (f6
 
 #[cfg(test)]
 mod tests {
-    use super::super::bspline::KnotVector;
-    use super::super::feasibility::Checker;
-    use super::super::joint::JointLimits;
     use super::super::state::State;
-    use super::super::test_support::{STAGE_VA, path, start};
+    use super::super::test_support::{VaFixture, start};
     use super::ALREADY_OVER;
-    use crate::constraints::for_stage;
-    use crate::stage::Stage;
 
     /// The closed form agrees with the trials it replaces: each knot (and a window along a
     /// bump) at the step found is accepted by `within`, a step 10⁻⁵ larger is refused, on the
     /// line, the curve and across their joint.
     #[test]
     fn the_largest_step_is_the_edge_of_what_the_trials_accept() {
-        let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
-        let constraints = for_stage(&stage);
-        let joint = JointLimits::new(stage.period_s(), [[None; 6]; 3]);
-        let chk = Checker::new(&constraints, &joint, 2.0);
+        let fx = VaFixture::new();
+        let chk = fx.checker();
         assert!(
             chk.phase_rowed,
             "velocity, feed and acceleration have second-order rows"
         );
-        let tp = path();
-        let (a, b) = tp.sections()[0];
-        let kv = KnotVector::uniform(a, b, 24);
+        let (tp, kv) = (&fx.tp, fx.knots(24));
         let c = start(&kv);
-        let st = State::new(&tp, kv, c.clone(), &chk);
+        let st = State::new(tp, kv, c.clone(), &chk);
         let cutoff = chk.search_feasible();
         let accepts = |c: &[f64], lo: usize, hi: usize| {
             let mut culprit = usize::MAX;
@@ -159,18 +150,14 @@ mod tests {
     /// trial refuses gets `ALREADY_OVER`, and only those; a window over refused samples too.
     #[test]
     fn a_refused_start_raises_nothing() {
-        let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
-        let constraints = for_stage(&stage);
-        let joint = JointLimits::new(stage.period_s(), [[None; 6]; 3]);
-        let chk = Checker::new(&constraints, &joint, 2.0);
-        let tp = path();
-        let (a, b) = tp.sections()[0];
-        let kv = KnotVector::uniform(a, b, 24);
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let (tp, kv) = (&fx.tp, fx.knots(24));
         let cutoff = chk.search_feasible();
         let mut refused = 0;
         for scale in [30.0, 100.0, 400.0] {
             let c: Vec<f64> = start(&kv).iter().map(|g| g * scale).collect();
-            let st = State::new(&tp, kv.clone(), c.clone(), &chk);
+            let st = State::new(tp, kv.clone(), c.clone(), &chk);
             for i in 1..c.len() - 1 {
                 let mut culprit = usize::MAX;
                 let accepted = st.within_c(&c, (i, i), cutoff, &mut culprit);

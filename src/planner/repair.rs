@@ -137,14 +137,9 @@ pub(crate) fn lower(st: &mut State, factor: &[f64]) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::bspline::KnotVector;
-    use super::super::feasibility::Checker;
-    use super::super::joint::JointLimits;
     use super::super::state::State;
-    use super::super::test_support::{STAGE_VA, path, start};
+    use super::super::test_support::{VaFixture, start};
     use super::*;
-    use crate::constraints::for_stage;
-    use crate::stage::Stage;
 
     /// Control j acts on spans j − 5 … j (clipped to the section).
     #[test]
@@ -166,13 +161,9 @@ mod tests {
     /// one place (one knot, a few) or everywhere.
     #[test]
     fn a_local_repair_leaves_every_span_feasible() {
-        let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
-        let constraints = for_stage(&stage);
-        let joint = JointLimits::new(stage.period_s(), [[None; 6]; 3]);
-        let chk = Checker::new(&constraints, &joint, 2.0);
-        let tp = path();
-        let (a, b) = tp.sections()[0];
-        let kv = KnotVector::uniform(a, b, 48);
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let (tp, kv) = (&fx.tp, fx.knots(48));
         let feasible = chk.search_feasible();
         let mut repaired = 0;
         let raised: [(std::ops::Range<usize>, f64); 5] = [
@@ -187,7 +178,7 @@ mod tests {
             for i in knots.clone() {
                 c[i] *= scale;
             }
-            let mut st = State::new(&tp, kv.clone(), c, &chk);
+            let mut st = State::new(tp, kv.clone(), c, &chk);
             assert!(
                 span_excess(&st).iter().any(|&e| e > feasible),
                 "knots {knots:?} ×{scale} start over the limits"

@@ -2,11 +2,44 @@
 //! line, an S-curve and a joint where P'' jumps, and a feasible start on it.
 
 use super::bspline::KnotVector;
+use super::feasibility::Checker;
+use super::joint::JointLimits;
+use crate::constraints::{Constraint, for_stage};
 use crate::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
+use crate::stage::Stage;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
-pub(crate) const STAGE_VA: &str = "units = \"um\"\nsample_rate_hz = 20000\n\
+/// The stage [`STAGE_VA`], its constraints and (inactive) joint check, and [`path`].
+pub(crate) struct VaFixture {
+    constraints: Vec<Box<dyn Constraint>>,
+    joint: JointLimits,
+    pub(crate) tp: Toolpath,
+}
+
+impl VaFixture {
+    pub(crate) fn new() -> Self {
+        let stage = Stage::from_toml("va.toml", STAGE_VA).unwrap();
+        VaFixture {
+            constraints: for_stage(&stage),
+            joint: JointLimits::new(stage.period_s(), [[None; 6]; 3]),
+            tp: path(),
+        }
+    }
+
+    /// The checker of g = u̇² on this stage.
+    pub(crate) fn checker(&self) -> Checker<'_> {
+        Checker::new(&self.constraints, &self.joint, 2.0)
+    }
+
+    /// A uniform knot vector of `spans` spans over the path's section.
+    pub(crate) fn knots(&self, spans: usize) -> KnotVector {
+        let (a, b) = self.tp.sections()[0];
+        KnotVector::uniform(a, b, spans)
+    }
+}
+
+const STAGE_VA: &str = "units = \"um\"\nsample_rate_hz = 20000\n\
     [axes.x]\ntravel = [-100.0, 100.0]\nvelocity = 3000.0\nacceleration = 2.0e5\n\
     [axes.y]\ntravel = [-100.0, 100.0]\nvelocity = 2000.0\nacceleration = 1.0e5\n";
 
