@@ -20,9 +20,9 @@
 //! sum.
 //!
 //! Preconditions: every speed-dependent limit has the form and the samples carry their rows
-//! ([`super::samples::SampleSet::set_phase_rows`]); no sampled-joint check (it exists for
+//! (`SampleSet::set_phase_rows`); no sampled-joint check (it exists for
 //! orders ≥ 3 only). A start that some row already refuses (or a NaN) gives
-//! [`ALREADY_OVER`]: nothing is raised, as every trial would be refused.
+//! `ALREADY_OVER`: nothing is raised, as every trial would be refused.
 
 use super::bspline::ORDER;
 use super::samples::SampleSet;
