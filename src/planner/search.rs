@@ -116,6 +116,22 @@ fn single_knot(sw: &mut Sweep, p: &ScanParams, i: usize) {
     }
     sw.begin(SINGLE, i);
     let x0 = sw.c[i];
+    let xmax = match sw.exact_step(i, &[1.0]) {
+        Some(t) => x0 + t,
+        None => searched_max(sw, p, i, x0),
+    };
+    if xmax > x0 {
+        let (u0, u1) = (sw.speed_of(x0), sw.speed_of(xmax));
+        let x = sw.g_of(u0 + p.retract * (u1 - u0)).min(xmax);
+        let raise = if x0 > 0.0 { (xmax - x0) / x0 } else { f64::NAN };
+        sw.raise(SINGLE, i, i, &[x], raise);
+    } else {
+        sw.stuck(SINGLE, i);
+    }
+}
+
+/// The largest feasible value of control i (now x0) by doubling, then bisection.
+fn searched_max(sw: &mut Sweep, p: &ScanParams, i: usize, x0: f64) -> f64 {
     let step0 = if x0 > 0.0 {
         // Twice the knot's last raise: a converging knot's raises shrink scan by scan, and
         // starting at their scale saves the halvings from 5 % down (measured: 18 % fewer
@@ -130,18 +146,7 @@ fn single_knot(sw: &mut Sweep, p: &ScanParams, i: usize) {
         COLD_STEP_REL * p.g_scale
     };
     let tol = (SEARCH_REL_TOL, step0 * SEARCH_REL_TOL);
-    let xmax = match sw.exact_step(i, &[1.0]) {
-        Some(t) => x0 + t,
-        None => largest_feasible(x0, step0, tol, |x| sw.feasible_single(i, x)),
-    };
-    if xmax > x0 {
-        let (u0, u1) = (sw.speed_of(x0), sw.speed_of(xmax));
-        let x = sw.g_of(u0 + p.retract * (u1 - u0)).min(xmax);
-        let raise = if x0 > 0.0 { (xmax - x0) / x0 } else { f64::NAN };
-        sw.raise(SINGLE, i, i, &[x], raise);
-    } else {
-        sw.stuck(SINGLE, i);
-    }
+    largest_feasible(x0, step0, tol, |x| sw.feasible_single(i, x))
 }
 
 /// Window moves of half-width `half` (search kind `kind`) centred on every `stride`-th knot.
