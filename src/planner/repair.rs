@@ -69,10 +69,6 @@ pub(crate) fn repair_local(st: &mut State, max_rounds: usize) -> Option<usize> {
     if ex.iter().all(|&e| e <= feasible) {
         return Some(0);
     }
-    if ex.iter().any(|e| e.is_nan()) {
-        // no lowering makes a NaN span feasible
-        return None;
-    }
     let bad: Vec<(usize, f64)> = ex
         .iter()
         .enumerate()
