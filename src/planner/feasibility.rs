@@ -62,7 +62,7 @@ impl<'a> Checker<'a> {
     pub(crate) fn new(
         constraints: &'a [Box<dyn Constraint>],
         joint: &'a JointLimits,
-        m: f64,
+        (m, tolerance): (f64, f64),
     ) -> Self {
         let constraint_order = constraints.iter().map(|c| c.order()).max().unwrap_or(1);
         let mut orders = constraint_order;
@@ -90,7 +90,7 @@ impl<'a> Checker<'a> {
         // The margin follows the constraints' own highest order, not the joint check's
         // (which is active only with limits of order ≥ 3 anyway).
         let homogeneous = line_rowed.is_empty() && line_general.is_empty();
-        let margin = search_margin(constraint_order, homogeneous);
+        let margin = search_margin(constraint_order, homogeneous, tolerance);
         let phase_rowed = m == 2.0
             && orders >= 2
             && !joint.active()
@@ -405,6 +405,7 @@ fn line_probe() -> PathSample {
 mod tests {
     use super::*;
     use crate::constraints::for_stage;
+    use crate::planner::api::DEFAULT_TOLERANCE;
     use crate::stage::Stage;
     use approx::assert_relative_eq;
     use nalgebra::Vector3;
@@ -416,7 +417,7 @@ mod tests {
         let stage = Stage::builtin_default();
         let constraints = for_stage(&stage);
         let joint = JointLimits::new(1e-4, [[None; 6]; 3]);
-        let chk = Checker::new(&constraints, &joint, 1.25);
+        let chk = Checker::new(&constraints, &joint, (1.25, DEFAULT_TOLERANCE));
         assert!(chk.line_general.is_empty(), "every limit has a line form");
         let zero = Vector3::zeros();
         let points = [
@@ -483,7 +484,7 @@ mod tests {
         let mut constraints = for_stage(&stage);
         constraints.push(Box::new(JerkWithoutLineForm));
         let joint = JointLimits::new(1e-4, [[None; 6]; 3]);
-        let chk = Checker::new(&constraints, &joint, 1.25);
+        let chk = Checker::new(&constraints, &joint, (1.25, DEFAULT_TOLERANCE));
         assert_eq!(chk.line_general, vec![constraints.len() - 1]);
         let zero = Vector3::zeros();
         let s = PathSample {

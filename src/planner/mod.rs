@@ -40,6 +40,7 @@ pub mod state;
 pub mod sweep;
 #[cfg(test)]
 mod test_support;
+pub mod transfer;
 pub mod verify;
 
 pub use api::{

@@ -322,7 +322,7 @@ pub fn plan_batched<E: From<PlanError>>(
             reference_s,
         );
     }
-    let chk = Checker::new(&ctx.constraints, &ctx.joint, keep.m);
+    let chk = Checker::new(&ctx.constraints, &ctx.joint, (keep.m, options.tolerance));
     let (chains, lengths) = if options.neighbour_start {
         neighbour::chains(toolpath, &sections)
     } else {

@@ -164,6 +164,29 @@ fn from_reference(kv: &KnotVector, reference: &[(f64, f64)], m: f64) -> Vec<f64>
     c
 }
 
+/// The coarser profile (`pkv`, `pc`) on knots `kv` that do not nest with its own: the lesser
+/// of its interpolant at `kv`'s Greville abscissae ([`super::transfer`], close where g is
+/// smooth) and its values there (cᵢ = g(ξᵢ), which lie under a concave g and leave the scans
+/// room to shape it), never negative. The values alone overshoot every convex dip by
+/// O(h²·g''): at 10k knots a quarter of the spans started over the limits and their repairs
+/// cost the level's accuracy; the interpolant alone starts every knot at its limit, where the
+/// scans stall (measured on the Lissajous at 10k knots: 2.13 → 1.67·10⁻⁴ from the optimum, the
+/// interpolant alone 1.60; over every `programs/` file × 4 stages as many plans faster as
+/// slower, mean −1.6·10⁻⁴, the interpolant alone 47 of 64 slower). Falls back to the values
+/// if the interpolation fails.
+fn carried_onto(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Vec<f64> {
+    let g = |u: f64| pkv.eval(pc, u, 1)[0];
+    let values = (0..kv.controls()).map(|i| g(kv.greville(i)));
+    match super::transfer::interpolate(kv, g) {
+        Some(c) => c
+            .into_iter()
+            .zip(values)
+            .map(|(x, v)| x.min(v).max(0.0))
+            .collect(),
+        None => values.collect(),
+    }
+}
+
 /// Spans of the coarse-to-fine levels, coarsest first: halving from `finest` while at least
 /// [`COARSEST_SPANS`] remain.
 fn level_spans(finest: usize, coarse_to_fine: bool) -> Vec<usize> {
@@ -243,7 +266,7 @@ pub(crate) fn plan_section(
         let mut c = match (&prev, warm) {
             (Some((pkv, pc)), _) => pkv
                 .refine(pc, &kv)
-                .unwrap_or_else(|| (0..n).map(|i| pkv.eval(pc, kv.greville(i), 1)[0]).collect()),
+                .unwrap_or_else(|| carried_onto(pkv, pc, &kv)),
             (None, Some(r)) => from_reference(&kv, r, chk.m),
             _ => vec![0.0; n],
         };

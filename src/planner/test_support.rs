@@ -29,7 +29,11 @@ impl VaFixture {
 
     /// The checker of g = u̇² on this stage.
     pub(crate) fn checker(&self) -> Checker<'_> {
-        Checker::new(&self.constraints, &self.joint, 2.0)
+        Checker::new(
+            &self.constraints,
+            &self.joint,
+            (2.0, super::api::DEFAULT_TOLERANCE),
+        )
     }
 
     /// A uniform knot vector of `spans` spans over the path's section.
