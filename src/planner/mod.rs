@@ -39,7 +39,7 @@ pub mod span_time;
 pub mod state;
 pub mod sweep;
 #[cfg(test)]
-mod test_support;
+pub(crate) mod test_support;
 pub mod transfer;
 pub mod verify;
 

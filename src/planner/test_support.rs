@@ -27,6 +27,11 @@ impl VaFixture {
         }
     }
 
+    /// The stage's constraints.
+    pub(crate) fn constraints(&self) -> &[Box<dyn Constraint>] {
+        &self.constraints
+    }
+
     /// The checker of g = u̇² on this stage.
     pub(crate) fn checker(&self) -> Checker<'_> {
         Checker::new(

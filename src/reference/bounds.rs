@@ -4,6 +4,11 @@
 //! Constraints of order ≤ 1 that give their speed cap in closed form (`Constraint::ud_max`:
 //! velocity, feed, travel) become a cap x ≤ x_cap,i per point; the others (acceleration,
 //! piezo, any order ≤ 1 constraint without `ud_max`) give the ü interval [lo(x), hi(x)].
+//! When each of those has a second-order form (`Constraint::phase_rows`: no piezo), their
+//! rows are tabulated once per point and the interval, the MVC and the backward pass's
+//! controllable bound are closed forms (`rows`); otherwise the root finder searches them
+//! (measured on the Lissajous, 40,000 intervals: the reference 2.2× faster, its time equal to
+//! 3·10⁻⁸; the grid's path samples are now most of its cost).
 //!
 //! The searches assume the admissible x at a point form an interval [0, x_max]: true for
 //! constraints linear in (x, ü) (the set is the projection of a convex polygon containing
@@ -11,6 +16,7 @@
 //! `reference`.
 
 use super::grid::Grid;
+use super::rows::RowTable;
 use crate::constraints::{Constraint, UNBOUNDED, intersect};
 
 /// Relative precision of the searches for x_max and the controllable sets. The searches keep
@@ -34,17 +40,30 @@ pub(crate) struct Bounds<'a> {
     interval: Vec<&'a dyn Constraint>,
     /// x_cap,i = min over `capped` and the point's samples of u̇_max².
     x_cap: Vec<f64>,
+    /// The `interval` constraints' rows at every point, when each has a second-order form
+    /// (velocity, feed, acceleration; not a piezo envelope): the searches in closed form.
+    rows: Option<RowTable>,
 }
 
 impl<'a> Bounds<'a> {
     pub(crate) fn new(constraints: &'a [Box<dyn Constraint>], grid: &Grid) -> Self {
+        Self::build(constraints, grid, true)
+    }
+
+    /// Without the closed forms (every search by the root finder): what the rows replace.
+    #[cfg(test)]
+    pub(crate) fn generic(constraints: &'a [Box<dyn Constraint>], grid: &Grid) -> Self {
+        Self::build(constraints, grid, false)
+    }
+
+    fn build(constraints: &'a [Box<dyn Constraint>], grid: &Grid, closed_forms: bool) -> Self {
         let probe = &grid.samples(0)[0];
         let (capped, interval): (Vec<&dyn Constraint>, Vec<&dyn Constraint>) = constraints
             .iter()
             .map(|c| c.as_ref())
             .filter(|c| c.order() <= 2)
             .partition(|c| c.order() <= 1 && c.ud_max(probe).is_some());
-        let x_cap = (0..grid.len())
+        let mut x_cap: Vec<f64> = (0..grid.len())
             .map(|i| {
                 let mut cap = f64::INFINITY;
                 for s in grid.samples(i) {
@@ -56,11 +75,37 @@ impl<'a> Bounds<'a> {
                 cap
             })
             .collect();
-        Bounds { interval, x_cap }
+        let rows = if closed_forms {
+            row_table(&interval, grid)
+        } else {
+            None
+        };
+        if let Some(t) = &rows {
+            for (i, cap) in x_cap.iter_mut().enumerate() {
+                *cap = cap.min(t.cap(i));
+            }
+        }
+        Bounds {
+            interval,
+            x_cap,
+            rows,
+        }
+    }
+
+    /// The largest x ≤ `x_max` at point i from which some admissible ü brakes into
+    /// [0, `next`] over the interval of length h without stalling, in closed form when the
+    /// constraints have rows (`rows`), else None (the caller searches).
+    pub(crate) fn controllable(&self, i: usize, h: f64, next: f64, x_max: f64) -> Option<f64> {
+        self.rows
+            .as_ref()
+            .map(|t| t.controllable(i, h, next, x_max))
     }
 
     /// The interval of ü admissible at point i with u̇² = x ≤ x_cap,i (empty: lo > hi).
     pub(crate) fn ddu(&self, grid: &Grid, i: usize, x: f64) -> (f64, f64) {
+        if let Some(t) = &self.rows {
+            return t.ddu(i, x);
+        }
         let ud = x.max(0.0).sqrt();
         let mut out = UNBOUNDED;
         for s in grid.samples(i) {
@@ -85,6 +130,10 @@ impl<'a> Bounds<'a> {
     /// The MVC at point i: the largest x ≤ x_cap,i with margin ≥ 0.
     pub(crate) fn mvc(&self, grid: &Grid, i: usize, guess: f64) -> f64 {
         let cap = self.x_cap[i];
+        if let Some(t) = &self.rows {
+            let x = cap.min(t.mvc(i));
+            return if x.is_finite() { x } else { X_UNBOUNDED };
+        }
         let f = |x: f64| self.margin(grid, i, x);
         if cap.is_finite() {
             if f(cap) >= 0.0 {
@@ -95,6 +144,26 @@ impl<'a> Bounds<'a> {
             largest_unbounded(f, guess)
         }
     }
+}
+
+/// The rows of `interval` at every grid point, when each of them has a second-order form.
+fn row_table(interval: &[&dyn Constraint], grid: &Grid) -> Option<RowTable> {
+    let mut scratch = Vec::new();
+    let probe = &grid.samples(0)[0];
+    if !interval.iter().all(|c| c.phase_rows(probe, &mut scratch)) {
+        return None;
+    }
+    let mut table = RowTable::with_capacity(grid.len());
+    for i in 0..grid.len() {
+        scratch.clear();
+        for s in grid.samples(i) {
+            for c in interval {
+                c.phase_rows(s, &mut scratch);
+            }
+        }
+        table.push_point(&scratch);
+    }
+    Some(table)
 }
 
 /// The largest x in [lo, hi] with f(x) ≥ 0, assuming {f ≥ 0} ∩ [lo, hi] = [lo, x*] (f may be
@@ -214,7 +283,36 @@ fn largest_unbounded(f: impl Fn(f64) -> f64, guess: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::test_support::VaFixture;
     use approx::assert_relative_eq;
+
+    /// On a line, an S-curve and a joint under per-axis velocity, acceleration and a feed cap,
+    /// the rows' closed forms give the root finder's ü intervals, MVC and reference time.
+    #[test]
+    fn closed_forms_match_the_searches() {
+        let fx = VaFixture::new();
+        let section = fx.tp.sections()[0];
+        let grid = Grid::new(&fx.tp, section, (section.1 - section.0) / 700.0);
+        let rows = Bounds::new(fx.constraints(), &grid);
+        let searched = Bounds::generic(fx.constraints(), &grid);
+        assert!(rows.rows.is_some() && searched.rows.is_none());
+        for i in 0..grid.len() {
+            let mvc = rows.mvc(&grid, i, 1.0);
+            assert_relative_eq!(mvc, searched.mvc(&grid, i, 1.0), max_relative = 1e-10);
+            for x in [0.0, 0.3 * mvc, 0.9 * mvc] {
+                let (a, b) = (rows.ddu(&grid, i, x), searched.ddu(&grid, i, x));
+                assert_relative_eq!(a.0, b.0, max_relative = 1e-12, epsilon = 1e-9);
+                assert_relative_eq!(a.1, b.1, max_relative = 1e-12, epsilon = 1e-9);
+            }
+        }
+        let time = |b: &Bounds| {
+            let r = super::super::scan::scan(&grid, b);
+            super::super::ReferenceProfile::new(grid.u.clone(), r.x, r.mvc).duration_s()
+        };
+        let (t_rows, t_searched) = (time(&rows), time(&searched));
+        assert!(t_rows.is_finite() && t_rows > 0.0);
+        assert_relative_eq!(t_rows, t_searched, max_relative = 1e-9);
+    }
 
     /// (f, lo, hi, root)
     type RootCase<'a> = (&'a dyn Fn(f64) -> f64, f64, f64, f64);

@@ -31,6 +31,7 @@
 mod bounds;
 mod grid;
 mod profile;
+mod rows;
 mod scan;
 
 pub use profile::ReferenceProfile;

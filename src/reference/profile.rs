@@ -80,7 +80,10 @@ impl ReferenceProfile {
             .map(|k| interval_time(self.u[k + 1] - self.u[k], self.x[k], self.x[k + 1]))
             .sum();
         let h = (u.clamp(self.u[i], self.u[i + 1]) - self.u[i]).max(0.0);
-        let x_u = self.x[i] + (self.x[i + 1] - self.x[i]) * h / (self.u[i + 1] - self.u[i]);
+        // The weight first: at the interval's end it is exactly 1 and x_u exactly x_{i+1}
+        // (a rest there is x = 0, whose √ would magnify any rounding).
+        let w = h / (self.u[i + 1] - self.u[i]);
+        let x_u = self.x[i] + (self.x[i + 1] - self.x[i]) * w;
         t_i + interval_time(h, self.x[i], x_u)
     }
 
@@ -99,6 +102,11 @@ impl ReferenceProfile {
         let ud_i = self.x[i].max(0.0).sqrt();
         let ud_end = self.x[i + 1].max(0.0).sqrt();
         let tau = (t - times[i]).clamp(0.0, times[i + 1] - times[i]);
+        if tau >= times[i + 1] - times[i] {
+            // The interval's end exactly (the rest at the section's end is u̇ = 0, not the
+            // rounding of u̇ᵢ + ü·τ).
+            return (self.u[i + 1], UMotion([ud_end, ddu, 0.0, 0.0, 0.0]));
+        }
         let ud = (ud_i + ddu * tau).clamp(ud_i.min(ud_end), ud_i.max(ud_end));
         let u = (self.u[i] + ud_i * tau + 0.5 * ddu * tau * tau).clamp(self.u[i], self.u[i + 1]);
         (u, UMotion([ud, ddu, 0.0, 0.0, 0.0]))

@@ -57,6 +57,10 @@ fn backward(grid: &Grid, bounds: &Bounds, mvc: &[f64]) -> Vec<f64> {
         let h = grid.u[i + 1] - grid.u[i];
         let target = c[i + 1];
         let cap = if i == n - 2 { end_cap } else { f64::INFINITY };
+        if let Some(x) = bounds.controllable(i, h, target, mvc[i].min(cap)) {
+            c[i] = x;
+            continue;
+        }
         // ≥ 0 iff x is controllable: some admissible ü brakes into [0, c_{i+1}] without
         // stalling. Concave for constraints linear in (x, ü).
         let f = |x: f64| {
