@@ -8,7 +8,8 @@
 //! timings are compared. TOPP-RA (Python `toppra`, seidel solver, both discretisations of the
 //! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
-//! `NANOFEED_BENCH_LARGE=1` adds 100k knots.
+//! `NANOFEED_BENCH_LARGE=1` adds 100k knots; 10k knots also run at tolerance 10⁻⁶ (matched to
+//! TOPP-RA's 10⁵ grid).
 //!
 //! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
 //! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü
@@ -194,12 +195,33 @@ fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<ToppraRow>> {
     (!rows.is_empty()).then_some(rows)
 }
 
-fn knot_counts() -> Vec<usize> {
-    let mut k = vec![1_000, 10_000];
+/// The heuristic's settings: (knots, search tolerance). 10k knots at tolerance 10⁻⁶ is the
+/// plan matched to TOPP-RA's 10⁵ grid (its error within the limits ~2·10⁻⁵).
+fn configs() -> Vec<(usize, f64)> {
+    let default = PlannerOptions::default().tolerance;
+    let mut k = vec![(1_000, default), (10_000, default), (10_000, 1e-6)];
     if std::env::var_os("NANOFEED_BENCH_LARGE").is_some() {
-        k.push(100_000);
+        k.push((100_000, default));
     }
     k
+}
+
+/// The planner options of one setting.
+fn options((knots, tolerance): (usize, f64)) -> PlannerOptions {
+    PlannerOptions {
+        knots: Some(knots),
+        tolerance,
+        ..PlannerOptions::default()
+    }
+}
+
+/// The criterion id of one setting: `heuristic/1000`, `heuristic_tol1e-6/10000`.
+fn config_id((knots, tolerance): (usize, f64)) -> BenchmarkId {
+    if tolerance == PlannerOptions::default().tolerance {
+        BenchmarkId::new("heuristic", knots)
+    } else {
+        BenchmarkId::new(format!("heuristic_tol{tolerance:e}"), knots)
+    }
 }
 
 /// One untimed pass: each method's time relative to the converged optimum, and its CPU time.
@@ -217,17 +239,14 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
             t0.elapsed().as_secs_f64()
         );
     }
-    for knots in knot_counts() {
-        let options = PlannerOptions {
-            knots: Some(knots),
-            ..PlannerOptions::default()
-        };
+    for config in configs() {
+        let (knots, tolerance) = config;
         let t0 = Instant::now();
-        let p = plan(tp, stage, &options).expect("plan");
+        let p = plan(tp, stage, &options(config)).expect("plan");
         let elapsed = t0.elapsed().as_secs_f64();
         let (rel, phases) = (p.duration_s / converged - 1.0, p.phases);
         println!(
-            "nanofeed heuristic knots {knots:>6}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
+            "nanofeed heuristic knots {knots:>6} tolerance {tolerance:.0e}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
             rel,
             phases.reference_s,
             phases.search_s,
@@ -303,12 +322,9 @@ fn bench(c: &mut Criterion) {
     print_accuracy(&tp, &stage);
     let mut group = c.benchmark_group("lissajous_va");
     group.sample_size(10);
-    for knots in knot_counts() {
-        let options = PlannerOptions {
-            knots: Some(knots),
-            ..PlannerOptions::default()
-        };
-        group.bench_with_input(BenchmarkId::new("heuristic", knots), &knots, |b, _| {
+    for config in configs() {
+        let options = options(config);
+        group.bench_with_input(config_id(config), &config, |b, _| {
             b.iter(|| black_box(plan(&tp, &stage, &options).expect("plan").duration_s))
         });
     }
