@@ -14,7 +14,7 @@
 //! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
 //! [`feasibility`], [`state`], [`search`] (scan and window moves), [`exact_raise`] (a knot's
 //! largest value in closed form under velocity/acceleration limits), [`sweep`] (their order,
-//! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement),
+//! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement), [`transfer`] (a profile onto other knots),
 //! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
 //! [`run`] (the whole program: sections in parallel, holds, reference).
 

@@ -164,27 +164,41 @@ fn from_reference(kv: &KnotVector, reference: &[(f64, f64)], m: f64) -> Vec<f64>
     c
 }
 
-/// The coarser profile (`pkv`, `pc`) on knots `kv` that do not nest with its own: the lesser
-/// of its interpolant at `kv`'s Greville abscissae ([`super::transfer`], close where g is
-/// smooth) and its values there (cᵢ = g(ξᵢ), which lie under a concave g and leave the scans
-/// room to shape it), never negative. The values alone overshoot every convex dip by
-/// O(h²·g''): at 10k knots a quarter of the spans started over the limits and their repairs
-/// cost the level's accuracy; the interpolant alone starts every knot at its limit, where the
-/// scans stall (measured on the Lissajous at 10k knots: 2.13 → 1.67·10⁻⁴ from the optimum, the
-/// interpolant alone 1.60; over every `programs/` file × 4 stages as many plans faster as
-/// slower, mean −1.6·10⁻⁴, the interpolant alone 47 of 64 slower). Falls back to the values
-/// if the interpolation fails.
+/// The coarser profile (`pkv`, `pc`) on the knots `kv`: exact where they nest (knot
+/// insertion), else its values at `kv`'s Greville abscissae (cᵢ = g(ξᵢ): under a concave g,
+/// which leaves the scans room to shape it, but over every convex dip by O(h²·g'')).
 fn carried_onto(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Vec<f64> {
-    let g = |u: f64| pkv.eval(pc, u, 1)[0];
-    let values = (0..kv.controls()).map(|i| g(kv.greville(i)));
-    match super::transfer::interpolate(kv, g) {
-        Some(c) => c
-            .into_iter()
-            .zip(values)
-            .map(|(x, v)| x.min(v).max(0.0))
-            .collect(),
-        None => values.collect(),
+    pkv.refine(pc, kv).unwrap_or_else(|| {
+        (0..kv.controls())
+            .map(|i| pkv.eval(pc, kv.greville(i), 1)[0])
+            .collect()
+    })
+}
+
+/// A closer start than [`carried_onto`]'s values where the knots do not nest: the lesser of the
+/// coarser profile's interpolant at the Greville abscissae ([`super::transfer`]) and its values
+/// there, never negative, ends pinned; None where the knots nest or the interpolation fails.
+/// Used where the values' overshoot cannot be repaired locally (measured on the Lissajous at
+/// 10k knots and tolerance 10⁻⁶: the values' start of the two finest levels was slowed
+/// uniformly and the plan ended 3.0·10⁻⁵ from the optimum, with this start 1.4·10⁻⁵). Not the
+/// first choice: starting every knot at its limit lets the scans stall earlier (as the first
+/// choice on every `programs/` file × 4 stages: 32 plans faster, 31 slower; the Lissajous at
+/// 1k knots +3.1 → +3.9·10⁻⁴).
+fn interpolated_start(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Option<Vec<f64>> {
+    if pkv.refine(pc, kv).is_some() {
+        return None;
     }
+    let g = |u: f64| pkv.eval(pc, u, 1)[0];
+    let interpolant = super::transfer::interpolate(kv, g)?;
+    let mut c: Vec<f64> = interpolant
+        .into_iter()
+        .enumerate()
+        .map(|(i, x)| x.min(g(kv.greville(i))).max(0.0))
+        .collect();
+    let n = c.len();
+    c[0] = 0.0;
+    c[n - 1] = 0.0;
+    Some(c)
 }
 
 /// Spans of the coarse-to-fine levels, coarsest first: halving from `finest` while at least
@@ -264,9 +278,7 @@ pub(crate) fn plan_section(
         );
         let n = kv.controls();
         let mut c = match (&prev, warm) {
-            (Some((pkv, pc)), _) => pkv
-                .refine(pc, &kv)
-                .unwrap_or_else(|| carried_onto(pkv, pc, &kv)),
+            (Some((pkv, pc)), _) => carried_onto(pkv, pc, &kv),
             (None, Some(r)) => from_reference(&kv, r, chk.m),
             _ => vec![0.0; n],
         };
@@ -276,18 +288,10 @@ pub(crate) fn plan_section(
         if level == 0 {
             rest_check(&st)?;
         }
-        if repair_local(&mut st, WARM_REPAIR_ROUNDS).is_none() {
-            // Last resort for a warm start: a uniform slow-down by the worst excess (exact for
-            // time scaling); the scans then raise the profile again.
-            let worst = super::repair::span_excess(&st)
-                .into_iter()
-                .fold(1.0, f64::max);
-            let f = (1.0 - st.chk.margin) / worst;
+        if let Some(f) = repair_start(&mut st, prev.as_ref(), (toolpath, &geometry)) {
             repairs.push(format!(
                 "warm start of level {level} ({spans} spans) not repairable locally; slowed by {f:.5}"
             ));
-            let factor = vec![f; st.controls()];
-            super::repair::lower(&mut st, &factor);
         }
         let finest = level + 1 == levels.len();
         g_scale = cold_step_scale(&st, cfg);
@@ -306,6 +310,33 @@ pub(crate) fn plan_section(
         (scans, repairs, trials),
         Vec::new(),
     )
+}
+
+/// Makes a level's start feasible on its search samples: repaired locally; else, where the
+/// knots do not nest, started again from [`interpolated_start`] and repaired locally; else
+/// (last resort) slowed uniformly by the worst excess (exact for time scaling; the scans then
+/// raise the profile again), whose factor is returned.
+fn repair_start(
+    st: &mut State,
+    coarser: Option<&(KnotVector, Vec<f64>)>,
+    (toolpath, geometry): (&Toolpath, &std::sync::Arc<[super::samples::GeometryPoint]>),
+) -> Option<f64> {
+    if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
+        return None;
+    }
+    if let Some(c) = coarser.and_then(|(pkv, pc)| interpolated_start(pkv, pc, &st.kv)) {
+        *st = State::with_geometry(toolpath, st.kv.clone(), c, st.chk, (&[], geometry.clone()));
+        if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
+            return None;
+        }
+    }
+    let worst = super::repair::span_excess(st)
+        .into_iter()
+        .fold(1.0, f64::max);
+    let f = (1.0 - st.chk.margin) / worst;
+    let factor = vec![f; st.controls()];
+    super::repair::lower(st, &factor);
+    Some(f)
 }
 
 /// The state of a section started from a similar section's profile (stretched onto [a, b],

@@ -3,9 +3,10 @@
 //! A finer level's knots are placed by the coarser level's time and do not nest, so the coarser
 //! spline g is re-approximated on the new knot vector. Taking cᵢ = g(ξᵢ) (ξᵢ the Greville
 //! abscissae) reproduces only straight lines: its error is O(h²·g''), up to 2·10⁻³ of g on a
-//! Lissajous at 10k knots, and every such overshoot is a violation the level has to repair
-//! before it can scan. Interpolating instead, Σⱼ cⱼ Nⱼ(ξᵢ) = g(ξᵢ) for every i, reproduces
-//! quintics: the error is O(h⁶·g⁽⁶⁾) where g is smooth.
+//! Lissajous at 10k knots, and every overshoot is a violation the level has to repair before it
+//! can scan — where that repair fails, the level starts again from the interpolant (see
+//! `section`). Interpolating, Σⱼ cⱼ Nⱼ(ξᵢ) = g(ξᵢ) for every i, reproduces quintics: the
+//! error is O(h⁶·g⁽⁶⁾) where g is smooth.
 //!
 //! The collocation matrix Aᵢⱼ = Nⱼ(ξᵢ) is banded (row i has its non-zeros in the six columns of
 //! the span holding ξᵢ, within i − 5 … i + 5) and totally positive (Schoenberg–Whitney holds at
