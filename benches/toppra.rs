@@ -8,8 +8,8 @@
 //! timings are compared. TOPP-RA (Python `toppra`, seidel solver, both discretisations of the
 //! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
-//! `NANOFEED_BENCH_LARGE=1` adds 100k knots; 10k knots also run at tolerance 10⁻⁶ (matched to
-//! TOPP-RA's 10⁵ grid).
+//! 1k and 10k knots run at the default tolerance, 10k knots also at 10⁻⁶ (matched to TOPP-RA's
+//! 10⁵ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots.
 //!
 //! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
 //! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü

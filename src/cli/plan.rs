@@ -123,7 +123,8 @@ pub(crate) struct Args {
     /// Retraction factor ρ of the knot search (x ← x₀ + ρ(x_max − x₀)).
     #[arg(long)]
     pub retract: Option<f64>,
-    /// Relative time improvement that ends the scans.
+    /// Relative time improvement that ends the scans (on velocity/acceleration stages also
+    /// caps the search's margin under the limits at 5× this, at least 5e-6).
     #[arg(long)]
     pub tolerance: Option<f64>,
     #[arg(long)]

@@ -38,7 +38,8 @@ pub struct PlannerOptions {
     pub knots: Option<usize>,
     /// Retraction ρ ∈ (0, 1]: x ← x₀ + ρ(x_max − x₀).
     pub retract: f64,
-    /// Relative time improvement below which a level stops scanning.
+    /// Relative time improvement below which a level stops scanning; on velocity/acceleration
+    /// stages the search's margin under the limits is also at most 5× this (at least 5·10⁻⁶).
     pub tolerance: f64,
     /// Scans per level at most.
     pub max_scans: usize,

@@ -80,8 +80,8 @@ impl ReferenceProfile {
             .map(|k| interval_time(self.u[k + 1] - self.u[k], self.x[k], self.x[k + 1]))
             .sum();
         let h = (u.clamp(self.u[i], self.u[i + 1]) - self.u[i]).max(0.0);
-        // The weight first: at the interval's end it is exactly 1 and x_u exactly x_{i+1}
-        // (a rest there is x = 0, whose √ would magnify any rounding).
+        // The weight first: at the interval's end it is exactly 1, so a rest there gives
+        // x_u = x_i + (0 − x_i) = 0 exactly (the √ of a rounding residue would not be small).
         let w = h / (self.u[i + 1] - self.u[i]);
         let x_u = self.x[i] + (self.x[i + 1] - self.x[i]) * w;
         t_i + interval_time(h, self.x[i], x_u)

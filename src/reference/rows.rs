@@ -2,12 +2,12 @@
 //! second-order rows (`Constraint::phase_rows`: velocity, feed, acceleration).
 //!
 //! A row |α·x + β·ü| ≤ 1 with β ≠ 0 (x = u̇²) admits ü ∈ [−b − a·x, b − a·x] with a = α/β,
-//! b = 1/|β|; a row with β = 0 is the cap x ≤ 1/|α|. At a point with rows r:
+//! b = 1/|β|; a row with β = 0 (or a β so small that a or b overflows) is the cap x ≤ 1/|α|. At a point with rows r:
 //!
 //! - ü interval: lo(x) = maxᵣ(−bᵣ − aᵣ·x), hi(x) = minᵣ(bᵣ − aᵣ·x);
 //! - MVC: lo ≤ hi ⇔ for every pair (r, s): (aₛ − aᵣ)·x ≤ bᵣ + bₛ, so
 //!   x_max = min over aₛ > aᵣ of (bᵣ + bₛ)/(aₛ − aᵣ);
-//! - controllable (backward pass, interval length h, next set c₊): x − 2h·lo(x) ≤ c₊ ⇔
+//! - controllable (backward pass, interval length h, next set c₊): x + 2h·lo(x) ≤ c₊ ⇔
 //!   x·(1 − 2h·aᵣ) ≤ c₊ + 2h·bᵣ for every r, and x + 2h·hi(x) ≥ 0 ⇔ x·(2h·aₛ − 1) ≤ 2h·bₛ for
 //!   every s: each row with a positive coefficient caps x.
 //!
@@ -44,12 +44,13 @@ impl RowTable {
     pub(crate) fn push_point(&mut self, phase_rows: &[PhaseRow]) {
         let mut cap = f64::INFINITY;
         for &[alpha, beta] in phase_rows {
-            if beta == 0.0 {
-                if alpha != 0.0 {
-                    cap = cap.min(1.0 / alpha.abs());
-                }
-            } else {
-                self.rows.push([alpha / beta, 1.0 / beta.abs()]);
+            let (a, b) = (alpha / beta, 1.0 / beta.abs());
+            if a.is_finite() && b.is_finite() {
+                self.rows.push([a, b]);
+            } else if alpha != 0.0 {
+                // β = 0, or so small that the row overflows: the cap |α|·x ≤ 1 alone (stricter
+                // than the row, which a vast ü could meet).
+                cap = cap.min(1.0 / alpha.abs());
             }
         }
         self.first.push(self.rows.len());
@@ -151,6 +152,18 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A β that overflows a = α/β is the cap of its α alone, never a row that limits nothing.
+    #[test]
+    fn an_overflowing_row_becomes_a_cap() {
+        let mut t = RowTable::with_capacity(1);
+        t.push_point(&[[2.0, 1e-320], [4.0, 0.0]]);
+        assert_eq!(t.cap(0), 0.25);
+        assert_eq!(t.ddu(0, 0.1), (f64::NEG_INFINITY, f64::INFINITY));
+        let mut t = RowTable::with_capacity(1);
+        t.push_point(&[[8.0, 1e-320]]);
+        assert_eq!(t.cap(0), 0.125);
     }
 
     /// Without rows nothing bounds ü or x.
