@@ -175,25 +175,24 @@ fn carried_onto(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Vec<f64> {
     })
 }
 
-/// A closer start than [`carried_onto`]'s values where the knots do not nest: the lesser of the
-/// coarser profile's interpolant at the Greville abscissae ([`super::transfer`]) and its values
-/// there, never negative, ends pinned; None where the knots nest or the interpolation fails.
-/// Used where the values' overshoot cannot be repaired locally (measured on the Lissajous at
-/// 10k knots and tolerance 10⁻⁶: the values' start of the two finest levels was slowed
-/// uniformly and the plan ended 3.0·10⁻⁵ from the optimum, with this start 1.4·10⁻⁵). Not the
-/// first choice: starting every knot at its limit lets the scans stall earlier (as the first
-/// choice on every `programs/` file × 4 stages: 32 plans faster, 31 slower; the Lissajous at
-/// 1k knots +3.1 → +3.9·10⁻⁴).
-fn interpolated_start(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Option<Vec<f64>> {
-    if pkv.refine(pc, kv).is_some() {
-        return None;
-    }
-    let g = |u: f64| pkv.eval(pc, u, 1)[0];
-    let interpolant = super::transfer::interpolate(kv, g)?;
+/// A closer start than [`carried_onto`]'s `values`: the lesser of them and the coarser
+/// profile's interpolant at the Greville abscissae of `kv` ([`super::transfer`]), never
+/// negative, ends pinned; None if the interpolation fails. Used where the values' overshoot
+/// cannot be repaired locally (measured on the Lissajous at 10k knots and tolerance 10⁻⁶: the
+/// values' start of the two finest levels was slowed uniformly and the plan ended 3.0·10⁻⁵
+/// from the optimum, with this start 1.4·10⁻⁵). Not the first choice: starting every knot at
+/// its limit lets the scans stall earlier (as the first choice on every `programs/` file × 4
+/// stages: 32 plans faster, 31 slower; the Lissajous at 1k knots +3.1 → +3.9·10⁻⁴).
+fn interpolated_start(
+    (pkv, pc): (&KnotVector, &[f64]),
+    kv: &KnotVector,
+    values: &[f64],
+) -> Option<Vec<f64>> {
+    let interpolant = super::transfer::interpolate(kv, |u| pkv.eval(pc, u, 1)[0])?;
     let mut c: Vec<f64> = interpolant
         .into_iter()
-        .enumerate()
-        .map(|(i, x)| x.min(g(kv.greville(i))).max(0.0))
+        .zip(values)
+        .map(|(x, &v)| x.min(v).max(0.0))
         .collect();
     let n = c.len();
     c[0] = 0.0;
@@ -312,8 +311,8 @@ pub(crate) fn plan_section(
     )
 }
 
-/// Makes a level's start feasible on its search samples: repaired locally; else, where the
-/// knots do not nest, started again from [`interpolated_start`] and repaired locally; else
+/// Makes a level's start feasible on its search samples: repaired locally; else started
+/// again from [`interpolated_start`] (a coarser level's profile) and repaired locally; else
 /// (last resort) slowed uniformly by the worst excess (exact for time scaling; the scans then
 /// raise the profile again), whose factor is returned.
 fn repair_start(
@@ -324,7 +323,8 @@ fn repair_start(
     if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
         return None;
     }
-    if let Some(c) = coarser.and_then(|(pkv, pc)| interpolated_start(pkv, pc, &st.kv)) {
+    // A failed local repair leaves the start as it was: `st.c` holds the values.
+    if let Some(c) = coarser.and_then(|(pkv, pc)| interpolated_start((pkv, pc), &st.kv, &st.c)) {
         *st = State::with_geometry(toolpath, st.kv.clone(), c, st.chk, (&[], geometry.clone()));
         if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
             return None;
