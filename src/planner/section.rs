@@ -312,7 +312,7 @@ pub(crate) fn plan_section(
 }
 
 /// Makes a level's start feasible on its search samples: repaired locally; else started
-/// again from [`interpolated_start`] (a coarser level's profile) and repaired locally; else
+/// again from [`interpolated_start`] (a coarser level's profile) if that repairs locally; else
 /// (last resort) slowed uniformly by the worst excess (exact for time scaling; the scans then
 /// raise the profile again), whose factor is returned.
 fn repair_start(
@@ -323,10 +323,15 @@ fn repair_start(
     if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
         return None;
     }
-    // A failed local repair leaves the start as it was: `st.c` holds the values.
+    // A failed local repair leaves the start as it was: `st.c` holds the values. The
+    // interpolated start replaces them only if it repairs locally; else the values are slowed
+    // (the interpolant's excess can be far larger: on jscut_jsdc, built-in stage, slowing it
+    // instead gave factors 0.88 for 0.98 and the plan 2.377 → 2.594 × the optimum).
     if let Some(c) = coarser.and_then(|(pkv, pc)| interpolated_start((pkv, pc), &st.kv, &st.c)) {
-        *st = State::with_geometry(toolpath, st.kv.clone(), c, st.chk, (&[], geometry.clone()));
-        if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
+        let mut tried =
+            State::with_geometry(toolpath, st.kv.clone(), c, st.chk, (&[], geometry.clone()));
+        if repair_local(&mut tried, WARM_REPAIR_ROUNDS).is_some() {
+            *st = tried;
             return None;
         }
     }
