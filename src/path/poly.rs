@@ -60,18 +60,17 @@ impl Poly {
 
     /// The first `count` (≤ 6) of [`Poly::derivatives_t`], the rest zero.
     pub fn jet_t(&self, t: f64, count: usize) -> [V3; 6] {
-        const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
-        let n = self.degree;
-        let mut b = self.a;
-        let mut out = [V3::zeros(); 6];
-        for (k, o) in out.iter_mut().enumerate().take((n + 1).min(count)) {
-            for j in (k..n).rev() {
-                let next = b[j + 1];
-                b[j] += next * t;
-            }
-            *o = b[k] * FACTORIAL[k];
+        // The working copy sized to the degree: copying all MAX_DEGREE + 1 coefficients cost
+        // more than the arithmetic for the cubics most paths are made of.
+        match self.degree {
+            0 => jet_of::<1>(&self.a, t, count),
+            1 => jet_of::<2>(&self.a, t, count),
+            2 => jet_of::<3>(&self.a, t, count),
+            3 => jet_of::<4>(&self.a, t, count),
+            4 => jet_of::<5>(&self.a, t, count),
+            5 => jet_of::<6>(&self.a, t, count),
+            _ => jet_of::<{ MAX_DEGREE + 1 }>(&self.a, t, count),
         }
-        out
     }
 
     /// The same curve on [t0, t1] reparametrised to [0, 1]: a'ₖ = (t1 − t0)ᵏ·Σ_{j≥k} C(j, k)·a_j·t0^(j−k).
@@ -146,6 +145,22 @@ pub fn hermite9(start: &[V3; 5], end: &[V3; 5]) -> Poly {
 
 fn binomial(n: usize, k: usize) -> f64 {
     falling(n, k) / falling(k, k)
+}
+
+/// [`Poly::jet_t`] of the polynomial a₀ … a_{N−1} (N = degree + 1; coefficients beyond are zero).
+fn jet_of<const N: usize>(a: &[V3; MAX_DEGREE + 1], t: f64, count: usize) -> [V3; 6] {
+    const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+    let n = N - 1;
+    let mut b: [V3; N] = std::array::from_fn(|j| a[j]);
+    let mut out = [V3::zeros(); 6];
+    for (k, o) in out.iter_mut().enumerate().take(N.min(count)) {
+        for j in (k..n).rev() {
+            let next = b[j + 1];
+            b[j] += next * t;
+        }
+        *o = b[k] * FACTORIAL[k];
+    }
+    out
 }
 
 #[cfg(test)]

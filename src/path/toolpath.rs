@@ -195,6 +195,28 @@ impl Toolpath {
         }
     }
 
+    /// [`Toolpath::sample_in`] with only the first `count` derivatives P, P', … computed (the
+    /// rest zero): for a caller that knows which orders it reads.
+    pub fn sample_jet_in(&self, index: usize, u: f64, count: usize) -> PathSample {
+        let seg = &self.segments[index];
+        let s = (u - seg.u_start).clamp(0.0, seg.curve.len);
+        PathSample {
+            u,
+            d: seg.curve.jet(s, count),
+            feed_cap: seg.meta.feed_cap,
+        }
+    }
+
+    /// The segment [`Toolpath::locate`] gives for u, searched forward from segment `from`
+    /// (≤ that segment): O(1) for a march along the path.
+    pub fn locate_from(&self, from: usize, u: f64) -> usize {
+        let mut i = from.min(self.segments.len().saturating_sub(1));
+        while i + 1 < self.segments.len() && self.segments[i + 1].u_start <= u {
+            i += 1;
+        }
+        i
+    }
+
     /// P(u), clamped to the ends (the origin for an empty path).
     pub fn position(&self, u: f64) -> Vector3<f64> {
         if self.segments.is_empty() {
@@ -264,6 +286,43 @@ impl ToolSwitches {
 #[cfg(test)]
 mod tests {
     use super::ToolSwitches;
+    use crate::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
+    use crate::units::LengthUnit;
+    use nalgebra::Vector3;
+
+    /// Eight lines of lengths 1 … 8 µm, alternating in direction.
+    fn zigzag() -> Toolpath {
+        let meta = SegmentMeta {
+            line: 1,
+            kind: MotionKind::Linear,
+            feed_cap: 100.0,
+            blend: BlendMode::ExactPath,
+        };
+        let mut b = ToolpathBuilder::new(LengthUnit::Um, Vector3::zeros());
+        let mut p = Vector3::zeros();
+        for k in 1..=8 {
+            let q = p + Vector3::new(k as f64, if k % 2 == 0 { 1.0 } else { -1.0 }, 0.0);
+            b.push_line(p, q, meta);
+            p = q;
+        }
+        b.finish(1)
+    }
+
+    /// The forward segment search of a march gives `locate`'s segment, joints and ends
+    /// included (and past the end).
+    #[test]
+    fn forward_locate_matches_locate() {
+        let tp = zigzag();
+        let len = tp.length();
+        let mut us: Vec<f64> = (0..=500).map(|k| len * 1.01 * k as f64 / 500.0).collect();
+        us.extend(tp.segments.iter().map(|s| s.u_start));
+        us.sort_by(f64::total_cmp);
+        let mut i = 0;
+        for u in us {
+            i = tp.locate_from(i, u);
+            assert_eq!(i, tp.locate(u), "u = {u}");
+        }
+    }
 
     #[test]
     fn tool_switches_take_effect_at_their_rest_point() {

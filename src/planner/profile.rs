@@ -51,7 +51,22 @@ impl SplineProfile {
 
     /// [g, g', …, g⁽⁴⁾] at u (inside the range) from the span's Taylor coefficients.
     pub(crate) fn g_ders(&self, u: f64, nd: usize) -> [f64; ORDER] {
-        let s = self.kv.span_of(u);
+        self.g_ders_in(self.kv.span_of(u), u, nd)
+    }
+
+    /// The span [`SplineProfile::g_ders`] evaluates u in, searched forward from span `from`
+    /// (≤ that span): O(1) for a march along the section.
+    pub(crate) fn span_from(&self, from: usize, u: f64) -> usize {
+        let br = self.kv.breaks();
+        let mut s = from.min(self.kv.spans() - 1);
+        while s + 1 < self.kv.spans() && br[s + 1] <= u {
+            s += 1;
+        }
+        s
+    }
+
+    /// [`SplineProfile::g_ders`] on span `s` (the one holding u).
+    pub(crate) fn g_ders_in(&self, s: usize, u: f64, nd: usize) -> [f64; ORDER] {
         let (u0, u1) = self.kv.span_range(s);
         let a = &self.taylor[s];
         let x = if self.at_right[s] { u - u1 } else { u - u0 };
@@ -145,6 +160,21 @@ impl ProfileSource for SplineSource {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// The forward span search of a march gives `span_of`'s span, breaks and both ends included.
+    #[test]
+    fn forward_span_search_matches_span_of() {
+        let kv = KnotVector::clamped(2.0, 5.0, &[2.1, 2.9, 3.5, 4.7, 4.95]);
+        let profile = SplineProfile::new(kv.clone(), vec![1.0; kv.controls()], 2.0);
+        let mut us: Vec<f64> = (0..=300).map(|k| 2.0 + 3.0 * k as f64 / 300.0).collect();
+        us.extend(kv.breaks());
+        us.sort_by(f64::total_cmp);
+        let mut s = 0;
+        for u in us {
+            s = profile.span_from(s, u);
+            assert_eq!(s, kv.span_of(u), "u = {u}");
+        }
+    }
 
     /// The Taylor form agrees with the B-spline's own evaluation on every span, and stays
     /// exact (relative) next to both rests, where g → 0.

@@ -19,7 +19,7 @@ use super::level;
 use super::neighbour;
 use super::repair::repair_local;
 use super::state::{State, violates};
-use super::verify::{Violation, verify_and_repair, violations};
+use super::verify::{Violation, dirty_spans, verify_and_repair, violations_where};
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 
@@ -390,9 +390,9 @@ fn relearned<'a>(
     st: &State<'a>,
     cfg: &SectionConfig,
     g_scale: f64,
-    learned: &mut Vec<f64>,
+    (learned, dirty): (&mut Vec<f64>, Option<&[bool]>),
 ) -> Relearn<'a> {
-    let found = violations(toolpath, st, cfg.period_s, usize::MAX);
+    let found = violations_where(toolpath, st, cfg.period_s, usize::MAX, dirty);
     if found.is_empty() {
         return Relearn::Clean;
     }
@@ -431,7 +431,8 @@ fn relearned<'a>(
         &mut scan_no,
         (fine, Some(&region)),
     );
-    Relearn::Improved(Box::new(better), run)
+    let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
+    Relearn::Improved(Box::new(better), run, bad_spans)
 }
 
 /// What one round of [`relearned`] did.
@@ -440,8 +441,8 @@ enum Relearn<'a> {
     Clean,
     /// Violations that re-searching cannot help (no new sample, or no local repair).
     Stuck,
-    /// Re-searched with the new samples.
-    Improved(Box<State<'a>>, level::LevelScans),
+    /// Re-searched with the new samples; the spans where the check found violations.
+    Improved(Box<State<'a>>, level::LevelScans, Vec<usize>),
 }
 
 /// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
@@ -491,16 +492,29 @@ fn finish(
 ) -> Result<SectionOutcome, SectionError> {
     let mut st = st;
     let mut clean = false;
+    // The controls of the last check and the spans of its violations: a round re-checks only
+    // where those differ (exact, [`violations_where`]).
+    let mut last_check: Option<(Vec<f64>, Vec<usize>)> = None;
     for _ in 0..RELEARN_ROUNDS {
-        match relearned(toolpath, &st, cfg, g_scale, &mut learned) {
+        let dirty = last_check
+            .as_ref()
+            .map(|(checked, bad)| dirty_spans(&st.kv, checked, &st.c, bad));
+        match relearned(
+            toolpath,
+            &st,
+            cfg,
+            g_scale,
+            (&mut learned, dirty.as_deref()),
+        ) {
             Relearn::Clean => {
                 clean = true;
                 break;
             }
             Relearn::Stuck => break,
-            Relearn::Improved(better, run) => {
+            Relearn::Improved(better, run, bad) => {
                 trials += run.trials;
                 scans.extend(run.scans);
+                last_check = Some((std::mem::take(&mut st.c), bad));
                 st = *better;
             }
         }

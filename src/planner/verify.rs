@@ -8,10 +8,12 @@
 //! the time is stretched uniformly; the joint terms, which mix orders, use the square root,
 //! their most conservative scaling). A profile that still fails is an error, never emitted.
 
+use super::bspline::KnotVector;
 use super::feasibility::order_excess;
 use super::profile::SplineProfile;
 use super::repair::{lower, repair_tapered};
 use super::state::{State, violates};
+use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 use rayon::prelude::*;
 
@@ -27,6 +29,11 @@ const MIN_STEP_ULPS: f64 = 16.0;
 const MARCH_CHUNK_SPANS: usize = 64;
 /// …and chunks per section at most.
 const MAX_MARCH_CHUNKS: usize = 32;
+/// Spans per chunk of the dense march ([`MARCH_CHUNK_SPANS`] … one of [`MAX_MARCH_CHUNKS`]).
+pub(crate) fn march_chunk(spans: usize) -> usize {
+    spans.div_ceil(MAX_MARCH_CHUNKS).max(MARCH_CHUNK_SPANS)
+}
+
 /// Local repair rounds before the uniform slow-down.
 const LOCAL_ROUNDS: usize = 5;
 /// Uniform slow-down rounds before giving up.
@@ -50,6 +57,20 @@ pub(crate) fn violations(
     period_s: f64,
     limit: usize,
 ) -> Vec<Violation> {
+    violations_where(toolpath, st, period_s, limit, None)
+}
+
+/// [`violations`] with the dense march only over the chunks of spans that hold a `dirty` span
+/// (all when None); the search samples, the end and the joints are always checked. A chunk's
+/// march depends only on the profile over its own spans, so skipping one whose spans' controls
+/// did not change since a check that found nothing there gives what a full check would.
+pub(crate) fn violations_where(
+    toolpath: &Toolpath,
+    st: &State,
+    period_s: f64,
+    limit: usize,
+    dirty: Option<&[bool]>,
+) -> Vec<Violation> {
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let mut out = Vec::new();
@@ -58,8 +79,8 @@ pub(crate) fn violations(
     // The emitted form of the profile (per-span Taylor coefficients): cheaper per point than
     // the B-spline basis, and what the setpoints are computed from.
     let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
-    let check = |u: f64, path: &crate::kinematics::PathSample, out: &mut Vec<Violation>| {
-        let gd = profile.g_ders(u.clamp(a, b), chk.orders);
+    let check_in = |span: usize, u: f64, path: &PathSample, out: &mut Vec<Violation>| {
+        let gd = profile.g_ders_in(span, u.clamp(a, b), chk.orders);
         let m = chk.motion(&gd);
         chk.each_utilisation(path, &m, |c, x| {
             if violates(x) {
@@ -79,20 +100,29 @@ pub(crate) fn violations(
         });
         m.ud()
     };
+    let check = |u: f64, path: &PathSample, out: &mut Vec<Violation>| {
+        check_in(st.kv.span_of(u.clamp(a, b)), u, path, out)
+    };
     // The march restarts at the start of every chunk of spans, so long sections are checked
     // in parallel (the chunks do not depend on the number of threads).
     let spans = st.kv.spans();
-    let chunk = spans.div_ceil(MAX_MARCH_CHUNKS).max(MARCH_CHUNK_SPANS);
-    let starts: Vec<usize> = (0..spans).step_by(chunk).collect();
+    let chunk = march_chunk(spans);
+    let starts: Vec<usize> = (0..spans)
+        .step_by(chunk)
+        .filter(|&s0| dirty.is_none_or(|d| d[s0..(s0 + chunk).min(spans)].contains(&true)))
+        .collect();
     let marched: Vec<Vec<Violation>> = starts
         .par_iter()
         .map(|&s0| {
             let mut found = Vec::new();
             let mut u = st.kv.span_range(s0).0.max(a);
             let end = st.kv.span_range((s0 + chunk).min(spans) - 1).1.min(b);
+            let (mut seg, mut span) = (toolpath.locate(u), s0);
             while u < end {
-                let path = toolpath.sample(u);
-                let ud = check(u, &path, &mut found);
+                seg = toolpath.locate_from(seg, u);
+                span = profile.span_from(span, u.clamp(a, b));
+                let path = toolpath.sample_jet_in(seg, u, chk.path_derivatives);
+                let ud = check_in(span, u, &path, &mut found);
                 u += (ud * period_s / OVERSAMPLE).max(step_min);
             }
             found
@@ -122,6 +152,26 @@ pub(crate) fn violations(
     out.sort_by(|x, y| y.excess.total_cmp(&x.excess));
     out.truncate(limit);
     out
+}
+
+/// Spans whose dense check can differ from the last one (of controls `checked`, which found
+/// violations in spans `bad`): those a changed control acts on, and those of the violations
+/// with their neighbours (a violation at a break may be counted in either span).
+pub(crate) fn dirty_spans(
+    kv: &KnotVector,
+    checked: &[f64],
+    now: &[f64],
+    bad: &[usize],
+) -> Vec<bool> {
+    let spans = kv.spans();
+    let mut dirty = vec![false; spans];
+    for i in (0..now.len()).filter(|&i| checked[i] != now[i]) {
+        dirty[kv.spans_of_control(i)].fill(true);
+    }
+    for &s in bad {
+        dirty[s.saturating_sub(1)..=(s + 1).min(spans - 1)].fill(true);
+    }
+    dirty
 }
 
 /// Verifies and repairs in place; returns the repairs made (human-readable), or the worst
@@ -178,5 +228,64 @@ pub(crate) fn verify_and_repair(
     match violations(toolpath, st, period_s, 1).into_iter().next() {
         None => Ok(repairs),
         Some(v) => Err(v),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::{VaFixture, start};
+    use super::*;
+
+    /// Controls changed mark the spans they act on; violations mark their span and its
+    /// neighbours; nothing else is dirty.
+    #[test]
+    fn dirty_spans_are_those_changed_controls_act_on_and_violations_touch() {
+        let kv = KnotVector::uniform(0.0, 20.0, 20);
+        let before = vec![1.0; kv.controls()];
+        let cases: [(&[usize], &[usize], &[usize]); 4] = [
+            (&[], &[], &[]),
+            (&[10], &[], &[5, 6, 7, 8, 9, 10]),
+            (&[0], &[19], &[0, 18, 19]),
+            (&[], &[7], &[6, 7, 8]),
+        ];
+        for (changed, bad, want) in cases {
+            let mut now = before.clone();
+            changed.iter().for_each(|&i| now[i] = 2.0);
+            let dirty = dirty_spans(&kv, &before, &now, bad);
+            let got: Vec<usize> = (0..dirty.len()).filter(|&s| dirty[s]).collect();
+            assert_eq!(got, want, "changed {changed:?}, bad {bad:?}");
+        }
+    }
+
+    /// After a change of a few controls, the check of the dirty spans only finds what the full
+    /// check finds, while skipping the chunks between (four chunks of 64 spans here).
+    #[test]
+    fn recheck_of_dirty_spans_equals_the_full_check() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(4 * MARCH_CHUNK_SPANS);
+        assert_eq!(march_chunk(kv.spans()), MARCH_CHUNK_SPANS);
+        let period_s = 5e-5;
+        let mut c0 = start(&kv);
+        (30..33).for_each(|i| c0[i] *= 40.0);
+        let st0 = State::new(&fx.tp, kv.clone(), c0.clone(), &chk);
+        let found0 = violations(&fx.tp, &st0, period_s, usize::MAX);
+        assert!(!found0.is_empty());
+        let bad: Vec<usize> = found0.iter().map(|v| kv.span_of(v.u)).collect();
+        let mut c1 = c0.clone();
+        (30..33).for_each(|i| c1[i] /= 40.0);
+        (200..203).for_each(|i| c1[i] *= 40.0);
+        let st1 = State::new(&fx.tp, kv.clone(), c1.clone(), &chk);
+        let dirty = dirty_spans(&kv, &c0, &c1, &bad);
+        // The middle chunks hold no dirty span: their march is skipped.
+        assert!(!dirty[MARCH_CHUNK_SPANS..3 * MARCH_CHUNK_SPANS].contains(&true));
+        let full = violations(&fx.tp, &st1, period_s, usize::MAX);
+        let part = violations_where(&fx.tp, &st1, period_s, usize::MAX, Some(&dirty));
+        assert!(!full.is_empty());
+        assert!(
+            full.iter()
+                .all(|v| kv.span_of(v.u) >= 3 * MARCH_CHUNK_SPANS)
+        );
+        assert_eq!(part, full);
     }
 }

@@ -16,6 +16,9 @@ pub(crate) struct Grid {
 /// Pieces shorter than this fraction of the grid step are merged into their neighbour's end
 /// point rather than getting their own interval (they carry no geometry worth a step).
 const MIN_PIECE_FRACTION: f64 = 1e-9;
+/// Path derivatives the reference reads: P, P', P'' (it holds only the constraints of order
+/// ≤ 2; computing the higher ones cost a fifth of its time).
+const PATH_DERIVATIVES: usize = 3;
 
 impl Grid {
     /// The grid over `section` with at most `step_u` between points (at least one interval per
@@ -40,11 +43,12 @@ impl Grid {
                 continue;
             }
             if grid.u.is_empty() {
-                grid.push_point(a, toolpath.sample_in(idx, a));
+                grid.push_point(a, toolpath.sample_jet_in(idx, a, PATH_DERIVATIVES));
             } else {
                 // The joint: the previous piece ended here; add this segment's one-sided sample.
                 let joint = *grid.u.last().unwrap();
-                grid.samples.push(toolpath.sample_in(idx, joint));
+                grid.samples
+                    .push(toolpath.sample_jet_in(idx, joint, PATH_DERIVATIVES));
                 *grid.first.last_mut().unwrap() = grid.samples.len();
             }
             let n = ((b - a) / step_u).ceil().max(1.0) as usize;
@@ -54,7 +58,7 @@ impl Grid {
                 } else {
                     a + (b - a) * i as f64 / n as f64
                 };
-                grid.push_point(u, toolpath.sample_in(idx, u));
+                grid.push_point(u, toolpath.sample_jet_in(idx, u, PATH_DERIVATIVES));
             }
         }
         grid
