@@ -32,8 +32,8 @@ pub(crate) struct Checker<'a> {
     pub(crate) chain: ChainRule,
     /// Number of motion orders computed (u̇ … u⁽ⁿ⁾), = number of g derivatives needed.
     pub orders: usize,
-    /// Path derivatives P, P', … the constraints read: their highest order + 1 (the dense
-    /// check computes only those).
+    /// Path derivatives P, P', … the dense check computes: up to the highest of the
+    /// constraints' orders and the motion orders (the axis derivatives are formed up to those).
     pub(crate) path_derivatives: usize,
     pub m: f64,
     /// u̇ = g^(1/m) and g = u̇^m without `powf` (the search converts a knot's g for every
@@ -105,7 +105,7 @@ impl<'a> Checker<'a> {
             joint,
             chain: ChainRule::new(m),
             orders: orders.clamp(1, 5),
-            path_derivatives: (constraint_order + 1).min(6),
+            path_derivatives: (orders.clamp(1, 5).max(constraint_order) + 1).min(6),
             m,
             to_speed: RestPower::new(1.0 / m),
             to_g: RestPower::new(m),

@@ -28,6 +28,7 @@ pub mod knots;
 pub mod level;
 pub mod motion;
 pub mod neighbour;
+mod peak;
 pub mod profile;
 pub mod repair;
 pub mod rest_power;

@@ -174,6 +174,44 @@ pub(crate) fn dirty_spans(
     dirty
 }
 
+/// Golden-section steps of [`peak_excess`] (the bracket shrinks to 10⁻¹⁰ of itself).
+const PEAK_STEPS: usize = 48;
+
+/// The largest excess max U^(1/order) near the violation `v` found by the dense march:
+/// golden-section search ([`super::peak`]) over one march step either side of it (its
+/// neighbours in the march), never less than `v.excess`.
+pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Violation) -> f64 {
+    let (a, b) = (st.kv.a(), st.kv.b());
+    let chk = st.chk;
+    let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
+    let excess_at = |u: f64| {
+        let path = toolpath.sample(u);
+        let m = chk.motion(&profile.g_ders(u.clamp(a, b), chk.orders));
+        let mut by_order = [0.0f64; 6];
+        chk.each_utilisation(&path, &m, |c, x| {
+            let o = c.order().clamp(1, 5);
+            by_order[o] = if x.is_nan() {
+                f64::INFINITY
+            } else {
+                by_order[o].max(x)
+            };
+        });
+        order_excess(&by_order)
+    };
+    let ud = chk
+        .motion(&profile.g_ders(v.u.clamp(a, b), chk.orders))
+        .ud();
+    let step_min = (b - a) * MIN_STEP_REL;
+    let h = (ud * period_s / OVERSAMPLE).max(step_min);
+    let bracket = ((v.u - h).max(a), (v.u + h).min(b));
+    let (_, found) = super::peak::golden_max(excess_at, bracket, PEAK_STEPS);
+    if found.is_nan() {
+        f64::INFINITY
+    } else {
+        found.max(v.excess)
+    }
+}
+
 /// Verifies and repairs in place; returns the repairs made (human-readable), or the worst
 /// remaining violation. Local repair first (gentle: each violating span's knots lowered by
 /// U^(−1/k), a few rounds); if it does not converge — lowering a dip into an
@@ -212,7 +250,10 @@ pub(crate) fn verify_and_repair(
         if v.is_empty() {
             return Ok(repairs);
         }
-        let lambda = v[0].excess.max(1.0);
+        // The march's height of a peak narrower than its step varies from march to march;
+        // slowing by it converged only slowly on a sub-nm spike of a fitted path (four rounds
+        // short). The peak's own height is exact for the uniform slow-down.
+        let lambda = peak_excess(toolpath, st, period_s, &v[0]).max(1.0);
         let f = (1.0 - st.chk.margin) / lambda;
         repairs.push(format!(
             "global: section [{:.6}, {:.6}] slowed uniformly by {:.6} (worst {} {:.5}× limit)",
@@ -287,5 +328,43 @@ mod tests {
                 .all(|v| kv.span_of(v.u) >= 3 * MARCH_CHUNK_SPANS)
         );
         assert_eq!(part, full);
+    }
+
+    /// The peak search finds the largest excess within a march step of a violation: at least
+    /// the march's, and what a brute-force scan of the bracket finds (to 10⁻⁹).
+    #[test]
+    fn peak_excess_is_the_largest_near_the_violation() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(32);
+        let mut c = start(&kv);
+        (12..15).for_each(|i| c[i] *= 30.0);
+        let st = State::new(&fx.tp, kv, c, &chk);
+        let period_s = 5e-4;
+        let v = violations(&fx.tp, &st, period_s, 1).remove(0);
+        let peak = peak_excess(&fx.tp, &st, period_s, &v);
+        let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
+        let (a, b) = (st.kv.a(), st.kv.b());
+        let ud = chk.motion(&profile.g_ders(v.u, chk.orders)).ud();
+        let h = ud * period_s / OVERSAMPLE;
+        let brute = (0..=20_000)
+            .map(|k| (v.u - h + 2.0 * h * k as f64 / 20_000.0).clamp(a, b))
+            .map(|u| {
+                let m = chk.motion(&profile.g_ders(u, chk.orders));
+                let mut by_order = [0.0f64; 6];
+                chk.each_utilisation(&fx.tp.sample(u), &m, |c, x| {
+                    let o = c.order().clamp(1, 5);
+                    by_order[o] = by_order[o].max(x);
+                });
+                order_excess(&by_order)
+            })
+            .fold(0.0, f64::max);
+        assert!(peak >= v.excess);
+        assert!(
+            brute > v.excess,
+            "the march missed the peak: {brute} vs {}",
+            v.excess
+        );
+        approx::assert_relative_eq!(peak, brute, max_relative = 1e-9);
     }
 }
