@@ -168,6 +168,37 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// The degree-sized working copy gives the derivatives of the copy of all ten coefficients
+    /// (the loop it replaced), for every degree and count, bit for bit.
+    #[test]
+    fn jet_is_that_of_the_full_copy() {
+        let full = |p: &Poly, t: f64, count: usize| {
+            const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+            let mut b = p.a;
+            let mut out = [V3::zeros(); 6];
+            for (k, o) in out.iter_mut().enumerate().take((p.degree + 1).min(count)) {
+                for j in (k..p.degree).rev() {
+                    let next = b[j + 1];
+                    b[j] += next * t;
+                }
+                *o = b[k] * FACTORIAL[k];
+            }
+            out
+        };
+        for degree in 0..=MAX_DEGREE {
+            let a: Vec<V3> = (0..=degree)
+                .map(|k| V3::new(1.0 + k as f64, 0.5 - 0.3 * k as f64, (k as f64).sin()))
+                .collect();
+            let p = Poly::new(&a);
+            assert_eq!(p.degree, degree);
+            for count in 0..=6 {
+                for t in [0.0, 0.37, 1.0] {
+                    assert_eq!(p.jet_t(t, count), full(&p, t, count), "degree {degree}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn hermite9_meets_its_end_data() {
         let v = |x: f64, y: f64| V3::new(x, y, 0.5 * x - y);

@@ -72,9 +72,20 @@ mod tests {
         }
     }
 
-    /// A NaN is the largest value: it is returned, not stepped past.
+    /// A NaN is the largest value: it is returned, not stepped past (inside the bracket and at
+    /// its end).
     #[test]
     fn nan_counts_as_the_largest() {
+        let inside = |x: f64| {
+            if (0.6..0.65).contains(&x) {
+                f64::NAN
+            } else {
+                x
+            }
+        };
+        let (x, y) = golden_max(inside, (0.0, 1.0), 30);
+        assert!(y.is_nan());
+        assert!((0.6..0.65).contains(&x));
         let (x, y) = golden_max(|x| if x > 0.9 { f64::NAN } else { x }, (0.0, 1.0), 30);
         assert!(y.is_nan());
         assert!(x > 0.9);

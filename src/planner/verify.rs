@@ -179,13 +179,16 @@ const PEAK_STEPS: usize = 48;
 
 /// The largest excess max U^(1/order) near the violation `v` found by the dense march:
 /// golden-section search ([`super::peak`]) over one march step either side of it (its
-/// neighbours in the march), never less than `v.excess`.
+/// neighbours in the march) within the section, never less than `v.excess`.
 pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Violation) -> f64 {
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
+    // The section's own pieces only: at b the next piece starts (after a corner, another
+    // direction), as in the march's end point.
+    let last = super::samples::segment_before(toolpath, b);
     let excess_at = |u: f64| {
-        let path = toolpath.sample(u);
+        let path = toolpath.sample_in(toolpath.locate(u).min(last), u);
         let m = chk.motion(&profile.g_ders(u.clamp(a, b), chk.orders));
         let mut by_order = [0.0f64; 6];
         chk.each_utilisation(&path, &m, |c, x| {
@@ -205,10 +208,12 @@ pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Vi
     let h = (ud * period_s / OVERSAMPLE).max(step_min);
     let bracket = ((v.u - h).max(a), (v.u + h).min(b));
     let (_, found) = super::peak::golden_max(excess_at, bracket, PEAK_STEPS);
-    if found.is_nan() {
-        f64::INFINITY
-    } else {
+    // A non-finite value near a finite violation is left to the checks that follow (slowing
+    // by it would stop the section).
+    if found.is_finite() {
         found.max(v.excess)
+    } else {
+        v.excess
     }
 }
 
@@ -366,5 +371,39 @@ mod tests {
             v.excess
         );
         approx::assert_relative_eq!(peak, brute, max_relative = 1e-9);
+    }
+
+    /// At the section's end the peak search reads the section's own last piece: after an
+    /// exact corner the next piece starts there in another direction, under another axis'
+    /// limit (here y's, half x's: √2 times the excess).
+    #[test]
+    fn peak_excess_at_the_section_end_reads_the_sections_own_piece() {
+        use crate::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
+        let meta = SegmentMeta {
+            line: 1,
+            kind: MotionKind::Linear,
+            feed_cap: 2500.0,
+            blend: BlendMode::ExactPath,
+        };
+        let v3 = |x: f64, y: f64| nalgebra::Vector3::new(x, y, 0.0);
+        let mut builder = ToolpathBuilder::new(crate::units::LengthUnit::Um, v3(0.0, 0.0));
+        builder.push_line(v3(0.0, 0.0), v3(20.0, 0.0), meta);
+        builder.push_line(v3(20.0, 0.0), v3(20.0, 20.0), meta);
+        let mut fx = VaFixture::new();
+        fx.tp = builder.finish(1);
+        let chk = fx.checker();
+        let (a, b) = fx.tp.sections()[0];
+        let kv = KnotVector::uniform(a, b, 16);
+        let mut c = start(&kv);
+        let n = c.len();
+        c[n - 2] = 1.2e5; // g'(b) ≈ 4·c[n − 2]: an end deceleration over the x limit
+        let st = State::new(&fx.tp, kv, c, &chk);
+        let found = violations(&fx.tp, &st, 5e-5, usize::MAX);
+        let end = found
+            .iter()
+            .find(|v| v.u == b)
+            .expect("a violation at the end");
+        let peak = peak_excess(&fx.tp, &st, 5e-5, end);
+        approx::assert_relative_eq!(peak, end.excess, max_relative = 1e-6);
     }
 }

@@ -57,7 +57,8 @@ pub fn default_grid_step(_toolpath: &Toolpath, section: (f64, f64)) -> f64 {
 /// `constraints` (others are ignored), on a grid of step at most `grid_step_u` (a non-positive
 /// or non-finite step means the default; at most `MAX_GRID_INTERVALS` intervals). An empty
 /// section gives a zero-duration profile; a section that cannot be traversed within the limits
-/// (u̇ forced to 0 somewhere inside) gives an infinite `duration_s()`.
+/// (u̇ forced to 0 somewhere inside) gives an infinite `duration_s()`. The grid's path samples
+/// hold P, P', P'' only (`d[3..]` are zero): a constraint of order ≤ 2 must not read more.
 pub fn optimal(
     toolpath: &Toolpath,
     section: (f64, f64),
