@@ -9,7 +9,8 @@
 //! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
 //! 1k and 10k knots run at the default tolerance, 10k knots also at 10⁻⁶ (matched to TOPP-RA's
-//! 10⁵ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots.
+//! 10⁵ grid), 384 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
+//! reference; matched to its 10³ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots.
 //!
 //! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
 //! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü
@@ -195,32 +196,46 @@ fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<ToppraRow>> {
     (!rows.is_empty()).then_some(rows)
 }
 
-/// The heuristic's settings: (knots, search tolerance). 10k knots at tolerance 10⁻⁶ is the
-/// plan matched to TOPP-RA's 10⁵ grid (its error within the limits ~2·10⁻⁵).
-fn configs() -> Vec<(usize, f64)> {
+/// One heuristic setting: knots, search tolerance, and whether it is a coarse plan (no
+/// window moves, a 4·10³-interval reference: `--no-window-moves --reference-intervals 4000`).
+type Config = (usize, f64, bool);
+
+/// The heuristic's settings. 384 knots coarse at tolerance 10⁻³ is the plan matched to
+/// TOPP-RA's 10³ grid, 10k knots at tolerance 10⁻⁶ the one matched to its 10⁵ grid (its error
+/// within the limits ~2·10⁻⁵).
+fn configs() -> Vec<Config> {
     let default = PlannerOptions::default().tolerance;
-    let mut k = vec![(1_000, default), (10_000, default), (10_000, 1e-6)];
+    let mut k = vec![
+        (384, 1e-3, true),
+        (1_000, default, false),
+        (10_000, default, false),
+        (10_000, 1e-6, false),
+    ];
     if std::env::var_os("NANOFEED_BENCH_LARGE").is_some() {
-        k.push((100_000, default));
+        k.push((100_000, default, false));
     }
     k
 }
 
 /// The planner options of one setting.
-fn options((knots, tolerance): (usize, f64)) -> PlannerOptions {
+fn options((knots, tolerance, coarse): Config) -> PlannerOptions {
     PlannerOptions {
         knots: Some(knots),
         tolerance,
+        window_moves: !coarse,
+        reference_intervals: coarse.then_some(4_000),
         ..PlannerOptions::default()
     }
 }
 
-/// The criterion id of one setting: `heuristic/1000`, `heuristic_tol1e-6/10000`.
-fn config_id((knots, tolerance): (usize, f64)) -> BenchmarkId {
+/// The criterion id of one setting: `heuristic/1000`, `heuristic_tol1e-6/10000`,
+/// `coarse_tol1e-3/384`.
+fn config_id((knots, tolerance, coarse): Config) -> BenchmarkId {
+    let kind = if coarse { "coarse" } else { "heuristic" };
     if tolerance == PlannerOptions::default().tolerance {
-        BenchmarkId::new("heuristic", knots)
+        BenchmarkId::new(kind, knots)
     } else {
-        BenchmarkId::new(format!("heuristic_tol{tolerance:e}"), knots)
+        BenchmarkId::new(format!("{kind}_tol{tolerance:e}"), knots)
     }
 }
 
@@ -240,13 +255,14 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
         );
     }
     for config in configs() {
-        let (knots, tolerance) = config;
+        let (knots, tolerance, coarse) = config;
+        let kind = if coarse { "coarse   " } else { "heuristic" };
         let t0 = Instant::now();
         let p = plan(tp, stage, &options(config)).expect("plan");
         let elapsed = t0.elapsed().as_secs_f64();
         let (rel, phases) = (p.duration_s / converged - 1.0, p.phases);
         println!(
-            "nanofeed heuristic knots {knots:>6} tolerance {tolerance:.0e}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
+            "nanofeed {kind} knots {knots:>6} tolerance {tolerance:.0e}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
             rel,
             phases.reference_s,
             phases.search_s,

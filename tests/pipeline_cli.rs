@@ -348,3 +348,78 @@ fn round_trip(program: &Path, dir: &Path, stage: Option<&str>, format: &str) -> 
     }
     Ok(())
 }
+
+/// The coarse-plan options reach the planner: without window moves a 256-knot plan takes
+/// fewer scans (still verified by `check`), a 4,000-interval reference gives an `optimal_s`
+/// within 10⁻⁵ of the default 40,000 intervals' but not the same, and fewer than 256
+/// intervals are refused with the option named.
+#[test]
+fn coarse_plan_options_reach_the_planner() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let program = root.join("programs/lissajous.txt");
+    let stage = root.join("programs/stage-va.toml");
+    let plan = |extra: &[&str]| {
+        let report = dir.path().join("r.json");
+        let out_file = dir.path().join("o.bin");
+        let mut args = vec![
+            "plan",
+            s(&program),
+            "--stage",
+            s(&stage),
+            "--knots",
+            "256",
+            "--tolerance",
+            "1e-3",
+            "--format",
+            "bin",
+            "-q",
+            "-o",
+            s(&out_file),
+            "--report",
+            s(&report),
+        ];
+        args.extend_from_slice(extra);
+        let out = run(&args, None);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let check = run(&["check", s(&out_file), "--stage", s(&stage)], None);
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stdout)
+        );
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        (
+            r["scans"].as_array().unwrap().len(),
+            r["optimal_s"].as_f64().unwrap(),
+        )
+    };
+    let (scans, optimal_s) = plan(&[]);
+    let (scans_without, _) = plan(&["--no-window-moves"]);
+    assert!(scans_without < scans, "{scans_without} vs {scans}");
+    let (_, coarse_s) = plan(&["--reference-intervals", "4000"]);
+    let rel = (coarse_s / optimal_s - 1.0).abs();
+    assert!(rel > 0.0 && rel < 1e-5, "{coarse_s} vs {optimal_s}");
+    let out = run(
+        &[
+            "plan",
+            s(&program),
+            "--reference-intervals",
+            "100",
+            "-o",
+            "-",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("reference_intervals") && err.contains("at least 256"),
+        "{err}"
+    );
+}

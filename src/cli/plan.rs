@@ -129,6 +129,15 @@ pub(crate) struct Args {
     pub tolerance: Option<f64>,
     #[arg(long)]
     pub max_scans: Option<usize>,
+    /// No window moves (the smooth bumps tried where single-knot scans stall): cheaper, and on
+    /// coarse plans (a few hundred knots) often as good; at 1k knots they halve the error.
+    #[arg(long)]
+    pub no_window_moves: bool,
+    /// Intervals of each section's time-optimal reference (it places the first knots and gives
+    /// `optimal_s`); default 40,000 (fewer for short moves). 4,000 are within ~1e-5 on smooth
+    /// paths, 0.9 % high on a sharp airfoil.
+    #[arg(long, value_name = "N")]
+    pub reference_intervals: Option<usize>,
     #[arg(long, value_enum, default_value_t = PlannerChoice::Heuristic)]
     pub planner: PlannerChoice,
     /// Save a Rerun recording of the plan (toolpath coloured by feed, per-axis derivatives
@@ -475,6 +484,8 @@ fn planner_options(args: &Args) -> Result<PlannerOptions> {
         // The scan history is only shown by a recording.
         record_scans: args.rerun.is_some(),
         batch_sections: args.batch_sections,
+        window_moves: !args.no_window_moves,
+        reference_intervals: args.reference_intervals,
         ..PlannerOptions::default()
     };
     if let Some(r) = args.retract {

@@ -64,6 +64,11 @@ pub struct PlannerOptions {
     pub record_scans: bool,
     /// Grid step of the reference in u (default: `reference::default_grid_step` / 10).
     pub reference_step_u: Option<f64>,
+    /// Intervals of each section's reference grid (when `reference_step_u` is not given;
+    /// default: 4·10⁴, fewer for short moves). The reference places the coarsest knots and
+    /// gives `optimal_s`; its time is within ~10⁻⁵ of the converged optimum at 4·10³ intervals
+    /// on smooth paths, but 0.9 % above it on a sharp airfoil.
+    pub reference_intervals: Option<usize>,
     /// Programs with more sections than this keep each planned section as its B-spline alone
     /// ([`crate::trajectory::Section::Compact`], ~0.7 kB instead of ~3.5 kB a section) and
     /// rebuild its evaluation form and time table whenever it is sampled (twice more: the
@@ -100,6 +105,7 @@ impl Default for PlannerOptions {
             neighbour_start: true,
             record_scans: true,
             reference_step_u: None,
+            reference_intervals: None,
             compact_above_sections: DEFAULT_COMPACT_ABOVE_SECTIONS,
             batch_sections: DEFAULT_BATCH_SECTIONS,
         }

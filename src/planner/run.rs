@@ -135,6 +135,11 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
     if o.knot_spacing.is_some_and(|s| !(s > 0.0 && s.is_finite())) {
         return bad("knot_spacing", "must be positive");
     }
+    if o.reference_intervals
+        .is_some_and(|n| n < MIN_REFERENCE_INTERVALS as usize)
+    {
+        return bad("reference_intervals", "must be at least 256");
+    }
     if o.batch_sections == 0 {
         return bad("batch_sections", "must be at least 1");
     }
@@ -381,6 +386,7 @@ fn references(
             ctx.reference.as_ref().map(|f| {
                 let step = options
                     .reference_step_u
+                    .or_else(|| options.reference_intervals.map(|n| (b - a) / n as f64))
                     .unwrap_or_else(|| reference_step(toolpath, (a, b), ctx.ramp_length));
                 let (t, curve, profile) = f(toolpath, (a, b), &ctx.constraints, step);
                 (t, curve, profile.filter(|_| keep_profile))
