@@ -34,6 +34,18 @@ pub(crate) fn march_chunk(spans: usize) -> usize {
     spans.div_ceil(MAX_MARCH_CHUNKS).max(MARCH_CHUNK_SPANS)
 }
 
+/// The dense march's smallest step over the section [a, b] ([`MIN_STEP_REL`] of its length,
+/// at least [`MIN_STEP_ULPS`] ulps of u).
+fn min_step((a, b): (f64, f64)) -> f64 {
+    ((b - a) * MIN_STEP_REL).max(MIN_STEP_ULPS * f64::EPSILON * a.abs().max(b.abs()))
+}
+
+/// The dense march's step at speed `ud`: [`OVERSAMPLE`] points per servo period, at least
+/// `step_min`.
+fn march_step(ud: f64, period_s: f64, step_min: f64) -> f64 {
+    (ud * period_s / OVERSAMPLE).max(step_min)
+}
+
 /// Local repair rounds before the uniform slow-down.
 const LOCAL_ROUNDS: usize = 5;
 /// Uniform slow-down rounds before giving up.
@@ -74,8 +86,7 @@ pub(crate) fn violations_where(
     let (a, b) = (st.kv.a(), st.kv.b());
     let chk = st.chk;
     let mut out = Vec::new();
-    let step_min =
-        ((b - a) * MIN_STEP_REL).max(MIN_STEP_ULPS * f64::EPSILON * a.abs().max(b.abs()));
+    let step_min = min_step((a, b));
     // The emitted form of the profile (per-span Taylor coefficients): cheaper per point than
     // the B-spline basis, and what the setpoints are computed from.
     let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
@@ -123,7 +134,7 @@ pub(crate) fn violations_where(
                 span = profile.span_from(span, u.clamp(a, b));
                 let path = toolpath.sample_jet_in(seg, u, chk.path_derivatives);
                 let ud = check_in(span, u, &path, &mut found);
-                u += (ud * period_s / OVERSAMPLE).max(step_min);
+                u += march_step(ud, period_s, step_min);
             }
             found
         })
@@ -204,8 +215,7 @@ pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Vi
     let ud = chk
         .motion(&profile.g_ders(v.u.clamp(a, b), chk.orders))
         .ud();
-    let step_min = (b - a) * MIN_STEP_REL;
-    let h = (ud * period_s / OVERSAMPLE).max(step_min);
+    let h = march_step(ud, period_s, min_step((a, b)));
     let bracket = ((v.u - h).max(a), (v.u + h).min(b));
     let (_, found) = super::peak::golden_max(excess_at, bracket, PEAK_STEPS);
     // A non-finite value near a finite violation is left to the checks that follow (slowing
