@@ -58,6 +58,17 @@ pub(crate) struct SampleSet {
     phase_rows: Vec<PhaseRow>,
 }
 
+/// [`KnotVector::span_of`] for u, searched forward from span `from` (≤ that span): O(1) for
+/// samples in u order.
+fn span_from(kv: &KnotVector, from: usize, u: f64) -> usize {
+    let last = kv.spans() - 1;
+    let mut s = from.min(last);
+    while s < last && kv.span_range(s).1 <= u {
+        s += 1;
+    }
+    s
+}
+
 /// `SampleSet::line_index` of a sample that is not on a line.
 const NOT_ON_LINE: u32 = u32::MAX;
 
@@ -68,19 +79,21 @@ type LineForm = ([f64; 6], (u32, u32));
 const REST_FLOOR_MIN: f64 = 0.99;
 
 impl SampleSet {
-    /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)),
-    /// plus the points `extra` (where a dense check found a peak between the others).
+    /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)) and
+    /// the first `path_derivatives` path derivatives P, P', … (the checker's
+    /// `Checker::path_derivatives`; the rest zero), plus the points `extra` (where a dense check found a peak between the others).
     /// `geometry` is [`section_geometry`] of the section (the same for every level).
     pub(crate) fn new(
         toolpath: &Toolpath,
         kv: &KnotVector,
-        nd: usize,
+        (nd, path_derivatives): (usize, usize),
         extra: &[f64],
         geometry: &[GeometryPoint],
     ) -> Self {
         let (a, b) = (kv.a(), kv.b());
         let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
         let spans = kv.spans();
+        let mut seg = toolpath.locate(a);
         for s in 0..spans {
             let (u0, u1) = kv.span_range(s);
             let near_end = (1..=NEAR_END_SPANS).contains(&s.min(spans - 1 - s));
@@ -91,7 +104,8 @@ impl SampleSet {
             };
             for k in 0..per_span {
                 let u = u0 + (u1 - u0) * k as f64 / per_span as f64;
-                pts.push((u, toolpath.locate(u), false));
+                seg = toolpath.locate_from(seg, u);
+                pts.push((u, seg, false));
             }
         }
         pts.push((
@@ -139,9 +153,11 @@ impl SampleSet {
             phase_rows: Vec::new(),
         };
         let mut joint_spans = Vec::new();
+        let mut s = 0;
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
-            let s = kv.span_of(u);
-            set.path.push(toolpath.sample_in(seg, u));
+            s = span_from(kv, s, u);
+            set.path
+                .push(toolpath.sample_jet_in(seg, u, path_derivatives));
             let ders = kv.basis_ders(s, u, nd);
             for row in ders.iter().take(nd) {
                 set.basis.extend_from_slice(row);

@@ -121,7 +121,13 @@ impl<'a> State<'a> {
         chk: &'a Checker<'a>,
         (extra, geometry): (&[f64], Arc<[GeometryPoint]>),
     ) -> Self {
-        let mut set = SampleSet::new(toolpath, &kv, chk.orders, extra, &geometry);
+        let mut set = SampleSet::new(
+            toolpath,
+            &kv,
+            (chk.orders, chk.path_derivatives),
+            extra,
+            &geometry,
+        );
         set.set_rest_utilisation(|p| chk.rest_utilisation(p));
         set.set_line_forms(|p, rows| chk.line_form(p, rows));
         if chk.phase_rowed {
