@@ -58,22 +58,7 @@ pub(crate) fn place(
     if spans < 2 {
         return KnotVector::uniform(a, b, spans);
     }
-    let grid = (spans * GRID_PER_SPAN).max(MIN_GRID);
-    let us: Vec<f64> = (0..=grid)
-        .map(|k| {
-            let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / grid as f64).cos());
-            a + (b - a) * x
-        })
-        .collect();
-    let by_curvature = curvature_cdf(toolpath, &us);
-    let cdf = match timing.and_then(|(curve, share)| Some((time_cdf(curve, &us)?, share))) {
-        Some((by_time, share)) => by_time
-            .iter()
-            .zip(&by_curvature)
-            .map(|(t, k)| share * t + (1.0 - share) * k)
-            .collect(),
-        None => by_curvature,
-    };
+    let (us, cdf) = weight_cdf(toolpath, (a, b), spans, timing);
     let mut interior = Vec::with_capacity(spans - 1);
     let mut k = 0;
     for q in 1..spans {
@@ -92,6 +77,100 @@ pub(crate) fn place(
     KnotVector::clamped(a, b, &interior)
 }
 
+/// The mixed weight's normalised cumulative value (see [`place`]) on a grid of
+/// [`GRID_PER_SPAN`] points per span of `spans`, graded toward both ends: (grid, cdf).
+fn weight_cdf(
+    toolpath: &Toolpath,
+    (a, b): (f64, f64),
+    spans: usize,
+    timing: Option<(&[(f64, f64)], f64)>,
+) -> (Vec<f64>, Vec<f64>) {
+    let grid = (spans * GRID_PER_SPAN).max(MIN_GRID);
+    let us: Vec<f64> = (0..=grid)
+        .map(|k| {
+            let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / grid as f64).cos());
+            a + (b - a) * x
+        })
+        .collect();
+    let by_curvature = curvature_cdf(toolpath, &us);
+    let cdf = match timing.and_then(|(curve, share)| Some((time_cdf(curve, &us)?, share))) {
+        Some((by_time, share)) => by_time
+            .iter()
+            .zip(&by_curvature)
+            .map(|(t, k)| share * t + (1.0 - share) * k)
+            .collect(),
+        None => by_curvature,
+    };
+    (us, cdf)
+}
+
+/// A split point never lies closer to a span's end than this fraction of the span: the halves
+/// of a span whose weight sits at one end stay usable spans.
+const MIN_SPLIT_FRACTION: f64 = 0.1;
+
+/// A finer knot vector of `spans` spans (`coarse.spans()` < `spans` ≤ twice that) that keeps
+/// every break of `coarse`: the heaviest spans by the mixed weight (see [`place`]) are split
+/// where that weight is halved. Nested knots carry a coarser profile over exactly (knot
+/// insertion), so a level starts where the coarser one ended.
+pub(crate) fn split(
+    toolpath: &Toolpath,
+    coarse: &KnotVector,
+    spans: usize,
+    timing: Option<(&[(f64, f64)], f64)>,
+) -> KnotVector {
+    let (a, b) = (coarse.a(), coarse.b());
+    let breaks = coarse.breaks();
+    let n = breaks.len() - 1;
+    let (us, cdf) = weight_cdf(toolpath, (a, b), spans, timing);
+    let at = |u: f64| interpolate(&us, &cdf, u);
+    let weight: Vec<f64> = breaks.windows(2).map(|w| at(w[1]) - at(w[0])).collect();
+    let extra = spans.saturating_sub(n).min(n);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| weight[j].total_cmp(&weight[i]));
+    let mut chosen = vec![false; n];
+    for &i in &order[..extra] {
+        chosen[i] = true;
+    }
+    let mut interior = Vec::with_capacity(n + extra);
+    for (i, w) in breaks.windows(2).enumerate() {
+        if chosen[i] {
+            let target = 0.5 * (at(w[0]) + at(w[1]));
+            let u = invert(&us, &cdf, target, (w[0], w[1]));
+            let h = w[1] - w[0];
+            interior.push(u.clamp(w[0] + MIN_SPLIT_FRACTION * h, w[1] - MIN_SPLIT_FRACTION * h));
+        }
+        if i + 1 < n {
+            interior.push(w[1]);
+        }
+    }
+    KnotVector::clamped(a, b, &interior)
+}
+
+/// The piecewise-linear function through (`xs`, `ys`) at x.
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let i = xs.partition_point(|&p| p <= x).clamp(1, xs.len() - 1);
+    let (x0, x1) = (xs[i - 1], xs[i]);
+    let f = if x1 > x0 {
+        ((x - x0) / (x1 - x0)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    ys[i - 1] + f * (ys[i] - ys[i - 1])
+}
+
+/// The x in [lo, hi] where the nondecreasing piecewise-linear (`xs`, `cdf`) reaches `target`
+/// (the middle of [lo, hi] where it is flat).
+fn invert(xs: &[f64], cdf: &[f64], target: f64, (lo, hi): (f64, f64)) -> f64 {
+    let k = cdf.partition_point(|&c| c < target).clamp(1, xs.len() - 1);
+    let w = cdf[k] - cdf[k - 1];
+    if w > 0.0 {
+        let x = xs[k - 1] + (xs[k] - xs[k - 1]) * ((target - cdf[k - 1]) / w).clamp(0.0, 1.0);
+        x.clamp(lo, hi)
+    } else {
+        0.5 * (lo + hi)
+    }
+}
+
 /// (u, u̇) of the profile g = `c` on `kv` (u̇ = g^(1/m)) at `points` + 1 points graded toward
 /// both ends.
 pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -> Vec<(f64, f64)> {
@@ -103,6 +182,29 @@ pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -
             (u, kv.eval(c, u, 1)[0].max(0.0).powf(1.0 / m))
         })
         .collect()
+}
+
+/// (u, u̇) of the profile g = `c` on `kv` (u̇ = g^(1/m)) at `per_span` equal steps of every
+/// span and at its end: cheaper than [`profile_curve`] on many spans (no span search per
+/// point), and every span resolved alike, as [`split`] reads each span's time.
+pub(crate) fn profile_curve_per_span(
+    kv: &KnotVector,
+    c: &[f64],
+    m: f64,
+    per_span: usize,
+) -> Vec<(f64, f64)> {
+    let speed = |s: usize, u: f64| {
+        let n = kv.basis_ders(s, u, 1)[0];
+        let g: f64 = n.iter().zip(&c[s..s + n.len()]).map(|(n, c)| n * c).sum();
+        (u, g.max(0.0).powf(1.0 / m))
+    };
+    let mut out = Vec::with_capacity(kv.spans() * per_span + 1);
+    for s in 0..kv.spans() {
+        let (u0, u1) = kv.span_range(s);
+        out.extend((0..per_span).map(|k| speed(s, u0 + (u1 - u0) * k as f64 / per_span as f64)));
+    }
+    out.push(speed(kv.spans() - 1, kv.b()));
+    out
 }
 
 /// Normalised cumulative curvature weight ∫ρ du at `us` (see the module doc).
@@ -222,6 +324,91 @@ mod tests {
         // graded toward the rests: the end spans are far shorter than the middle ones
         assert!(br[1] - br[0] < 0.25 * (br[9] - br[8]));
         assert!(br[16] - br[15] < 0.25 * (br[9] - br[8]));
+    }
+
+    /// The ramp of the test above: (curve, t(u)/T mixed with u/L as `place` weighs them).
+    fn ramp(len: f64, a: f64) -> (Vec<(f64, f64)>, impl Fn(f64) -> f64) {
+        let n = 20_000;
+        let curve = (0..=n)
+            .map(|k| {
+                let u = len * k as f64 / n as f64;
+                (u, (2.0 * a * u.min(len - u)).sqrt())
+            })
+            .collect();
+        let half = (len / a).sqrt();
+        let t_of = move |u: f64| {
+            if u <= 0.5 * len {
+                (2.0 * u / a).sqrt()
+            } else {
+                2.0 * half - (2.0 * (len - u) / a).sqrt()
+            }
+        };
+        let total = t_of(len);
+        let weight = move |u: f64| TIME_SHARE * t_of(u) / total + (1.0 - TIME_SHARE) * u / len;
+        (curve, weight)
+    }
+
+    /// Splitting keeps every coarse break, adds one inside each chosen span where the mixed
+    /// weight is halved, and with one split fewer than spans leaves the lightest span whole;
+    /// the coarse profile then carries over exactly (knot insertion succeeds).
+    #[test]
+    fn split_halves_the_weight_of_each_span_and_nests() {
+        let (len, a) = (10.0, 2.0);
+        let tp = line(len);
+        let (curve, weight) = ramp(len, a);
+        // uniform spans: their weights differ (the rest ends are slow), so the lightest is clear
+        let coarse = KnotVector::uniform(0.0, len, 16);
+        let cb = coarse.breaks().to_vec();
+        for spans in [32, 31] {
+            let fine = split(&tp, &coarse, spans, Some((&curve, TIME_SHARE)));
+            let fb = fine.breaks();
+            assert_eq!(fb.len(), spans + 1);
+            let mut unsplit = Vec::new();
+            for (s, w) in cb.windows(2).enumerate() {
+                let k = fb
+                    .iter()
+                    .position(|&u| u == w[0])
+                    .expect("coarse break kept");
+                if fb[k + 1] == w[1] {
+                    unsplit.push(s);
+                    continue;
+                }
+                assert_eq!(fb[k + 2], w[1], "one break inserted in span {s}");
+                let mid = 0.5 * (weight(w[0]) + weight(w[1]));
+                assert_relative_eq!(weight(fb[k + 1]), mid, epsilon = 2e-3);
+            }
+            assert_eq!(unsplit.len(), 32 - spans);
+            if let Some(&s) = unsplit.first() {
+                let w = |s: usize| weight(cb[s + 1]) - weight(cb[s]);
+                assert!(
+                    (0..16).all(|o| w(s) <= w(o) + 2e-3),
+                    "the lightest span {s}"
+                );
+            }
+            let c: Vec<f64> = (0..coarse.controls()).map(|i| (i as f64).sin()).collect();
+            let carried = coarse.refine(&c, &fine).expect("nested");
+            for k in 0..=200 {
+                let u = len * k as f64 / 200.0;
+                let (g0, g1) = (coarse.eval(&c, u, 1)[0], fine.eval(&carried, u, 1)[0]);
+                assert_relative_eq!(g0, g1, epsilon = 1e-12);
+            }
+        }
+    }
+
+    /// The per-span table: `per_span` equal steps of every span and the end, u̇ = g^(1/m).
+    #[test]
+    fn per_span_profile_curve_steps_through_every_span() {
+        let kv = KnotVector::clamped(0.0, 4.0, &[1.0, 3.0]);
+        let c: Vec<f64> = (0..kv.controls()).map(|i| 1.0 + i as f64).collect();
+        let curve = profile_curve_per_span(&kv, &c, 2.0, 4);
+        assert_eq!(curve.len(), 3 * 4 + 1);
+        let expected = [
+            0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 3.25, 3.5, 3.75, 4.0,
+        ];
+        for (&(u, ud), &e) in curve.iter().zip(&expected) {
+            assert_relative_eq!(u, e, epsilon = 1e-12);
+            assert_relative_eq!(ud, kv.eval(&c, u, 1)[0].sqrt(), epsilon = 1e-12);
+        }
     }
 
     /// Without a profile a straight line (curvature 0 everywhere) gets uniform knots.

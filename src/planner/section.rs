@@ -8,7 +8,8 @@
 //! starts cold (all interior knots 0, the paper's step 1) or from the reference optimum
 //! (control point i ← (w·min u̇_ref over the support of Nᵢ)^m, so g stays under the reference
 //! curve); each finer level starts from the coarser profile (exact knot insertion where the
-//! knots nest, else its values at the Greville abscissae). A start that violates a limit is
+//! knots nest, as they do from `NEST_FROM_SPANS` spans on velocity/acceleration stages, where
+//! the finer knots split the coarser spans; else its values at the Greville abscissae). A start that violates a limit is
 //! repaired locally ([`super::repair`]). Each level scans until stalled ([`super::level`]).
 //! The finest profile is verified densely ([`super::verify`]).
 
@@ -34,6 +35,19 @@ const REFERENCE_WARM_FRACTION: f64 = 0.97;
 /// Points per span of the finest level on which a coarser profile's time is tabulated for
 /// placing that level's knots.
 const TIME_TABLE_PER_SPAN: usize = 32;
+/// Points per span of the coarser level on which its profile's time is tabulated for
+/// splitting its spans.
+const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
+/// A level whose coarser level has at least this many spans splits that level's spans
+/// (`knots::split`) instead of placing its knots afresh: its start is then the coarser profile
+/// exactly, where fresh knots carried it over by values and lost part of the coarser level's
+/// gain (measured on the Lissajous at 100k knots, tolerance 10⁻⁶: levels of 1.6k…50k spans
+/// started 1–2·10⁻⁴ above where the coarser ended; plan +3.9 → +2.6·10⁻⁵ of the optimum; 10k
+/// knots +2.1 → +1.4·10⁻⁴ at the default tolerance). Below it fresh placement by the finer
+/// profile's time still pays (1k knots, nested from 500 spans: +3.1 → +4.0·10⁻⁴). Only on
+/// velocity/acceleration stages: with jerk limits the `programs/` plans it changes moved both
+/// ways (the spiral 4·10⁻⁵ faster, the G1 circle on the built-in stage 1.8·10⁻⁴ slower).
+const NEST_FROM_SPANS: usize = 600;
 
 /// Settings for one section.
 #[derive(Debug, Clone)]
@@ -214,7 +228,8 @@ fn level_spans(finest: usize, coarse_to_fine: bool) -> Vec<usize> {
 }
 
 /// The knots of a level with `spans` spans: by the time of the coarser level's profile when
-/// there is one, else of the reference, else by curvature (uniform when not graded).
+/// there is one (its spans split from [`NEST_FROM_SPANS`] on, velocity/acceleration stages),
+/// else of the reference, else by curvature (uniform when not graded).
 fn level_knots(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
@@ -227,6 +242,17 @@ fn level_knots(
     if !cfg.graded_knots {
         return KnotVector::uniform(a, b, spans);
     }
+    let share = knots::time_share(cfg.order_k);
+    let nests = |kv: &KnotVector| {
+        cfg.order_k <= 2
+            && kv.spans() >= NEST_FROM_SPANS
+            && spans > kv.spans()
+            && spans <= 2 * kv.spans()
+    };
+    if let Some((kv, c)) = coarser.filter(|(kv, _)| nests(kv)) {
+        let own = knots::profile_curve_per_span(kv, c, m, NESTED_TIME_TABLE_PER_SPAN);
+        return knots::split(toolpath, kv, spans, Some((&own, share)));
+    }
     let own;
     let timing = match coarser {
         Some((kv, c)) => {
@@ -235,7 +261,6 @@ fn level_knots(
         }
         None => reference,
     };
-    let share = knots::time_share(cfg.order_k);
     knots::place(toolpath, a, b, spans, timing.map(|t| (t, share)))
 }
 
