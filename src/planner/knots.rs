@@ -207,9 +207,16 @@ pub(crate) fn profile_curve_per_span(
     out
 }
 
-/// Normalised cumulative curvature weight ∫ρ du at `us` (see the module doc).
+/// Normalised cumulative curvature weight ∫ρ du at `us` (increasing; see the module doc).
 fn curvature_cdf(toolpath: &Toolpath, us: &[f64]) -> Vec<f64> {
-    let kappa: Vec<f64> = us.iter().map(|&u| curvature(toolpath, u)).collect();
+    let mut seg = us.first().map_or(0, |&u| toolpath.locate(u));
+    let kappa: Vec<f64> = us
+        .iter()
+        .map(|&u| {
+            seg = toolpath.locate_from(seg, u);
+            curvature(toolpath, seg, u)
+        })
+        .collect();
     let mean = kappa.iter().sum::<f64>() / kappa.len() as f64;
     let rho: Vec<f64> = if mean > 0.0 && mean.is_finite() {
         kappa
@@ -261,8 +268,9 @@ fn time_cdf(curve: &[(f64, f64)], us: &[f64]) -> Option<Vec<f64>> {
     )
 }
 
-fn curvature(toolpath: &Toolpath, u: f64) -> f64 {
-    let d = toolpath.sample(u).d;
+/// Curvature at u on segment `seg` (the one `Toolpath::locate` gives for u).
+fn curvature(toolpath: &Toolpath, seg: usize, u: f64) -> f64 {
+    let d = toolpath.sample_jet_in(seg, u, 3).d;
     let n = d[1].norm();
     if n > 0.0 {
         d[1].cross(&d[2]).norm() / (n * n * n)
