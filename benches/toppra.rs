@@ -10,7 +10,9 @@
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
 //! 1k and 10k knots run at the default tolerance, 10k knots also at 10⁻⁶ (matched to TOPP-RA's
 //! 10⁵ grid), 384 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
-//! reference; matched to its 10³ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots.
+//! reference; matched to its 10³ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots, and 10k and
+//! 100k knots with every level run (`all_levels`: by default refining stops where a level no
+//! longer buys the tolerance, and each line says on how many spans the plan ended).
 //!
 //! Accuracy means the accuracy of a trajectory within the limits. nanofeed's plans are verified
 //! at the servo rate; TOPP-RA checks its grid points only, and its piecewise-constant-ü
@@ -196,9 +198,11 @@ fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<ToppraRow>> {
     (!rows.is_empty()).then_some(rows)
 }
 
-/// One heuristic setting: knots, search tolerance, and whether it is a coarse plan (no
-/// window moves, a 4·10³-interval reference: `--no-window-moves --reference-intervals 4000`).
-type Config = (usize, f64, bool);
+/// One heuristic setting: knots, search tolerance, whether it is a coarse plan (no window
+/// moves, a 4·10³-interval reference: `--no-window-moves --reference-intervals 4000`) and
+/// whether every level up to the knots runs (`--all-levels`; else refining stops where a level
+/// no longer buys the tolerance).
+type Config = (usize, f64, bool, bool);
 
 /// The heuristic's settings. 384 knots coarse at tolerance 10⁻³ is the plan matched to
 /// TOPP-RA's 10³ grid, 10k knots at tolerance 10⁻⁶ the one matched to its 10⁵ grid (its error
@@ -206,22 +210,25 @@ type Config = (usize, f64, bool);
 fn configs() -> Vec<Config> {
     let default = PlannerOptions::default().tolerance;
     let mut k = vec![
-        (384, 1e-3, true),
-        (1_000, default, false),
-        (10_000, default, false),
-        (10_000, 1e-6, false),
+        (384, 1e-3, true, false),
+        (1_000, default, false, false),
+        (10_000, default, false, false),
+        (10_000, 1e-6, false, false),
     ];
     if std::env::var_os("NANOFEED_BENCH_LARGE").is_some() {
-        k.push((100_000, default, false));
+        k.push((100_000, default, false, false));
+        k.push((10_000, default, false, true));
+        k.push((100_000, default, false, true));
     }
     k
 }
 
 /// The planner options of one setting.
-fn options((knots, tolerance, coarse): Config) -> PlannerOptions {
+fn options((knots, tolerance, coarse, all_levels): Config) -> PlannerOptions {
     PlannerOptions {
         knots: Some(knots),
         tolerance,
+        all_levels,
         window_moves: !coarse,
         reference_intervals: coarse.then_some(4_000),
         ..PlannerOptions::default()
@@ -229,9 +236,13 @@ fn options((knots, tolerance, coarse): Config) -> PlannerOptions {
 }
 
 /// The criterion id of one setting: `heuristic/1000`, `heuristic_tol1e-6/10000`,
-/// `coarse_tol1e-3/384`.
-fn config_id((knots, tolerance, coarse): Config) -> BenchmarkId {
-    let kind = if coarse { "coarse" } else { "heuristic" };
+/// `coarse_tol1e-3/384`, `heuristic_all_levels/100000`.
+fn config_id((knots, tolerance, coarse, all_levels): Config) -> BenchmarkId {
+    let kind = match (coarse, all_levels) {
+        (true, _) => "coarse",
+        (false, true) => "heuristic_all_levels",
+        (false, false) => "heuristic",
+    };
     if tolerance == PlannerOptions::default().tolerance {
         BenchmarkId::new(kind, knots)
     } else {
@@ -255,14 +266,23 @@ fn print_accuracy(tp: &Toolpath, stage: &Stage) {
         );
     }
     for config in configs() {
-        let (knots, tolerance, coarse) = config;
-        let kind = if coarse { "coarse   " } else { "heuristic" };
+        let (knots, tolerance, coarse, all_levels) = config;
+        let kind = match (coarse, all_levels) {
+            (true, _) => "coarse    ",
+            (false, true) => "all levels",
+            (false, false) => "heuristic ",
+        };
         let t0 = Instant::now();
         let p = plan(tp, stage, &options(config)).expect("plan");
         let elapsed = t0.elapsed().as_secs_f64();
-        let (rel, phases) = (p.duration_s / converged - 1.0, p.phases);
+        let (rel, phases, spans) = (
+            p.duration_s / converged - 1.0,
+            p.phases,
+            p.section_stats[0].spans,
+        );
         println!(
-            "nanofeed {kind} knots {knots:>6} tolerance {tolerance:.0e}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
+            "nanofeed {kind} knots {knots:>6} (ended on {:>6} spans) tolerance {tolerance:.0e}: {:+.2e} relative, {elapsed:.3} s (reference {:.3} s, search {:.3} s); largest excess {:.6}x the limits at 16 points per servo period",
+            spans,
             rel,
             phases.reference_s,
             phases.search_s,

@@ -349,6 +349,59 @@ fn round_trip(program: &Path, dir: &Path, stage: Option<&str>, format: &str) -> 
     Ok(())
 }
 
+/// `--all-levels` reaches the planner: on a velocity/acceleration stage a section asked for
+/// 8,000 spans at tolerance 10⁻³ stops refining on a coarser level by default (fewer knots in
+/// the report), and with the flag ends on all of them; both pass `check`.
+#[test]
+fn all_levels_reaches_the_planner() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (program, stage) = (
+        root.join("programs/lissajous.txt"),
+        root.join("programs/stage-va.toml"),
+    );
+    let knots = |extra: &[&str]| {
+        let (report, out_file) = (dir.path().join("r.json"), dir.path().join("o.bin"));
+        let mut args = vec![
+            "plan",
+            s(&program),
+            "--stage",
+            s(&stage),
+            "--knots",
+            "8000",
+            "--tolerance",
+            "1e-3",
+            "--format",
+            "bin",
+            "-q",
+            "-o",
+            s(&out_file),
+            "--report",
+            s(&report),
+        ];
+        args.extend_from_slice(extra);
+        let out = run(&args, None);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let check = run(&["check", s(&out_file), "--stage", s(&stage)], None);
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stdout)
+        );
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        r["knots"].as_u64().unwrap()
+    };
+    // controls = spans + 5 on the one section
+    assert_eq!(knots(&["--all-levels"]), 8005);
+    let stopped = knots(&[]);
+    assert!(stopped < 8005, "{stopped} knots");
+}
+
 /// The coarse-plan options reach the planner: without window moves a 256-knot plan takes
 /// fewer scans (still verified by `check`), a 4,000-interval reference gives an `optimal_s`
 /// within 10⁻⁵ of the default 40,000 intervals' but not the same, and fewer than 256

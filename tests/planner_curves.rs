@@ -79,3 +79,38 @@ fn airfoil_without_jerk() {
     ratios.sort_by(f64::total_cmp);
     assert!(ratios[2] <= 1.003, "median ratio {}: {ratios:?}", ratios[2]);
 }
+
+/// Refining stops where it no longer buys time: on a velocity/acceleration stage a section
+/// asked for 10k spans ends on a coarser level (at least the first nested one, 1,250 spans)
+/// when a level bought less than the tolerance, within 3× the tolerance of the plan refined all
+/// the way (`all_levels`), which ends on exactly the spans asked for; both within the limits.
+#[test]
+fn refining_stops_where_it_no_longer_buys_time() {
+    let st = stage([Some(3000.0), Some(2.0e5), None, None, None], RATE_HZ);
+    let tp = lissajous(96);
+    let asked = PlannerOptions {
+        knots: Some(10_000),
+        tolerance: 1e-3,
+        ..PlannerOptions::default()
+    };
+    let all_levels = PlannerOptions {
+        all_levels: true,
+        ..asked.clone()
+    };
+    let stopped = plan(&tp, &st, &asked).expect("plan");
+    let refined = plan(&tp, &st, &all_levels).expect("plan");
+    let (s, r) = (
+        stopped.section_stats[0].spans,
+        refined.section_stats[0].spans,
+    );
+    eprintln!(
+        "stopped at {s} spans: {:.7} s; all levels ({r} spans): {:.7} s",
+        stopped.duration_s, refined.duration_s
+    );
+    assert_eq!(r, 10_000);
+    assert!((1_250..10_000).contains(&s), "stopped at {s} spans");
+    assert!(stopped.duration_s <= refined.duration_s * (1.0 + 3.0 * asked.tolerance));
+    for p in [&stopped, &refined] {
+        assert!(servo_max_utilisation(&tp, p, &st) <= 1.0 + 1e-9);
+    }
+}

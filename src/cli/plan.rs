@@ -133,6 +133,11 @@ pub(crate) struct Args {
     /// coarse plans (a few hundred knots) often as good; at 1k knots they halve the error.
     #[arg(long)]
     pub no_window_moves: bool,
+    /// Refine every section up to its knot count (`--knots`) even where a finer level no
+    /// longer buys time (by default a section stops refining once a level bought less than the
+    /// tolerance; on velocity/acceleration stages from 1,200 spans on).
+    #[arg(long)]
+    pub all_levels: bool,
     /// Intervals of each section's time-optimal reference (it places the first knots and gives
     /// `optimal_s`); default 40,000 (fewer for short moves). 4,000 are within ~1e-5 on smooth
     /// paths, 0.9 % high on a sharp airfoil.
@@ -485,6 +490,7 @@ fn planner_options(args: &Args) -> Result<PlannerOptions> {
         record_scans: args.rerun.is_some(),
         batch_sections: args.batch_sections,
         window_moves: !args.no_window_moves,
+        all_levels: args.all_levels,
         reference_intervals: args.reference_intervals,
         ..PlannerOptions::default()
     };

@@ -52,6 +52,11 @@ pub struct PlannerOptions {
     pub graded_knots: bool,
     /// Window (smooth bump) moves where single-knot scans stall.
     pub window_moves: bool,
+    /// Run every coarse-to-fine level up to the requested spans. Off (the default), a section
+    /// stops refining after a nested level (`NEST_FROM_SPANS`, velocity/acceleration stages)
+    /// that bought less than `tolerance` of its time, and converges that level at the finest
+    /// tolerance instead: the spans it ends with are reported ([`SectionStats::spans`]).
+    pub all_levels: bool,
     /// Warm-start the coarsest level from the reference optimum.
     pub warm_start_reference: bool,
     /// Start a section from its predecessor's plan when both are similar straight moves
@@ -101,6 +106,7 @@ impl Default for PlannerOptions {
             coarse_to_fine: true,
             graded_knots: true,
             window_moves: true,
+            all_levels: false,
             warm_start_reference: false,
             neighbour_start: true,
             record_scans: true,

@@ -482,6 +482,7 @@ fn plan_one(
         coarse_to_fine: options.coarse_to_fine,
         graded_knots: options.graded_knots,
         window_moves: options.window_moves,
+        all_levels: options.all_levels,
         warm_start: options.warm_start_reference,
         record_scans: options.record_scans,
         period_s: ctx.period_s,

@@ -48,6 +48,12 @@ const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
 /// velocity/acceleration stages: with jerk limits the `programs/` plans it changes moved both
 /// ways (the spiral 4·10⁻⁵ faster, the G1 circle on the built-in stage 1.8·10⁻⁴ slower).
 const NEST_FROM_SPANS: usize = 600;
+/// …and only once the coarser level gained less than this (relative) on its own predecessor:
+/// until then the time distribution that placed the coarser knots was still moving, and fresh
+/// knots follow the better profile (a 400-line program with many corners, one section on
+/// `stage-va`: its 1k-span level gained 36 %, and splitting it left the 2k level 5 % slower,
+/// the plan 1.021 → 1.045 × the optimum).
+const NEST_BELOW_GAIN: f64 = 1e-3;
 
 /// Settings for one section.
 #[derive(Debug, Clone)]
@@ -66,6 +72,8 @@ pub struct SectionConfig {
     pub graded_knots: bool,
     /// Window (smooth bump) moves when single-knot scans stall.
     pub window_moves: bool,
+    /// Every level up to `spans`, even after a nested level that no longer bought time.
+    pub all_levels: bool,
     /// Start the coarsest level from the reference optimum (a single level).
     pub warm_start: bool,
     /// Keep every scan's knot speeds in its record.
@@ -227,15 +235,27 @@ fn level_spans(finest: usize, coarse_to_fine: bool) -> Vec<usize> {
     out
 }
 
+/// Does the level of `spans` spans after the coarser `coarse` split its spans (see
+/// [`NEST_FROM_SPANS`] and [`NEST_BELOW_GAIN`]; `coarse_gain`: what the coarser level gained
+/// on its own predecessor, relative)?
+fn nests(cfg: &SectionConfig, (coarse, coarse_gain): (&KnotVector, f64), spans: usize) -> bool {
+    cfg.graded_knots
+        && cfg.order_k <= 2
+        && coarse.spans() >= NEST_FROM_SPANS
+        && coarse_gain <= NEST_BELOW_GAIN
+        && spans > coarse.spans()
+        && spans <= 2 * coarse.spans()
+}
+
 /// The knots of a level with `spans` spans: by the time of the coarser level's profile when
-/// there is one (its spans split from [`NEST_FROM_SPANS`] on, velocity/acceleration stages),
-/// else of the reference, else by curvature (uniform when not graded).
+/// there is one (its spans split when `nested`, see [`nests`]), else of the reference, else by
+/// curvature (uniform when not graded).
 fn level_knots(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
     spans: usize,
     cfg: &SectionConfig,
-    coarser: Option<&(KnotVector, Vec<f64>)>,
+    (coarser, nested): (Option<&(KnotVector, Vec<f64>)>, bool),
     reference: Option<&[(f64, f64)]>,
     m: f64,
 ) -> KnotVector {
@@ -243,13 +263,7 @@ fn level_knots(
         return KnotVector::uniform(a, b, spans);
     }
     let share = knots::time_share(cfg.order_k);
-    let nests = |kv: &KnotVector| {
-        cfg.order_k <= 2
-            && kv.spans() >= NEST_FROM_SPANS
-            && spans > kv.spans()
-            && spans <= 2 * kv.spans()
-    };
-    if let Some((kv, c)) = coarser.filter(|(kv, _)| nests(kv)) {
+    if let Some((kv, c)) = coarser.filter(|_| nested) {
         let own = knots::profile_curve_per_span(kv, c, m, NESTED_TIME_TABLE_PER_SPAN);
         return knots::split(toolpath, kv, spans, Some((&own, share)));
     }
@@ -290,13 +304,17 @@ pub(crate) fn plan_section(
     let mut g_scale = 1.0;
     let geometry: std::sync::Arc<[super::samples::GeometryPoint]> =
         super::samples::section_geometry(toolpath, (a, b)).into();
+    let (mut prev_time, mut prev_gain) = (f64::INFINITY, f64::INFINITY);
     for (level, &spans) in levels.iter().enumerate() {
+        let nested = prev
+            .as_ref()
+            .is_some_and(|(pkv, _)| nests(cfg, (pkv, prev_gain), spans));
         let kv = level_knots(
             toolpath,
             (a, b),
             spans,
             cfg,
-            prev.as_ref(),
+            (prev.as_ref(), nested),
             reference,
             chk.m,
         );
@@ -322,8 +340,29 @@ pub(crate) fn plan_section(
         let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
         trials += run.trials;
         scans.extend(run.scans);
+        let gained = prev_time - st.time();
+        prev_time = st.time();
+        // NaN (an infinite time) nests nothing
+        prev_gain = if gained.is_finite() {
+            gained / prev_time
+        } else {
+            f64::INFINITY
+        };
+        // A nested level starts at the coarser level's time, so what it gained is what
+        // refining bought; once that is below the tolerance, finer levels (each buying less:
+        // on the Lissajous every doubling about a third of the previous one) are not worth
+        // their cost, and this level becomes the finest.
+        let stop = !finest && nested && !cfg.all_levels && gained <= cfg.tolerance * prev_time;
+        if stop {
+            let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
+            trials += run.trials;
+            scans.extend(run.scans);
+        }
         prev = Some((st.kv.clone(), st.c.clone()));
         st_final = Some(st);
+        if stop {
+            break;
+        }
     }
     let st = st_final.expect("at least one level");
     finish(
