@@ -86,6 +86,17 @@ impl KnotVector {
         k.saturating_sub(1).min(self.spans() - 1)
     }
 
+    /// [`KnotVector::span_of`] for u, searched forward from span `from` (≤ that span): O(1)
+    /// for points in u order.
+    pub(crate) fn span_from(&self, from: usize, u: f64) -> usize {
+        let last = self.spans() - 1;
+        let mut s = from.min(last);
+        while s < last && self.span_range(s).1 <= u {
+            s += 1;
+        }
+        s
+    }
+
     /// Greville abscissa of control point i: ξᵢ = (tᵢ₊₁ + … + tᵢ₊₅)/5, where Nᵢ peaks roughly.
     pub(crate) fn greville(&self, i: usize) -> f64 {
         self.t[i + 1..i + ORDER].iter().sum::<f64>() / DEGREE as f64
@@ -164,9 +175,42 @@ impl KnotVector {
         ders
     }
 
+    /// `basis_ders(s, u, 1)[0]`, the values N_{s+j}(u), j = 0 … 5, bit for bit (the same
+    /// triangle, kept one degree at a time), without the derivative tables.
+    pub(crate) fn basis_values(&self, s: usize, u: f64) -> [f64; ORDER] {
+        let t = &self.t;
+        let span = s + DEGREE;
+        let mut n = [0.0; ORDER];
+        let mut left = [0.0; ORDER];
+        let mut right = [0.0; ORDER];
+        n[0] = 1.0;
+        for j in 1..=DEGREE {
+            left[j] = u - t[span + 1 - j];
+            right[j] = t[span + j] - u;
+            let mut saved = 0.0;
+            for r in 0..j {
+                let temp = n[r] / (right[r + 1] + left[j - r]);
+                n[r] = saved + right[r + 1] * temp;
+                saved = left[j - r] * temp;
+            }
+            n[j] = saved;
+        }
+        n
+    }
+
     /// g and its first nd−1 derivatives at u for control points c.
     pub(crate) fn eval(&self, c: &[f64], u: f64, nd: usize) -> [f64; ORDER] {
-        let s = self.span_of(u);
+        self.eval_in(self.span_of(u), c, u, nd)
+    }
+
+    /// [`KnotVector::eval`] on span s (the one [`KnotVector::span_of`] gives for u).
+    pub(crate) fn eval_in(&self, s: usize, c: &[f64], u: f64, nd: usize) -> [f64; ORDER] {
+        if nd == 1 {
+            let n = self.basis_values(s, u);
+            let mut out = [0.0; ORDER];
+            out[0] = n.iter().zip(&c[s..s + ORDER]).map(|(n, c)| n * c).sum();
+            return out;
+        }
         let ders = self.basis_ders(s, u, nd);
         let mut out = [0.0; ORDER];
         for (k, row) in ders.iter().enumerate().take(nd) {
@@ -295,6 +339,26 @@ mod tests {
             assert_relative_eq!(g[2], 6.0 * u, epsilon = 1e-10);
             assert_relative_eq!(g[3], 6.0, epsilon = 1e-9);
             assert_relative_eq!(g[4], 0.0, epsilon = 1e-8);
+        }
+    }
+
+    /// The values alone are the derivative table's first row bit for bit, and `eval` with one
+    /// row is the full evaluation's value, on every span of a non-uniform vector (ends included).
+    #[test]
+    fn basis_values_are_the_first_row_of_the_derivatives() {
+        let kv = KnotVector::clamped(-1.0, 3.0, &[-0.7, 0.1, 0.15, 1.2, 2.9]);
+        let c: Vec<f64> = (0..kv.controls()).map(|i| (1.3 * i as f64).cos()).collect();
+        for s in 0..kv.spans() {
+            let (u0, u1) = kv.span_range(s);
+            for k in 0..=16 {
+                let u = u0 + (u1 - u0) * k as f64 / 16.0;
+                assert_eq!(
+                    kv.basis_values(s, u),
+                    kv.basis_ders(s, u, 1)[0],
+                    "span {s}, u {u}"
+                );
+                assert_eq!(kv.eval_in(s, &c, u, 1)[0], kv.eval_in(s, &c, u, 3)[0]);
+            }
         }
     }
 

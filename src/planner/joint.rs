@@ -36,16 +36,10 @@ pub struct JointLimits {
 
 impl JointLimits {
     pub(crate) fn new(period_s: f64, limits: [[Option<f64>; 6]; 3]) -> Self {
-        let mut kappa = [[0.0; 6]; 6];
-        for (q, row) in kappa.iter_mut().enumerate().skip(1) {
-            for (o, k) in row.iter_mut().enumerate().skip(q + 1) {
-                *k = response(q, o);
-            }
-        }
         JointLimits {
             period_s,
             limits,
-            kappa,
+            kappa: *KAPPA.get_or_init(kappa_table),
         }
     }
 
@@ -109,6 +103,20 @@ impl JointLimits {
 }
 
 /// max over θ and n of |Δᵒ f(n)|, f(x) = (x − θ)₊^q / q!.
+/// κ(q, o) for 1 ≤ q < o ≤ 5, the same for every stage: computed once per process (on a
+/// 384-knot plan it was 4 % of the plan's time).
+static KAPPA: std::sync::OnceLock<[[f64; 6]; 6]> = std::sync::OnceLock::new();
+
+fn kappa_table() -> [[f64; 6]; 6] {
+    let mut kappa = [[0.0; 6]; 6];
+    for (q, row) in kappa.iter_mut().enumerate().skip(1) {
+        for (o, k) in row.iter_mut().enumerate().skip(q + 1) {
+            *k = response(q, o);
+        }
+    }
+    kappa
+}
+
 fn response(q: usize, o: usize) -> f64 {
     let fact: f64 = (1..=q).map(|k| k as f64).product();
     let n_pts = o + q + 3;

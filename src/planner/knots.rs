@@ -175,11 +175,13 @@ fn invert(xs: &[f64], cdf: &[f64], target: f64, (lo, hi): (f64, f64)) -> f64 {
 /// both ends.
 pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -> Vec<(f64, f64)> {
     let (a, b) = (kv.a(), kv.b());
+    let mut span = 0;
     (0..=points)
         .map(|k| {
             let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / points as f64).cos());
             let u = a + (b - a) * x;
-            (u, kv.eval(c, u, 1)[0].max(0.0).powf(1.0 / m))
+            span = kv.span_from(span, u);
+            (u, kv.eval_in(span, c, u, 1)[0].max(0.0).powf(1.0 / m))
         })
         .collect()
 }
@@ -194,7 +196,7 @@ pub(crate) fn profile_curve_per_span(
     per_span: usize,
 ) -> Vec<(f64, f64)> {
     let speed = |s: usize, u: f64| {
-        let n = kv.basis_ders(s, u, 1)[0];
+        let n = kv.basis_values(s, u);
         let g: f64 = n.iter().zip(&c[s..s + n.len()]).map(|(n, c)| n * c).sum();
         (u, g.max(0.0).powf(1.0 / m))
     };

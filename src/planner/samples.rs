@@ -58,17 +58,6 @@ pub(crate) struct SampleSet {
     phase_rows: Vec<PhaseRow>,
 }
 
-/// [`KnotVector::span_of`] for u, searched forward from span `from` (≤ that span): O(1) for
-/// samples in u order.
-fn span_from(kv: &KnotVector, from: usize, u: f64) -> usize {
-    let last = kv.spans() - 1;
-    let mut s = from.min(last);
-    while s < last && kv.span_range(s).1 <= u {
-        s += 1;
-    }
-    s
-}
-
 /// `SampleSet::line_index` of a sample that is not on a line.
 const NOT_ON_LINE: u32 = u32::MAX;
 
@@ -155,7 +144,7 @@ impl SampleSet {
         let mut joint_spans = Vec::new();
         let mut s = 0;
         for (idx, &(u, seg, right)) in pts.iter().enumerate() {
-            s = span_from(kv, s, u);
+            s = kv.span_from(s, u);
             set.path
                 .push(toolpath.sample_jet_in(seg, u, path_derivatives));
             let ders = kv.basis_ders(s, u, nd);

@@ -58,7 +58,7 @@ impl TimeQuadrature {
                     } else {
                         (kv, u0 + h * tau, h)
                     };
-                    basis[k] = local.basis_ders(s, u, 1)[0];
+                    basis[k] = local.basis_values(s, u);
                     weight[k] = w * jac;
                 }
                 SpanNodes { basis, weight }

@@ -27,7 +27,7 @@ pub(crate) fn interpolate(kv: &KnotVector, f: impl Fn(f64) -> f64) -> Option<Vec
     for (i, row) in rows.iter_mut().enumerate() {
         let xi = kv.greville(i);
         let s = kv.span_of(xi);
-        let basis = kv.basis_ders(s, xi, 1)[0];
+        let basis = kv.basis_values(s, xi);
         for (j, &v) in basis.iter().enumerate().take(ORDER) {
             // column s + j sits at offset (s + j) − i + DEGREE of row i
             let off = (s + j + DEGREE).checked_sub(i)?;
