@@ -349,52 +349,58 @@ fn round_trip(program: &Path, dir: &Path, stage: Option<&str>, format: &str) -> 
     Ok(())
 }
 
+/// Plans `programs/lissajous.txt` on `stage-va` with `--knots knots --tolerance 1e-3` and
+/// `extra`, asserts that planning and `check` of the file succeed, and returns the report.
+fn plan_lissajous_va(dir: &Path, knots: &str, extra: &[&str]) -> serde_json::Value {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (program, stage) = (
+        root.join("programs/lissajous.txt"),
+        root.join("programs/stage-va.toml"),
+    );
+    let (report, out_file) = (dir.join("r.json"), dir.join("o.bin"));
+    let mut args = vec![
+        "plan",
+        s(&program),
+        "--stage",
+        s(&stage),
+        "--knots",
+        knots,
+        "--tolerance",
+        "1e-3",
+        "--format",
+        "bin",
+        "-q",
+        "-o",
+        s(&out_file),
+        "--report",
+        s(&report),
+    ];
+    args.extend_from_slice(extra);
+    let out = run(&args, None);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let check = run(&["check", s(&out_file), "--stage", s(&stage)], None);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
+    serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
+}
+
 /// `--all-levels` reaches the planner: on a velocity/acceleration stage a section asked for
 /// 8,000 spans at tolerance 10⁻³ stops refining on a coarser level by default (fewer knots in
 /// the report), and with the flag ends on all of them; both pass `check`.
 #[test]
 fn all_levels_reaches_the_planner() {
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let (program, stage) = (
-        root.join("programs/lissajous.txt"),
-        root.join("programs/stage-va.toml"),
-    );
     let knots = |extra: &[&str]| {
-        let (report, out_file) = (dir.path().join("r.json"), dir.path().join("o.bin"));
-        let mut args = vec![
-            "plan",
-            s(&program),
-            "--stage",
-            s(&stage),
-            "--knots",
-            "8000",
-            "--tolerance",
-            "1e-3",
-            "--format",
-            "bin",
-            "-q",
-            "-o",
-            s(&out_file),
-            "--report",
-            s(&report),
-        ];
-        args.extend_from_slice(extra);
-        let out = run(&args, None);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let check = run(&["check", s(&out_file), "--stage", s(&stage)], None);
-        assert!(
-            check.status.success(),
-            "{}",
-            String::from_utf8_lossy(&check.stdout)
-        );
-        let r: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-        r["knots"].as_u64().unwrap()
+        plan_lissajous_va(dir.path(), "8000", extra)["knots"]
+            .as_u64()
+            .unwrap()
     };
     // controls = spans + 5 on the one section
     assert_eq!(knots(&["--all-levels"]), 8005);
@@ -409,44 +415,9 @@ fn all_levels_reaches_the_planner() {
 #[test]
 fn coarse_plan_options_reach_the_planner() {
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let program = root.join("programs/lissajous.txt");
-    let stage = root.join("programs/stage-va.toml");
+    let program = Path::new(env!("CARGO_MANIFEST_DIR")).join("programs/lissajous.txt");
     let plan = |extra: &[&str]| {
-        let report = dir.path().join("r.json");
-        let out_file = dir.path().join("o.bin");
-        let mut args = vec![
-            "plan",
-            s(&program),
-            "--stage",
-            s(&stage),
-            "--knots",
-            "256",
-            "--tolerance",
-            "1e-3",
-            "--format",
-            "bin",
-            "-q",
-            "-o",
-            s(&out_file),
-            "--report",
-            s(&report),
-        ];
-        args.extend_from_slice(extra);
-        let out = run(&args, None);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let check = run(&["check", s(&out_file), "--stage", s(&stage)], None);
-        assert!(
-            check.status.success(),
-            "{}",
-            String::from_utf8_lossy(&check.stdout)
-        );
-        let r: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let r = plan_lissajous_va(dir.path(), "256", extra);
         (
             r["scans"].as_array().unwrap().len(),
             r["optimal_s"].as_f64().unwrap(),
