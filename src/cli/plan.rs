@@ -135,7 +135,7 @@ pub(crate) struct Args {
     pub no_window_moves: bool,
     /// Refine every section up to its knot count (`--knots`) even where a finer level no
     /// longer buys time (by default a section stops refining once a level bought less than the
-    /// tolerance; on velocity/acceleration stages from 1,200 spans on).
+    /// tolerance; on velocity/acceleration stages from about 1,200 spans on).
     #[arg(long)]
     pub all_levels: bool,
     /// Intervals of each section's time-optimal reference (it places the first knots and gives

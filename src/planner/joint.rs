@@ -102,7 +102,6 @@ impl JointLimits {
     }
 }
 
-/// max over θ and n of |Δᵒ f(n)|, f(x) = (x − θ)₊^q / q!.
 /// κ(q, o) for 1 ≤ q < o ≤ 5, the same for every stage: computed once per process (on a
 /// 384-knot plan it was 4 % of the plan's time).
 static KAPPA: std::sync::OnceLock<[[f64; 6]; 6]> = std::sync::OnceLock::new();
@@ -117,6 +116,7 @@ fn kappa_table() -> [[f64; 6]; 6] {
     kappa
 }
 
+/// max over θ and n of |Δᵒ f(n)|, f(x) = (x − θ)₊^q / q!.
 fn response(q: usize, o: usize) -> f64 {
     let fact: f64 = (1..=q).map(|k| k as f64).product();
     let n_pts = o + q + 3;

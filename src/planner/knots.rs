@@ -121,6 +121,10 @@ pub(crate) fn split(
     let (a, b) = (coarse.a(), coarse.b());
     let breaks = coarse.breaks();
     let n = breaks.len() - 1;
+    debug_assert!(
+        spans <= 2 * n,
+        "one split per span at most: {spans} from {n}"
+    );
     let (us, cdf) = weight_cdf(toolpath, (a, b), spans, timing);
     let at = |u: f64| interpolate(&us, &cdf, u);
     let weight: Vec<f64> = breaks.windows(2).map(|w| at(w[1]) - at(w[0])).collect();

@@ -70,7 +70,8 @@ const REST_FLOOR_MIN: f64 = 0.99;
 impl SampleSet {
     /// Samples of section [a, b] for the knot vector, with `nd` basis rows (g … g^(nd−1)) and
     /// the first `path_derivatives` path derivatives P, P', … (the checker's
-    /// `Checker::path_derivatives`; the rest zero), plus the points `extra` (where a dense check found a peak between the others).
+    /// `Checker::path_derivatives`; the rest zero, so a sample whose P'' … vanish up to that
+    /// order counts as a line sample: exact for limits of those orders), plus the points `extra` (where a dense check found a peak between the others).
     /// `geometry` is [`section_geometry`] of the section (the same for every level).
     pub(crate) fn new(
         toolpath: &Toolpath,

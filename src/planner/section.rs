@@ -48,7 +48,8 @@ const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
 /// velocity/acceleration stages: with jerk limits the `programs/` plans it changes moved both
 /// ways (the spiral 4·10⁻⁵ faster, the G1 circle on the built-in stage 1.8·10⁻⁴ slower).
 const NEST_FROM_SPANS: usize = 600;
-/// …and only once the coarser level gained less than this (relative) on its own predecessor:
+/// …and only once the coarser level gained (or lost) less than this (relative) on its own
+/// predecessor:
 /// until then the time distribution that placed the coarser knots was still moving, and fresh
 /// knots follow the better profile (a 400-line program with many corners, one section on
 /// `stage-va`: its 1k-span level gained 36 %, and splitting it left the 2k level 5 % slower,
@@ -242,7 +243,7 @@ fn nests(cfg: &SectionConfig, (coarse, coarse_gain): (&KnotVector, f64), spans: 
     cfg.graded_knots
         && cfg.order_k <= 2
         && coarse.spans() >= NEST_FROM_SPANS
-        && coarse_gain <= NEST_BELOW_GAIN
+        && coarse_gain.abs() <= NEST_BELOW_GAIN
         && spans > coarse.spans()
         && spans <= 2 * coarse.spans()
 }
@@ -352,7 +353,11 @@ pub(crate) fn plan_section(
         // refining bought; once that is below the tolerance, finer levels (each buying less:
         // on the Lissajous every doubling about a third of the previous one) are not worth
         // their cost, and this level becomes the finest.
-        let stop = !finest && nested && !cfg.all_levels && gained <= cfg.tolerance * prev_time;
+        // a level that lost time (a repair of its start) or whose time is not finite keeps
+        // refining, as before nesting
+        let bought_little =
+            gained.is_finite() && gained >= 0.0 && gained <= cfg.tolerance * prev_time;
+        let stop = !finest && nested && !cfg.all_levels && bought_little;
         if stop {
             let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
             trials += run.trials;
