@@ -9,7 +9,7 @@
 //! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
 //! 1k and 10k knots run at the default tolerance, 10k knots also at 10⁻⁶ (matched to TOPP-RA's
-//! 10⁵ grid), 384 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
+//! 10⁵ grid), 320 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
 //! reference; matched to its 10³ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots, and 10k and
 //! 100k knots with every level run (`all_levels`: by default refining stops where a level no
 //! longer buys the tolerance, and each line says on how many spans the plan ended).
@@ -204,13 +204,13 @@ fn toppra_rows(tp: &Toolpath, stage: &Stage) -> Option<Vec<ToppraRow>> {
 /// no longer buys the tolerance).
 type Config = (usize, f64, bool, bool);
 
-/// The heuristic's settings. 384 knots coarse at tolerance 10⁻³ is the plan matched to
+/// The heuristic's settings. 320 knots coarse at tolerance 10⁻³ is the plan matched to
 /// TOPP-RA's 10³ grid, 10k knots at tolerance 10⁻⁶ the one matched to its 10⁵ grid (its error
 /// within the limits ~2·10⁻⁵).
 fn configs() -> Vec<Config> {
     let default = PlannerOptions::default().tolerance;
     let mut k = vec![
-        (384, 1e-3, true, false),
+        (320, 1e-3, true, false),
         (1_000, default, false, false),
         (10_000, default, false, false),
         (10_000, 1e-6, false, false),
@@ -236,7 +236,7 @@ fn options((knots, tolerance, coarse, all_levels): Config) -> PlannerOptions {
 }
 
 /// The criterion id of one setting: `heuristic/1000`, `heuristic_tol1e-6/10000`,
-/// `coarse_tol1e-3/384`, `heuristic_all_levels/100000`.
+/// `coarse_tol1e-3/320`, `heuristic_all_levels/100000`.
 fn config_id((knots, tolerance, coarse, all_levels): Config) -> BenchmarkId {
     let kind = match (coarse, all_levels) {
         (true, _) => "coarse",
