@@ -9,8 +9,10 @@
 //! (control point i ← (w·min u̇_ref over the support of Nᵢ)^m, so g stays under the reference
 //! curve); each finer level starts from the coarser profile (exact knot insertion where the
 //! knots nest, as they do from `NEST_FROM_SPANS` spans on velocity/acceleration stages, where
-//! the finer knots split the coarser spans; else its values at the Greville abscissae). A start that violates a limit is
-//! repaired locally ([`super::repair`]). Each level scans until stalled ([`super::level`]).
+//! the finer knots split the coarser spans; else its values at the Greville abscissae). A
+//! start that violates a limit is repaired locally ([`super::repair`]). Each level scans until
+//! stalled ([`super::level`]); refining stops after a nested level that gained less than the
+//! tolerance (that level is converged at the finest tolerance instead).
 //! The finest profile is verified densely ([`super::verify`]).
 
 use super::bspline::KnotVector;
@@ -49,9 +51,8 @@ const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
 /// ways (the spiral 4·10⁻⁵ faster, the G1 circle on the built-in stage 1.8·10⁻⁴ slower).
 const NEST_FROM_SPANS: usize = 600;
 /// …and only once the coarser level gained (or lost) less than this (relative) on its own
-/// predecessor:
-/// until then the time distribution that placed the coarser knots was still moving, and fresh
-/// knots follow the better profile (a 400-line program with many corners, one section on
+/// predecessor: until then the time distribution that placed the coarser knots was still
+/// moving, and fresh knots follow the better profile (a 400-line program with many corners, one section on
 /// `stage-va`: its 1k-span level gained 36 %, and splitting it left the 2k level 5 % slower,
 /// the plan 1.021 → 1.045 × the optimum).
 const NEST_BELOW_GAIN: f64 = 1e-3;
@@ -236,6 +237,17 @@ fn level_spans(finest: usize, coarse_to_fine: bool) -> Vec<usize> {
     out
 }
 
+/// What a level of time `time` gained on the coarser level's `coarser_time`, relative to its
+/// own; +∞ where either time is not finite (the first level, a level that cannot leave 0).
+fn relative_gain(coarser_time: f64, time: f64) -> f64 {
+    let gain = (coarser_time - time) / time;
+    if gain.is_finite() {
+        gain
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Does the level of `spans` spans after the coarser `coarse` split its spans (see
 /// [`NEST_FROM_SPANS`] and [`NEST_BELOW_GAIN`]; `coarse_gain`: what the coarser level gained
 /// on its own predecessor, relative)?
@@ -341,22 +353,14 @@ pub(crate) fn plan_section(
         let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
         trials += run.trials;
         scans.extend(run.scans);
-        let gained = prev_time - st.time();
+        prev_gain = relative_gain(prev_time, st.time());
         prev_time = st.time();
-        // NaN (an infinite time) nests nothing
-        prev_gain = if gained.is_finite() {
-            gained / prev_time
-        } else {
-            f64::INFINITY
-        };
         // A nested level starts at the coarser level's time, so what it gained is what
         // refining bought; once that is below the tolerance, finer levels (each buying less:
         // on the Lissajous every doubling about a third of the previous one) are not worth
-        // their cost, and this level becomes the finest.
-        // a level that lost time (a repair of its start) or whose time is not finite keeps
-        // refining, as before nesting
-        let bought_little =
-            gained.is_finite() && gained >= 0.0 && gained <= cfg.tolerance * prev_time;
+        // their cost, and this level becomes the finest. One that lost time (a repair of its
+        // start) keeps refining.
+        let bought_little = (0.0..=cfg.tolerance).contains(&prev_gain);
         let stop = !finest && nested && !cfg.all_levels && bought_little;
         if stop {
             let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
