@@ -199,11 +199,7 @@ pub(crate) fn profile_curve_per_span(
     m: f64,
     per_span: usize,
 ) -> Vec<(f64, f64)> {
-    let speed = |s: usize, u: f64| {
-        let n = kv.basis_values(s, u);
-        let g: f64 = n.iter().zip(&c[s..s + n.len()]).map(|(n, c)| n * c).sum();
-        (u, g.max(0.0).powf(1.0 / m))
-    };
+    let speed = |s: usize, u: f64| (u, kv.eval_in(s, c, u, 1)[0].max(0.0).powf(1.0 / m));
     let mut out = Vec::with_capacity(kv.spans() * per_span + 1);
     for s in 0..kv.spans() {
         let (u0, u1) = kv.span_range(s);
@@ -256,20 +252,10 @@ fn time_cdf(curve: &[(f64, f64)], us: &[f64]) -> Option<Vec<f64>> {
     if !(total > 0.0 && total.is_finite()) {
         return None;
     }
+    let curve_u: Vec<f64> = curve.iter().map(|p| p.0).collect();
     Some(
         us.iter()
-            .map(|&u| {
-                let i = curve
-                    .partition_point(|p| p.0 <= u)
-                    .clamp(1, curve.len() - 1);
-                let (u0, u1) = (curve[i - 1].0, curve[i].0);
-                let f = if u1 > u0 {
-                    ((u - u0) / (u1 - u0)).clamp(0.0, 1.0)
-                } else {
-                    1.0
-                };
-                (t[i - 1] + f * (t[i] - t[i - 1])) / total
-            })
+            .map(|&u| interpolate(&curve_u, &t, u) / total)
             .collect(),
     )
 }
