@@ -102,8 +102,7 @@ pub(crate) fn repair_tapered(
     mut ok: impl FnMut(&State, &[f64]) -> bool,
 ) -> Option<usize> {
     let saved = st.c.clone();
-    let mut taper = TAPER_KNOTS;
-    for _ in 0..rounds {
+    for taper in tapers(rounds, st.controls()) {
         let factor = local_factors(st.controls(), st.chk.margin, (taper, bad.iter().copied()));
         lower(st, &factor);
         if ok(st, &factor) {
@@ -111,12 +110,17 @@ pub(crate) fn repair_tapered(
         }
         st.c.copy_from_slice(&saved);
         st.retime();
-        if taper > st.controls() {
-            break;
-        }
-        taper *= 2;
     }
     None
+}
+
+/// The tapers of a repair of `rounds` rounds on `controls` controls: `TAPER_KNOTS`·2^r, up to
+/// the first wider than the section.
+fn tapers(rounds: usize, controls: usize) -> impl Iterator<Item = usize> {
+    let mut wider = false;
+    (0..rounds)
+        .map(|r| TAPER_KNOTS << r)
+        .take_while(move |&taper| !std::mem::replace(&mut wider, taper > controls))
 }
 
 /// Multiplies u̇ of control i by factor[i] (g by factor^m), pinned ends untouched.
@@ -150,6 +154,23 @@ mod tests {
             assert_eq!(got, want.collect::<Vec<_>>(), "control {j}");
         }
         assert_eq!(lowered_spans(spans, &vec![1.0; spans + 5]).count(), 0);
+    }
+
+    /// Tapers double from `TAPER_KNOTS` for the rounds given and end with the first wider
+    /// than the section.
+    #[test]
+    fn tapers_double_up_to_the_first_wider_than_the_section() {
+        let cases: [(usize, usize, &[usize]); 5] = [
+            (5, 1000, &[4, 8, 16, 32, 64]),
+            (8, 1000, &[4, 8, 16, 32, 64, 128, 256, 512]),
+            (8, 100, &[4, 8, 16, 32, 64, 128]),
+            (8, 3, &[4]),
+            (0, 1000, &[]),
+        ];
+        for (rounds, controls, want) in cases {
+            let got: Vec<usize> = tapers(rounds, controls).collect();
+            assert_eq!(got, want, "{rounds} rounds, {controls} controls");
+        }
     }
 
     /// A local repair re-checks only the spans a lowered knot acts on; whenever it reports

@@ -408,13 +408,7 @@ fn repair_start(
             return None;
         }
     }
-    let worst = super::repair::span_excess(st)
-        .into_iter()
-        .fold(1.0, f64::max);
-    let f = (1.0 - st.chk.margin) / worst;
-    let factor = vec![f; st.controls()];
-    super::repair::lower(st, &factor);
-    Some(f)
+    Some(slow_uniformly(st))
 }
 
 /// The state of a section started from a similar section's profile (stretched onto [a, b],
@@ -455,9 +449,10 @@ const MAX_LEARNED_SAMPLES: usize = 64;
 
 /// The profile re-searched with the dense check's peaks (and those `learned` in earlier rounds,
 /// to which this round's are added) among its samples, unless the dense check finds nothing
-/// or the peaks cannot be repaired locally (the final verification then repairs as before). A repair alone lowers a taper of knots around a peak by its whole
-/// excess; the scans that follow raise what the new samples allow back (measured: the G64
-/// square on stage-jerk 0.8 % faster than repairing alone).
+/// or adds no sample (the final verification then repairs as before). A repair alone lowers
+/// a taper of knots around a peak by its whole excess; the scans that follow raise what the
+/// new samples allow back (measured: the G64 square on stage-jerk 0.8 % faster than repairing
+/// alone).
 fn relearned<'a>(
     toolpath: &Toolpath,
     st: &State<'a>,
@@ -491,10 +486,18 @@ fn relearned<'a>(
     // The memo stays exact: added samples only make a trial stricter, so a search that failed
     // fails again until a control it reads changes.
     better.adopt_memo(st);
-    if repair_local(&mut better, WARM_REPAIR_ROUNDS).is_none() {
-        return Relearn::Stuck;
-    }
-    let region = near_lowered(&st.c, &better.c);
+    // Peaks on an acceleration ramp that no taper repairs: the whole profile is slowed by the
+    // worst excess on the new samples (then feasible on all of them) and searched again
+    // everywhere, so the scans raise back all they allow (on `stage-va` two 4,096-span
+    // sections of `jscut_jsdc` were slowed uniformly in the end instead: 1.00285 → 1.00164×).
+    let slowed = match repair_local(&mut better, WARM_REPAIR_ROUNDS) {
+        Some(_) => None,
+        None => Some(slow_uniformly(&mut better)),
+    };
+    let region = match slowed {
+        Some(_) => vec![true; better.controls()],
+        None => near_lowered(&st.c, &better.c),
+    };
     let mut scan_no = 0;
     let fine = better.controls() < RELEARN_COARSE_CONTROLS;
     let run = level::converge(
@@ -505,17 +508,31 @@ fn relearned<'a>(
         (fine, Some(&region)),
     );
     let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
-    Relearn::Improved(Box::new(better), run, bad_spans)
+    Relearn::Improved(Box::new(better), run, (bad_spans, slowed))
+}
+
+/// Slows the whole profile by its worst excess on the search samples (exact under time
+/// scaling, with the search's margin) and returns the factor applied to u̇.
+fn slow_uniformly(st: &mut State) -> f64 {
+    let worst = super::repair::span_excess(st)
+        .into_iter()
+        .fold(1.0, f64::max);
+    let f = (1.0 - st.chk.margin) / worst;
+    let factor = vec![f; st.controls()];
+    super::repair::lower(st, &factor);
+    f
 }
 
 /// What one round of [`relearned`] did.
 enum Relearn<'a> {
     /// The dense check found nothing: the profile is verified.
     Clean,
-    /// Violations that re-searching cannot help (no new sample, or no local repair).
+    /// Violations that re-searching cannot help (no new sample).
     Stuck,
-    /// Re-searched with the new samples; the spans where the check found violations.
-    Improved(Box<State<'a>>, level::LevelScans, Vec<usize>),
+    /// Re-searched with the new samples; the spans where the check found violations, and the
+    /// factor of u̇ by which the profile was slowed before the search where no local repair
+    /// made it feasible on them.
+    Improved(Box<State<'a>>, level::LevelScans, (Vec<usize>, Option<f64>)),
 }
 
 /// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
@@ -584,7 +601,12 @@ fn finish(
                 break;
             }
             Relearn::Stuck => break,
-            Relearn::Improved(better, run, bad) => {
+            Relearn::Improved(better, run, (bad, slowed)) => {
+                if let Some(f) = slowed {
+                    repairs.push(format!(
+                        "dense-check peaks not repairable locally; slowed by {f:.5} and searched again"
+                    ));
+                }
                 trials += run.trials;
                 scans.extend(run.scans);
                 last_check = Some((std::mem::take(&mut st.c), bad));
@@ -633,7 +655,35 @@ fn carried(learned: &[f64], (a, b): (f64, f64)) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_support::{VaFixture, start};
     use super::*;
+
+    /// The uniform slow-down before a re-search leaves the worst sample exactly the search's
+    /// margin below the limits (v and a scale exactly with time) and every sample feasible,
+    /// from starts over the limits in one place or everywhere.
+    #[test]
+    fn a_uniform_slow_down_lands_the_worst_sample_at_the_margin() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(48);
+        for (knots, scale) in [(20..23, 40.0), (1..52, 30.0), (40..44, 60.0)] {
+            let mut c = start(&kv);
+            knots.clone().for_each(|i| c[i] *= scale);
+            let mut st = State::new(&fx.tp, kv.clone(), c, &chk);
+            let before = super::super::repair::span_excess(&st);
+            let worst_before = before.iter().copied().fold(0.0, f64::max);
+            assert!(
+                worst_before > 1.0,
+                "knots {knots:?} ×{scale} start over the limits"
+            );
+            let f = slow_uniformly(&mut st);
+            approx::assert_relative_eq!(f, (1.0 - chk.margin) / worst_before, max_relative = 1e-12);
+            let after = super::super::repair::span_excess(&st);
+            let worst = after.iter().copied().fold(0.0, f64::max);
+            approx::assert_relative_eq!(worst, 1.0 - chk.margin, max_relative = 1e-9);
+            assert!(after.iter().all(|&e| e <= chk.search_feasible()));
+        }
+    }
 
     /// Learned samples are carried as fractions of the section, the most recent
     /// `MAX_LEARNED_SAMPLES` of them, none outside it.
