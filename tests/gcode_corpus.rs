@@ -90,34 +90,54 @@ fn what_we_reject_linuxcnc_rejects() {
 
 /// Every corpus program we read plans on the built-in stage as `nanofeed plan FILE --fit
 /// --extra-axes tool` plans it, and its servo-rate samples pass the independent check (the
-/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above). This is
-/// the slow half of the corpus test (about 1.5 min here): planning a 400-line program took
-/// minutes before the planner-speed work.
+/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above), with
+/// every repair local: no uniform slow-down, neither the planner's last resort (`global:`)
+/// nor the servo check's. This is the slow half of the corpus test (about 1.5 min here):
+/// planning a 400-line program took minutes before the planner-speed work.
 #[test]
 fn every_program_we_read_plans_and_passes_check() {
+    plans_and_passes_check_with_local_repairs(&Stage::builtin_default(), "built-in stage");
+}
+
+/// The same on `programs/stage-va.toml` (velocity and acceleration only), where until this
+/// release three programs (9 sections) were slowed uniformly: peaks at the bottom of braking
+/// ramps at the acceleration limit, which no narrow dip repairs.
+#[test]
+fn every_program_we_read_plans_on_stage_va_with_local_repairs() {
+    let text = std::fs::read_to_string("programs/stage-va.toml").unwrap();
+    let stage = Stage::from_toml("stage-va.toml", &text).unwrap();
+    plans_and_passes_check_with_local_repairs(&stage, "stage-va");
+}
+
+fn plans_and_passes_check_with_local_repairs(stage: &Stage, label: &str) {
     let Some(files) = corpus() else {
-        crate::util::skip("every_program_we_read_plans_and_passes_check: corpus not found");
+        crate::util::skip(&format!("corpus plans on the {label}: corpus not found"));
         return;
     };
-    let stage = Stage::builtin_default();
-    let options = fit_with_tool(&stage);
+    let options = fit_with_tool(stage);
     let mut planned = 0;
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
-        if program_toolpath(&name, &text, &stage, &options).is_err() {
+        if program_toolpath(&name, &text, stage, &options).is_err() {
             continue;
         }
-        let plan = nanofeed::pipeline::plan_program(&name, &text, &stage, &options)
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let plan = nanofeed::pipeline::plan_program(&name, &text, stage, &options)
+            .unwrap_or_else(|e| panic!("{name} on the {label}: {e}"));
         let report = plan.check_report();
-        assert!(report.ok, "{name}: {:?}", report.rows);
+        assert!(report.ok, "{name} on the {label}: {:?}", report.rows);
         assert!(
             plan.duration_s() >= plan.plan().optimal_s * (1.0 - 1e-9),
-            "{name}: faster than the optimum"
+            "{name} on the {label}: faster than the optimum"
         );
+        let uniform: Vec<&String> = plan
+            .repairs()
+            .iter()
+            .filter(|r| r.contains("global:") || r.contains("last resort"))
+            .collect();
+        assert!(uniform.is_empty(), "{name} on the {label}: {uniform:?}");
         eprintln!(
-            "{name}: {:.3} s, {:.3} × the v/a optimum",
+            "{name} on the {label}: {:.3} s, {:.3} × the v/a optimum",
             plan.duration_s(),
             plan.duration_s() / plan.plan().optimal_s
         );
