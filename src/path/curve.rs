@@ -60,6 +60,12 @@ impl From<Cubic> for Curve {
 }
 
 impl Curve {
+    /// Is P'' ≡ 0 (a polynomial of degree at most 1, every sample of it on a line in the
+    /// sense of [`crate::constraints::on_line`])?
+    pub fn is_line(&self) -> bool {
+        matches!(&self.shape, Shape::Poly(p) if p.degree <= 1)
+    }
+
     /// A polynomial in t reparametrised by its arc length (`None` if degenerate).
     pub fn poly(p: Poly) -> Option<Self> {
         let unit = Curve {

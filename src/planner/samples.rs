@@ -1,6 +1,7 @@
 //! Where the constraints are checked during the search.
 //!
-//! Per knot span: `PER_SPAN` uniform points, `END_SPAN_SAMPLES` more in the end spans. Per toolpath segment inside the section: both
+//! Per knot span: `PER_SPAN` uniform points (`PER_SPAN_LINE` on a span within one straight
+//! piece), `END_SPAN_SAMPLES` more in the end spans. Per toolpath segment inside the section: both
 //! one-sided samples at every joint (P'' and P''' jump there), the zeros of each axis' P''
 //! (extrema of the axis velocity factor |P'ᵢ|) and the local maxima of the curvature
 //! κ = |P' × P''| / |P'|³ (found on a grid of `CURVATURE_GRID` points and refined by a
@@ -15,6 +16,14 @@ use crate::path::Toolpath;
 
 /// Uniform constraint samples per knot span.
 pub(crate) const PER_SPAN: usize = 8;
+/// Uniform samples per span inside one straight piece (P'' ≡ 0: every limit reads the profile
+/// alone, |u⁽ᵒ⁾|·wₒ, with no path curvature varying across the span). The dense check finds
+/// what lies between them and adds it to the samples ([`super::section`]'s re-search).
+/// Measured against 8: `g1_2000.ngc` on the built-in stage 75.1 → 64.3·10⁹ instructions
+/// (ratio 2.32054 → 2.32095); over the 64 `programs/` plans on the four stages the ratios
+/// −3.4·10⁻⁴ on average (19 better, 8 worse, the worst +3.9·10⁻⁴), over the 16 corpus
+/// programs on the built-in stage −1.9·10⁻³ (11 better, 5 worse by at most +1.9·10⁻³).
+pub(crate) const PER_SPAN_LINE: usize = 4;
 /// Extra samples in each end span, graded toward the rest point (u − a ∝ τ²): there u̇ ∝
 /// (u − a)^(1/m) changes fastest and the limited order-k quantity varies most.
 pub(crate) const END_SPAN_SAMPLES: usize = 16;
@@ -87,8 +96,11 @@ impl SampleSet {
         for s in 0..spans {
             let (u0, u1) = kv.span_range(s);
             let near_end = (1..=NEAR_END_SPANS).contains(&s.min(spans - 1 - s));
+            seg = toolpath.locate_from(seg, u0);
             let per_span = if near_end {
                 PER_SPAN_NEAR_END
+            } else if within_one_line(toolpath, seg, u1) {
+                PER_SPAN_LINE
             } else {
                 PER_SPAN
             };
@@ -318,6 +330,13 @@ pub(crate) fn section_geometry(toolpath: &Toolpath, (a, b): (f64, f64)) -> Vec<G
     out
 }
 
+/// Does the span from inside segment `seg` to `u1` lie within that one segment, a straight
+/// one? (A span reaching the next segment's start is not: a corner or a blend may begin
+/// there.)
+fn within_one_line(toolpath: &Toolpath, seg: usize, u1: f64) -> bool {
+    toolpath.segments[seg].curve.is_line() && toolpath.locate_from(seg, u1) == seg
+}
+
 /// The segment that ends at or contains b from the left (for the one-sided end sample).
 pub(super) fn segment_before(toolpath: &Toolpath, b: f64) -> usize {
     let i = toolpath.locate(b);
@@ -355,4 +374,37 @@ fn geometry_points(c: &crate::path::Curve) -> Vec<f64> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::VaFixture;
+    use super::*;
+
+    /// Spans inside the fixture's straight piece carry `PER_SPAN_LINE` samples, spans on its
+    /// curve or across the joint at least `PER_SPAN` (away from the rest ends, which are
+    /// sampled more densely either way).
+    #[test]
+    fn spans_on_a_line_carry_fewer_samples() {
+        let fx = VaFixture::new();
+        let kv = fx.knots(40);
+        let (a, b) = (kv.a(), kv.b());
+        let geometry = section_geometry(&fx.tp, (a, b));
+        let set = SampleSet::new(&fx.tp, &kv, (2, 3), &[], &geometry);
+        let joint = fx.tp.segments[1].u_start;
+        let inner = NEAR_END_SPANS + 1..kv.spans() - NEAR_END_SPANS - 1;
+        let (mut on_line, mut on_curve) = (0, 0);
+        for s in inner {
+            let count = (0..set.len()).filter(|&i| set.span(i) == s).count();
+            let (u0, u1) = kv.span_range(s);
+            if u1 < joint {
+                assert_eq!(count, PER_SPAN_LINE, "span {s} [{u0}, {u1}] on the line");
+                on_line += 1;
+            } else {
+                assert!(count >= PER_SPAN, "span {s} [{u0}, {u1}]: {count} samples");
+                on_curve += 1;
+            }
+        }
+        assert!(on_line >= 5 && on_curve >= 5, "{on_line} line, {on_curve} curve spans");
+    }
 }
