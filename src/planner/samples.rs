@@ -1,7 +1,8 @@
 //! Where the constraints are checked during the search.
 //!
 //! Per knot span: `PER_SPAN` uniform points (`PER_SPAN_LINE` on a span within one straight
-//! piece), `END_SPAN_SAMPLES` more in the end spans. Per toolpath segment inside the section: both
+//! piece; next to the end spans `PER_SPAN_NEAR_END`, `PER_SPAN_NEAR_END_LINE`),
+//! `END_SPAN_SAMPLES` more in the end spans. Per toolpath segment inside the section: both
 //! one-sided samples at every joint (P'' and P''' jump there), the zeros of each axis' P''
 //! (extrema of the axis velocity factor |P'ᵢ|) and the local maxima of the curvature
 //! κ = |P' × P''| / |P'|³ (found on a grid of `CURVATURE_GRID` points and refined by a
@@ -32,6 +33,12 @@ pub(crate) const END_SPAN_SAMPLES: usize = 16;
 /// terms of the highest order vary fastest across a span: with 8 samples per span, the dense
 /// check found crackle 4–9 % over the limit between them on short G1 moves.
 pub(crate) const PER_SPAN_NEAR_END: usize = 32;
+/// [`PER_SPAN_NEAR_END`] inside one straight piece (as [`PER_SPAN_LINE`] halves
+/// [`PER_SPAN`]): `g1_2000.ngc` 64.2 → 57.0·10⁹ instructions, ratio 2.32095 → 2.32031; over the
+/// `programs/` plans +1.2·10⁻⁴ on average (the rounding-sensitive G64 square +0.3 %, the rest
+/// ±2·10⁻⁴), over the corpus on the built-in stage +2.3·10⁻⁴ (`dxf2gcode_join` +0.6 %,
+/// `star_trek` −0.2 %).
+pub(crate) const PER_SPAN_NEAR_END_LINE: usize = 16;
 /// Spans at each end (after the end span) sampled at [`PER_SPAN_NEAR_END`].
 pub(crate) const NEAR_END_SPANS: usize = 2;
 /// Grid per segment for locating curvature maxima.
@@ -97,12 +104,11 @@ impl SampleSet {
             let (u0, u1) = kv.span_range(s);
             let near_end = (1..=NEAR_END_SPANS).contains(&s.min(spans - 1 - s));
             seg = toolpath.locate_from(seg, u0);
-            let per_span = if near_end {
-                PER_SPAN_NEAR_END
-            } else if within_one_line(toolpath, seg, u1) {
-                PER_SPAN_LINE
-            } else {
-                PER_SPAN
+            let per_span = match (near_end, within_one_line(toolpath, seg, u1)) {
+                (true, true) => PER_SPAN_NEAR_END_LINE,
+                (true, false) => PER_SPAN_NEAR_END,
+                (false, true) => PER_SPAN_LINE,
+                (false, false) => PER_SPAN,
             };
             for k in 0..per_span {
                 let u = u0 + (u1 - u0) * k as f64 / per_span as f64;
@@ -382,8 +388,8 @@ mod tests {
     use super::*;
 
     /// Spans inside the fixture's straight piece carry `PER_SPAN_LINE` samples, spans on its
-    /// curve or across the joint at least `PER_SPAN` (away from the rest ends, which are
-    /// sampled more densely either way).
+    /// curve or across the joint at least `PER_SPAN`; next to the end spans
+    /// `PER_SPAN_NEAR_END_LINE` on the line, at least `PER_SPAN_NEAR_END` on the curve.
     #[test]
     fn spans_on_a_line_carry_fewer_samples() {
         let fx = VaFixture::new();
@@ -405,6 +411,21 @@ mod tests {
                 on_curve += 1;
             }
         }
-        assert!(on_line >= 5 && on_curve >= 5, "{on_line} line, {on_curve} curve spans");
+        assert!(
+            on_line >= 5 && on_curve >= 5,
+            "{on_line} line, {on_curve} curve spans"
+        );
+        // Next to the end spans: the start is on the line, the end on the curve.
+        let spans = kv.spans();
+        let count = |s: usize| (0..set.len()).filter(|&i| set.span(i) == s).count();
+        for d in 1..=NEAR_END_SPANS {
+            assert!(kv.span_range(d).1 < joint);
+            assert_eq!(count(d), PER_SPAN_NEAR_END_LINE, "span {d}");
+            assert!(
+                count(spans - 1 - d) >= PER_SPAN_NEAR_END,
+                "span {}",
+                spans - 1 - d
+            );
+        }
     }
 }
