@@ -90,9 +90,10 @@ fn what_we_reject_linuxcnc_rejects() {
 
 /// Every corpus program we read plans on the built-in stage as `nanofeed plan FILE --fit
 /// --extra-axes tool` plans it, and its servo-rate samples pass the independent check (the
-/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above), with
-/// every repair local: no uniform slow-down, neither the planner's last resort (`global:`)
-/// nor the servo check's. This is the slow half of the corpus test (about 1.5 min here):
+/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above), with no
+/// uniform slow-down of a finished profile, neither the planner's last resort (`global:`) nor
+/// the servo check's (a profile slowed and then searched again is not one: its scans raise it
+/// back). This is the slow half of the corpus test (about 1.5 min here):
 /// planning a 400-line program took minutes before the planner-speed work.
 #[test]
 fn every_program_we_read_plans_and_passes_check() {
@@ -109,6 +110,9 @@ fn every_program_we_read_plans_on_stage_va_with_local_repairs() {
     plans_and_passes_check_with_local_repairs(&stage, "stage-va");
 }
 
+/// Plans every corpus program we read on `stage` (`label` names it in messages) and asserts
+/// the plan passes the independent check, is no faster than the optimum, and was not slowed
+/// uniformly at the end.
 fn plans_and_passes_check_with_local_repairs(stage: &Stage, label: &str) {
     let Some(files) = corpus() else {
         crate::util::skip(&format!("corpus plans on the {label}: corpus not found"));

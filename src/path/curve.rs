@@ -62,7 +62,7 @@ impl From<Cubic> for Curve {
 impl Curve {
     /// Is P'' ≡ 0 (a polynomial of degree at most 1, every sample of it on a line in the
     /// sense of [`crate::constraints::on_line`])?
-    pub fn is_line(&self) -> bool {
+    pub(crate) fn is_line(&self) -> bool {
         matches!(&self.shape, Shape::Poly(p) if p.degree <= 1)
     }
 

@@ -9,8 +9,10 @@
 //! abrupt dip where the acceleration already binds creates new violations on its flanks, since
 //! lowering u̇ by a fraction ε over a width W costs an extra acceleration ≈ ε·u̇²/W. So the
 //! repair tries widening tapers, `TAPER_KNOTS`·2^r knots in round r, each applied once to the
-//! original profile (no compounding), and keeps the first that is feasible. Never a global
-//! scale-down here: one hot spot must not slow the whole section (the caller's last resort).
+//! original profile (no compounding), and keeps the first that is feasible. No global
+//! scale-down in these repairs: one hot spot must not slow the whole section. That is
+//! [`slow_uniformly`], which callers use where a local repair fails and the scans that follow
+//! raise the profile again.
 
 use super::state::State;
 
@@ -123,6 +125,21 @@ fn tapers(rounds: usize, controls: usize) -> impl Iterator<Item = usize> {
         .take_while(move |&taper| !std::mem::replace(&mut wider, taper > controls))
 }
 
+/// Slows the whole profile to the search's margin below the limits on its search samples:
+/// u̇ by f = (1 − margin)/E with E its worst excess (exact under time scaling for limits that
+/// scale with it). Returns f, or None (the profile untouched) where some excess is unbounded
+/// or not a number: no factor makes those samples feasible.
+pub(crate) fn slow_uniformly(st: &mut State) -> Option<f64> {
+    let excess = span_excess(st);
+    if excess.iter().any(|e| !e.is_finite()) {
+        return None;
+    }
+    let worst = excess.into_iter().fold(1.0, f64::max);
+    let f = (1.0 - st.chk.margin) / worst;
+    lower(st, &vec![f; st.controls()]);
+    Some(f)
+}
+
 /// Multiplies u̇ of control i by factor[i] (g by factor^m), pinned ends untouched.
 pub(crate) fn lower(st: &mut State, factor: &[f64]) {
     let m = st.chk.m;
@@ -156,16 +173,57 @@ mod tests {
         assert_eq!(lowered_spans(spans, &vec![1.0; spans + 5]).count(), 0);
     }
 
+    /// The uniform slow-down before a re-search leaves the worst sample exactly the search's
+    /// margin below the limits (v and a scale exactly with time) and every sample feasible,
+    /// from starts over the limits in one place or everywhere; it refuses an unbounded excess.
+    #[test]
+    fn a_uniform_slow_down_lands_the_worst_sample_at_the_margin() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(48);
+        for (knots, scale) in [(20..23, 40.0), (1..52, 30.0), (40..44, 60.0)] {
+            let mut c = start(&kv);
+            knots.clone().for_each(|i| c[i] *= scale);
+            let mut st = State::new(&fx.tp, kv.clone(), c, &chk);
+            let before = span_excess(&st);
+            let worst_before = before.iter().copied().fold(0.0, f64::max);
+            assert!(
+                worst_before > 1.0,
+                "knots {knots:?} ×{scale} start over the limits"
+            );
+            let before_c = st.c.clone();
+            let f = slow_uniformly(&mut st).expect("a finite excess");
+            // the factor returned is the one applied to u̇ (g = u̇²)
+            for (after, before) in st.c.iter().zip(&before_c) {
+                approx::assert_relative_eq!(*after, before * f * f, max_relative = 1e-12);
+            }
+            let after = span_excess(&st);
+            let worst = after.iter().copied().fold(0.0, f64::max);
+            approx::assert_relative_eq!(worst, 1.0 - chk.margin, max_relative = 1e-9);
+            assert!(after.iter().all(|&e| e <= chk.search_feasible()));
+        }
+        // An unbounded excess: no factor helps, the profile stays as it was.
+        let mut c = start(&kv);
+        c[10] = f64::INFINITY;
+        let mut st = State::new(&fx.tp, kv.clone(), c.clone(), &chk);
+        assert_eq!(slow_uniformly(&mut st), None);
+        assert_eq!(st.c, c);
+    }
+
     /// Tapers double from `TAPER_KNOTS` for the rounds given and end with the first wider
     /// than the section.
     #[test]
     fn tapers_double_up_to_the_first_wider_than_the_section() {
-        let cases: [(usize, usize, &[usize]); 5] = [
-            (5, 1000, &[4, 8, 16, 32, 64]),
-            (8, 1000, &[4, 8, 16, 32, 64, 128, 256, 512]),
-            (8, 100, &[4, 8, 16, 32, 64, 128]),
-            (8, 3, &[4]),
-            (0, 1000, &[]),
+        let t = TAPER_KNOTS;
+        let cases: [(usize, usize, Vec<usize>); 7] = [
+            (5, 1000, vec![t, 2 * t, 4 * t, 8 * t, 16 * t]),
+            (8, 1000, (0..8).map(|r| t << r).collect()),
+            (8, 25 * t, (0..6).map(|r| t << r).collect()),
+            // a section exactly as wide as a taper: the next one is the first wider
+            (8, 16 * t, (0..6).map(|r| t << r).collect()),
+            (8, t, vec![t, 2 * t]),
+            (8, 1, vec![t]),
+            (0, 1000, vec![]),
         ];
         for (rounds, controls, want) in cases {
             let got: Vec<usize> = tapers(rounds, controls).collect();

@@ -17,8 +17,9 @@ use crate::path::Toolpath;
 
 /// Uniform constraint samples per knot span.
 pub(crate) const PER_SPAN: usize = 8;
-/// Uniform samples per span inside one straight piece (P'' ≡ 0: every limit reads the profile
-/// alone, |u⁽ᵒ⁾|·wₒ, with no path curvature varying across the span). The dense check finds
+/// Uniform samples per span inside one straight piece (P'' ≡ 0: a derivative limit reads the
+/// profile alone, |u⁽ᵒ⁾|·wₒ, a piezo envelope a row fixed by the position, |a + b·u̇ + c·ü|; no
+/// path curvature varies across the span). The dense check finds
 /// what lies between them and adds it to the samples ([`super::section`]'s re-search).
 /// Measured against 8: `g1_2000.ngc` on the built-in stage 75.1 → 64.3·10⁹ instructions
 /// (ratio 2.32054 → 2.32095); over the 64 `programs/` plans on the four stages the ratios
@@ -415,6 +416,34 @@ mod tests {
             on_line >= 5 && on_curve >= 5,
             "{on_line} line, {on_curve} curve spans"
         );
+        // The other order, a curve into a line: the spans after the joint are on the line.
+        let meta = crate::path::SegmentMeta {
+            line: 1,
+            kind: crate::path::MotionKind::Linear,
+            feed_cap: 2500.0,
+            blend: crate::path::BlendMode::ExactPath,
+        };
+        let v = |x: f64, y: f64| nalgebra::Vector3::new(x, y, 0.0);
+        let mut builder =
+            crate::path::ToolpathBuilder::new(crate::units::LengthUnit::Um, v(0.0, 0.0));
+        builder.push_bezier(
+            [v(0.0, 0.0), v(10.0, 0.0), v(20.0, 10.0), v(30.0, 10.0)],
+            meta,
+        );
+        builder.push_line(v(30.0, 10.0), v(60.0, 10.0), meta);
+        let tp = builder.finish(1);
+        let (a2, b2) = tp.sections()[0];
+        let kv2 = KnotVector::uniform(a2, b2, 40);
+        let set2 = SampleSet::new(&tp, &kv2, (2, 3), &[], &section_geometry(&tp, (a2, b2)));
+        let joint2 = tp.segments[1].u_start;
+        let after: Vec<usize> = (NEAR_END_SPANS + 1..kv2.spans() - NEAR_END_SPANS - 1)
+            .filter(|&s| kv2.span_range(s).0 > joint2)
+            .collect();
+        assert!(after.len() >= 5);
+        for s in after {
+            let count = (0..set2.len()).filter(|&i| set2.span(i) == s).count();
+            assert_eq!(count, PER_SPAN_LINE, "span {s} after the joint");
+        }
         // Next to the end spans: the start is on the line, the end on the curve.
         let spans = kv.spans();
         let count = |s: usize| (0..set.len()).filter(|&i| set.span(i) == s).count();

@@ -13,16 +13,18 @@
 //! start that violates a limit is repaired locally ([`super::repair`]). Each level scans until
 //! stalled ([`super::level`]); refining stops after a nested level that gained less than the
 //! tolerance (that level is converged at the finest tolerance instead).
-//! The finest profile is verified densely ([`super::verify`]).
+//! The finest profile is verified densely, re-searched where the check finds peaks between
+//! the search samples ([`super::relearn`]).
 
 use super::bspline::KnotVector;
 use super::feasibility::Checker;
 use super::knots;
 use super::level;
 use super::neighbour;
-use super::repair::repair_local;
+use super::relearn::finish;
+use super::repair::{repair_local, slow_uniformly};
 use super::state::{State, violates};
-use super::verify::{Violation, dirty_spans, verify_and_repair, violations_where};
+use super::verify::Violation;
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
 
@@ -31,7 +33,7 @@ pub(crate) const COARSEST_SPANS: usize = 8;
 /// Fewest spans of any section (two end spans with the singular quadrature and one between).
 pub(crate) const MIN_SPANS: usize = 3;
 /// Local repair rounds for a warm start.
-const WARM_REPAIR_ROUNDS: usize = 8;
+pub(super) const WARM_REPAIR_ROUNDS: usize = 8;
 /// Fraction of the reference speed used for the warm start.
 const REFERENCE_WARM_FRACTION: f64 = 0.97;
 /// Points per span of the finest level on which a coarser profile's time is tabulated for
@@ -408,7 +410,11 @@ fn repair_start(
             return None;
         }
     }
-    Some(slow_uniformly(st))
+    Some(slow_uniformly(st).unwrap_or_else(|| {
+        // No factor makes the start feasible (an unbounded excess): the level starts cold.
+        super::repair::lower(st, &vec![0.0; st.controls()]);
+        0.0
+    }))
 }
 
 /// The state of a section started from a similar section's profile (stretched onto [a, b],
@@ -434,119 +440,6 @@ fn seeded_state<'a>(
     Some((st, learned))
 }
 
-/// Controls around a lowered one whose searches run again after a repair (the widest window's
-/// half-width, 6, plus the B-spline's support, 5).
-const REGION_REACH: usize = 11;
-/// Sections with at least this many controls re-search at the coarse levels' tolerance
-/// (measured on the 400-line corpus program, 4,101 controls: 14 % less CPU for 0.04 % more
-/// time, still 1.3 % faster than no re-search); smaller ones at the finest (the G64 square on
-/// stage-jerk: 0.7 % faster than at the coarse tolerance).
-const RELEARN_COARSE_CONTROLS: usize = 1024;
-/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere).
-const RELEARN_ROUNDS: usize = 3;
-/// Dense-check peaks added to the search samples at most (the worst of each span first).
-const MAX_LEARNED_SAMPLES: usize = 64;
-
-/// The profile re-searched with the dense check's peaks (and those `learned` in earlier rounds,
-/// to which this round's are added) among its samples, unless the dense check finds nothing
-/// or adds no sample (the final verification then repairs as before). A repair alone lowers
-/// a taper of knots around a peak by its whole excess; the scans that follow raise what the
-/// new samples allow back (measured: the G64 square on stage-jerk 0.8 % faster than repairing
-/// alone).
-fn relearned<'a>(
-    toolpath: &Toolpath,
-    st: &State<'a>,
-    cfg: &SectionConfig,
-    g_scale: f64,
-    (learned, dirty): (&mut Vec<f64>, Option<&[bool]>),
-) -> Relearn<'a> {
-    let found = violations_where(toolpath, st, cfg.period_s, usize::MAX, dirty);
-    if found.is_empty() {
-        return Relearn::Clean;
-    }
-    let mut spans_seen = std::collections::BTreeSet::new();
-    let before = learned.len();
-    learned.extend(
-        found
-            .iter()
-            .filter(|v| v.constraint != "sampled-joint" && spans_seen.insert(st.kv.span_of(v.u)))
-            .take(MAX_LEARNED_SAMPLES)
-            .map(|v| v.u),
-    );
-    if learned.len() == before {
-        return Relearn::Stuck;
-    }
-    let mut better = State::with_geometry(
-        toolpath,
-        st.kv.clone(),
-        st.c.clone(),
-        st.chk,
-        (learned, st.geometry.clone()),
-    );
-    // The memo stays exact: added samples only make a trial stricter, so a search that failed
-    // fails again until a control it reads changes.
-    better.adopt_memo(st);
-    // Peaks on an acceleration ramp that no taper repairs: the whole profile is slowed by the
-    // worst excess on the new samples (then feasible on all of them) and searched again
-    // everywhere, so the scans raise back all they allow (on `stage-va` two 4,096-span
-    // sections of `jscut_jsdc` were slowed uniformly in the end instead: 1.00285 → 1.00164×).
-    let slowed = match repair_local(&mut better, WARM_REPAIR_ROUNDS) {
-        Some(_) => None,
-        None => Some(slow_uniformly(&mut better)),
-    };
-    let region = match slowed {
-        Some(_) => vec![true; better.controls()],
-        None => near_lowered(&st.c, &better.c),
-    };
-    let mut scan_no = 0;
-    let fine = better.controls() < RELEARN_COARSE_CONTROLS;
-    let run = level::converge(
-        &mut better,
-        cfg,
-        g_scale,
-        &mut scan_no,
-        (fine, Some(&region)),
-    );
-    let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
-    Relearn::Improved(Box::new(better), run, (bad_spans, slowed))
-}
-
-/// Slows the whole profile by its worst excess on the search samples (exact under time
-/// scaling, with the search's margin) and returns the factor applied to u̇.
-fn slow_uniformly(st: &mut State) -> f64 {
-    let worst = super::repair::span_excess(st)
-        .into_iter()
-        .fold(1.0, f64::max);
-    let f = (1.0 - st.chk.margin) / worst;
-    let factor = vec![f; st.controls()];
-    super::repair::lower(st, &factor);
-    f
-}
-
-/// What one round of [`relearned`] did.
-enum Relearn<'a> {
-    /// The dense check found nothing: the profile is verified.
-    Clean,
-    /// Violations that re-searching cannot help (no new sample).
-    Stuck,
-    /// Re-searched with the new samples; the spans where the check found violations, and the
-    /// factor of u̇ by which the profile was slowed before the search where no local repair
-    /// made it feasible on them.
-    Improved(Box<State<'a>>, level::LevelScans, (Vec<usize>, Option<f64>)),
-}
-
-/// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
-/// the B-spline's support) of one that the repair lowered: the searches a repair can affect.
-fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
-    let reach = REGION_REACH;
-    let n = before.len();
-    let mut region = vec![false; n];
-    for i in (0..n).filter(|&i| after[i] < before[i]) {
-        region[i.saturating_sub(reach)..=(i + reach).min(n - 1)].fill(true);
-    }
-    region
-}
-
 /// One level of scans from a seeded start, then verification.
 fn refine_seeded(
     toolpath: &Toolpath,
@@ -568,134 +461,9 @@ fn refine_seeded(
     )
 }
 
-/// Verifies the finished profile densely (repairing it) and packs the outcome. Where the dense
-/// check finds peaks between the search samples, they become search samples and the finest
-/// level scans once more from the locally repaired profile ([`relearned`]) before the final
-/// verification.
-fn finish(
-    toolpath: &Toolpath,
-    st: State,
-    cfg: &SectionConfig,
-    g_scale: f64,
-    (mut scans, mut repairs, mut trials): (Vec<ScanRec>, Vec<String>, usize),
-    mut learned: Vec<f64>,
-) -> Result<SectionOutcome, SectionError> {
-    let mut st = st;
-    let mut clean = false;
-    // The controls of the last check and the spans of its violations: a round re-checks only
-    // where those differ (exact, [`violations_where`]).
-    let mut last_check: Option<(Vec<f64>, Vec<usize>)> = None;
-    for _ in 0..RELEARN_ROUNDS {
-        let dirty = last_check
-            .as_ref()
-            .map(|(checked, bad)| dirty_spans(&st.kv, checked, &st.c, bad));
-        match relearned(
-            toolpath,
-            &st,
-            cfg,
-            g_scale,
-            (&mut learned, dirty.as_deref()),
-        ) {
-            Relearn::Clean => {
-                clean = true;
-                break;
-            }
-            Relearn::Stuck => break,
-            Relearn::Improved(better, run, (bad, slowed)) => {
-                if let Some(f) = slowed {
-                    repairs.push(format!(
-                        "dense-check peaks not repairable locally; slowed by {f:.5} and searched again"
-                    ));
-                }
-                trials += run.trials;
-                scans.extend(run.scans);
-                last_check = Some((std::mem::take(&mut st.c), bad));
-                st = *better;
-            }
-        }
-    }
-    // A profile the dense check just passed needs no second pass.
-    if !clean {
-        let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s, cfg.order_k)
-            .map_err(SectionError::Unrepairable)?;
-        repairs.extend(fixes);
-    }
-    let peak = super::repair::span_excess(&st)
-        .into_iter()
-        .fold(0.0, f64::max);
-    Ok(SectionOutcome {
-        duration_s: st.time(),
-        knots: if cfg.record_scans {
-            st.knots()
-        } else {
-            Vec::new()
-        },
-        kv: st.kv.clone(),
-        c: st.c.clone(),
-        scans,
-        repairs,
-        trials,
-        peak_utilisation: peak,
-        last_raise: (0..super::state::SEARCH_KINDS)
-            .map(|k| st.last_found_all(k).to_vec())
-            .collect(),
-        learned: carried(&learned, (st.kv.a(), st.kv.b())),
-    })
-}
-
-/// The most recent [`MAX_LEARNED_SAMPLES`] learned samples as fractions of [a, b].
-fn carried(learned: &[f64], (a, b): (f64, f64)) -> Vec<f64> {
-    let from = learned.len().saturating_sub(MAX_LEARNED_SAMPLES);
-    learned[from..]
-        .iter()
-        .map(|u| (u - a) / (b - a))
-        .filter(|f| (0.0..=1.0).contains(f))
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::{VaFixture, start};
     use super::*;
-
-    /// The uniform slow-down before a re-search leaves the worst sample exactly the search's
-    /// margin below the limits (v and a scale exactly with time) and every sample feasible,
-    /// from starts over the limits in one place or everywhere.
-    #[test]
-    fn a_uniform_slow_down_lands_the_worst_sample_at_the_margin() {
-        let fx = VaFixture::new();
-        let chk = fx.checker();
-        let kv = fx.knots(48);
-        for (knots, scale) in [(20..23, 40.0), (1..52, 30.0), (40..44, 60.0)] {
-            let mut c = start(&kv);
-            knots.clone().for_each(|i| c[i] *= scale);
-            let mut st = State::new(&fx.tp, kv.clone(), c, &chk);
-            let before = super::super::repair::span_excess(&st);
-            let worst_before = before.iter().copied().fold(0.0, f64::max);
-            assert!(
-                worst_before > 1.0,
-                "knots {knots:?} ×{scale} start over the limits"
-            );
-            let f = slow_uniformly(&mut st);
-            approx::assert_relative_eq!(f, (1.0 - chk.margin) / worst_before, max_relative = 1e-12);
-            let after = super::super::repair::span_excess(&st);
-            let worst = after.iter().copied().fold(0.0, f64::max);
-            approx::assert_relative_eq!(worst, 1.0 - chk.margin, max_relative = 1e-9);
-            assert!(after.iter().all(|&e| e <= chk.search_feasible()));
-        }
-    }
-
-    /// Learned samples are carried as fractions of the section, the most recent
-    /// `MAX_LEARNED_SAMPLES` of them, none outside it.
-    #[test]
-    fn learned_samples_are_carried_as_fractions() {
-        assert_eq!(carried(&[2.0, 3.0, 2.5], (2.0, 4.0)), vec![0.0, 0.5, 0.25]);
-        assert_eq!(carried(&[1.0, 5.0, 3.0], (2.0, 4.0)), vec![0.5]);
-        let many: Vec<f64> = (0..100).map(|k| k as f64).collect();
-        let got = carried(&many, (0.0, 100.0));
-        assert_eq!(got.len(), MAX_LEARNED_SAMPLES);
-        assert_eq!(got[0], (100 - MAX_LEARNED_SAMPLES) as f64 / 100.0);
-    }
 
     /// Halving from the finest while at least `COARSEST_SPANS` remain, coarsest first.
     #[test]

@@ -46,8 +46,8 @@ fn march_step(ud: f64, period_s: f64, step_min: f64) -> f64 {
     (ud * period_s / OVERSAMPLE).max(step_min)
 }
 
-/// Local repair rounds before the uniform slow-down: tapers of 4 … 512 knots (never wider
-/// than the section). Where acceleration binds along a ramp, a dip's flanks violate unless the
+/// Local repair rounds before the uniform slow-down: tapers of 4 … 512 knots, the last the
+/// first wider than the section. Where acceleration binds along a ramp, a dip's flanks violate unless the
 /// dip is wide: on `stage-va` two sections of 300 and 3,000 spans (`estlcam_circle_a`,
 /// `pcb2gcode_multivibrator_back`) needed 128 knots and were slowed uniformly when the widest
 /// taper was 64.
