@@ -30,7 +30,7 @@ pub mod motion;
 pub mod neighbour;
 mod peak;
 pub mod profile;
-pub(crate) mod relearn;
+pub mod relearn;
 pub mod repair;
 pub mod rest_power;
 pub mod run;

@@ -6,7 +6,7 @@
 //! of a braking ramp at the acceleration limit, whose dip steepens the ramp — slowed uniformly
 //! by their excess) and the finest level scans again, near the lowered knots or, after a
 //! uniform slow-down, everywhere, so the scans raise back all the new samples allow. At most
-//! [`RELEARN_ROUNDS`] rounds; then the final verification repairs what is left.
+//! `RELEARN_ROUNDS` rounds; then the final verification repairs what is left.
 
 use super::level;
 use super::repair::{repair_local, slow_uniformly};

@@ -11,7 +11,7 @@
 //! repair tries widening tapers, `TAPER_KNOTS`·2^r knots in round r, each applied once to the
 //! original profile (no compounding), and keeps the first that is feasible. No global
 //! scale-down in these repairs: one hot spot must not slow the whole section. That is
-//! [`slow_uniformly`], which callers use where a local repair fails and the scans that follow
+//! `slow_uniformly`, which callers use where a local repair fails and the scans that follow
 //! raise the profile again.
 
 use super::state::State;
