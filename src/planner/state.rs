@@ -63,6 +63,11 @@ pub(crate) struct State<'a> {
     pub(crate) set: SampleSet,
     tq: TimeQuadrature,
     span_t: Vec<f64>,
+    /// Spans whose time is out of date (their controls changed since it was computed): a scan
+    /// raises most knots, each changing six spans, but its time is read once, at its end.
+    stale: Vec<bool>,
+    /// Some span is stale.
+    any_stale: bool,
     pub(crate) chk: &'a Checker<'a>,
     /// Edit clock: bumped by every change of `c`.
     clock: u64,
@@ -134,13 +139,15 @@ impl<'a> State<'a> {
             set.set_phase_rows(|p, rows| chk.phase_rows(p, rows));
         }
         let tq = TimeQuadrature::new(&kv, chk.m);
-        let span_t = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
+        let span_t: Vec<f64> = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();
         State {
             kv,
             c,
             set,
             tq,
+            stale: vec![false; span_t.len()],
+            any_stale: false,
             span_t,
             chk,
             clock: 1,
@@ -157,7 +164,16 @@ impl<'a> State<'a> {
     }
 
     /// Exact traverse time of the current profile (∞ while some span has g = 0 inside).
-    pub(crate) fn time(&self) -> f64 {
+    pub(crate) fn time(&mut self) -> f64 {
+        if self.any_stale {
+            for s in 0..self.span_t.len() {
+                if self.stale[s] {
+                    self.span_t[s] = self.tq.span_time(s, &self.c);
+                    self.stale[s] = false;
+                }
+            }
+            self.any_stale = false;
+        }
         self.span_t.iter().sum()
     }
 
@@ -220,15 +236,15 @@ impl<'a> State<'a> {
         }
     }
 
-    /// Sets controls lo.. to `values` and updates the affected span times.
+    /// Sets controls lo.. to `values`; the affected span times are updated when the time is
+    /// next read.
     pub(crate) fn assign(&mut self, lo: usize, values: &[f64]) {
         self.c[lo..lo + values.len()].copy_from_slice(values);
         self.clock += 1;
         self.changed[lo..lo + values.len()].fill(self.clock);
         let (a, b) = self.spans_of(lo, lo + values.len() - 1);
-        for s in a..=b {
-            self.span_t[s] = self.tq.span_time(s, &self.c);
-        }
+        self.stale[a..=b].fill(true);
+        self.any_stale = true;
     }
 
     /// Recomputes every span time after edits of the controls for which `edited(i)` holds
@@ -240,9 +256,8 @@ impl<'a> State<'a> {
                 *t = self.clock;
             }
         }
-        for s in 0..self.span_t.len() {
-            self.span_t[s] = self.tq.span_time(s, &self.c);
-        }
+        self.stale.fill(true);
+        self.any_stale = true;
     }
 
     /// Takes over the search memo of `other`, a state with the same knots and controls and a
@@ -262,9 +277,8 @@ impl<'a> State<'a> {
     pub(crate) fn retime(&mut self) {
         self.clock += 1;
         self.changed.fill(self.clock);
-        for s in 0..self.span_t.len() {
-            self.span_t[s] = self.tq.span_time(s, &self.c);
-        }
+        self.stale.fill(true);
+        self.any_stale = true;
     }
 
     /// Would search `kind` moving controls lo..=hi (centred on `centre`) fail again, as it did
@@ -314,7 +328,35 @@ impl<'a> State<'a> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_support::{VaFixture, start};
     use super::*;
+
+    /// Span times brought up to date when the time is read equal those of a state built from
+    /// the same controls, after single assignments, windows and a bulk edit.
+    #[test]
+    fn the_time_after_edits_is_that_of_a_fresh_state() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(24);
+        let mut st = State::new(&fx.tp, kv.clone(), start(&kv), &chk);
+        let t0 = st.time();
+        let edits: [(usize, &[f64]); 4] = [
+            (5, &[2.0e4]),
+            (10, &[3.0e4, 3.5e4, 3.0e4]),
+            (1, &[10.0]),
+            (20, &[5.0e3, 6.0e3]),
+        ];
+        for (lo, values) in edits {
+            st.assign(lo, values);
+            let mut fresh = State::new(&fx.tp, kv.clone(), st.c.clone(), &chk);
+            assert_eq!(st.time(), fresh.time(), "after assigning at {lo}");
+        }
+        assert_ne!(st.time(), t0);
+        st.c.iter_mut().for_each(|c| *c *= 0.5);
+        st.retime();
+        let mut fresh = State::new(&fx.tp, kv.clone(), st.c.clone(), &chk);
+        assert_eq!(st.time(), fresh.time(), "after a bulk edit");
+    }
 
     /// v/a stages keep 5× the tolerance, between the floor and the usual margin; any limit of
     /// order ≥ 3, or one that time does not scale, keeps the wide margin whatever the tolerance.
