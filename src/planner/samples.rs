@@ -20,7 +20,7 @@ pub(crate) const PER_SPAN: usize = 8;
 /// Uniform samples per span inside one straight piece (P'' ≡ 0: a derivative limit reads the
 /// profile alone, |u⁽ᵒ⁾|·wₒ, a piezo envelope a row fixed by the position, |a + b·u̇ + c·ü|; no
 /// path curvature varies across the span). The dense check finds
-/// what lies between them and adds it to the samples ([`super::section`]'s re-search).
+/// what lies between them and adds it to the samples ([`super::relearn`]).
 /// Measured against 8: `g1_2000.ngc` on the built-in stage 75.1 → 64.3·10⁹ instructions
 /// (ratio 2.32054 → 2.32095); over the 64 `programs/` plans on the four stages the ratios
 /// −3.4·10⁻⁴ on average (19 better, 8 worse, the worst +3.9·10⁻⁴), over the 16 corpus
@@ -393,6 +393,8 @@ mod tests {
     /// `PER_SPAN_NEAR_END_LINE` on the line, at least `PER_SPAN_NEAR_END` on the curve.
     #[test]
     fn spans_on_a_line_carry_fewer_samples() {
+        let in_span =
+            |set: &SampleSet, s: usize| (0..set.len()).filter(|&i| set.span(i) == s).count();
         let fx = VaFixture::new();
         let kv = fx.knots(40);
         let (a, b) = (kv.a(), kv.b());
@@ -402,7 +404,7 @@ mod tests {
         let inner = NEAR_END_SPANS + 1..kv.spans() - NEAR_END_SPANS - 1;
         let (mut on_line, mut on_curve) = (0, 0);
         for s in inner {
-            let count = (0..set.len()).filter(|&i| set.span(i) == s).count();
+            let count = in_span(&set, s);
             let (u0, u1) = kv.span_range(s);
             if u1 < joint {
                 assert_eq!(count, PER_SPAN_LINE, "span {s} [{u0}, {u1}] on the line");
@@ -441,17 +443,15 @@ mod tests {
             .collect();
         assert!(after.len() >= 5);
         for s in after {
-            let count = (0..set2.len()).filter(|&i| set2.span(i) == s).count();
-            assert_eq!(count, PER_SPAN_LINE, "span {s} after the joint");
+            assert_eq!(in_span(&set2, s), PER_SPAN_LINE, "span {s} after the joint");
         }
         // Next to the end spans: the start is on the line, the end on the curve.
         let spans = kv.spans();
-        let count = |s: usize| (0..set.len()).filter(|&i| set.span(i) == s).count();
         for d in 1..=NEAR_END_SPANS {
             assert!(kv.span_range(d).1 < joint);
-            assert_eq!(count(d), PER_SPAN_NEAR_END_LINE, "span {d}");
+            assert_eq!(in_span(&set, d), PER_SPAN_NEAR_END_LINE, "span {d}");
             assert!(
-                count(spans - 1 - d) >= PER_SPAN_NEAR_END,
+                in_span(&set, spans - 1 - d) >= PER_SPAN_NEAR_END,
                 "span {}",
                 spans - 1 - d
             );

@@ -66,8 +66,6 @@ pub(crate) struct State<'a> {
     /// Spans whose time is out of date (their controls changed since it was computed): a scan
     /// raises most knots, each changing six spans, but its time is read once, at its end.
     stale: Vec<bool>,
-    /// Some span is stale.
-    any_stale: bool,
     pub(crate) chk: &'a Checker<'a>,
     /// Edit clock: bumped by every change of `c`.
     clock: u64,
@@ -147,7 +145,6 @@ impl<'a> State<'a> {
             set,
             tq,
             stale: vec![false; span_t.len()],
-            any_stale: false,
             span_t,
             chk,
             clock: 1,
@@ -165,14 +162,11 @@ impl<'a> State<'a> {
 
     /// Exact traverse time of the current profile (∞ while some span has g = 0 inside).
     pub(crate) fn time(&mut self) -> f64 {
-        if self.any_stale {
-            for s in 0..self.span_t.len() {
-                if self.stale[s] {
-                    self.span_t[s] = self.tq.span_time(s, &self.c);
-                    self.stale[s] = false;
-                }
+        for s in 0..self.span_t.len() {
+            if self.stale[s] {
+                self.span_t[s] = self.tq.span_time(s, &self.c);
+                self.stale[s] = false;
             }
-            self.any_stale = false;
         }
         self.span_t.iter().sum()
     }
@@ -244,11 +238,10 @@ impl<'a> State<'a> {
         self.changed[lo..lo + values.len()].fill(self.clock);
         let (a, b) = self.spans_of(lo, lo + values.len() - 1);
         self.stale[a..=b].fill(true);
-        self.any_stale = true;
     }
 
-    /// Recomputes every span time after edits of the controls for which `edited(i)` holds
-    /// (only those count as changed for the memo).
+    /// Marks every span time out of date after edits of the controls for which `edited(i)`
+    /// holds (only those count as changed for the memo).
     pub(crate) fn retime_edited(&mut self, edited: impl Fn(usize) -> bool) {
         self.clock += 1;
         for (i, t) in self.changed.iter_mut().enumerate() {
@@ -257,7 +250,6 @@ impl<'a> State<'a> {
             }
         }
         self.stale.fill(true);
-        self.any_stale = true;
     }
 
     /// Takes over the search memo of `other`, a state with the same knots and controls and a
@@ -273,12 +265,11 @@ impl<'a> State<'a> {
         self.last_found.clone_from(&other.last_found);
     }
 
-    /// Recomputes every span time (after bulk edits of `c`).
+    /// Marks every span time out of date (after bulk edits of `c`).
     pub(crate) fn retime(&mut self) {
         self.clock += 1;
         self.changed.fill(self.clock);
         self.stale.fill(true);
-        self.any_stale = true;
     }
 
     /// Would search `kind` moving controls lo..=hi (centred on `centre`) fail again, as it did
