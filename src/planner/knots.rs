@@ -59,21 +59,9 @@ pub(crate) fn place(
         return KnotVector::uniform(a, b, spans);
     }
     let (us, cdf) = weight_cdf(toolpath, (a, b), spans, timing);
-    let mut interior = Vec::with_capacity(spans - 1);
-    let mut k = 0;
-    for q in 1..spans {
-        let target = q as f64 / spans as f64;
-        while k + 2 < us.len() && cdf[k + 1] < target {
-            k += 1;
-        }
-        let w = cdf[k + 1] - cdf[k];
-        let f = if w > 0.0 {
-            ((target - cdf[k]) / w).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        interior.push(us[k] + (us[k + 1] - us[k]) * f);
-    }
+    let interior: Vec<f64> = (1..spans)
+        .map(|q| invert(&us, &cdf, q as f64 / spans as f64, (a, b)))
+        .collect();
     KnotVector::clamped(a, b, &interior)
 }
 

@@ -80,10 +80,8 @@ fn relearned<'a>(
             None => return Relearn::Stuck,
         },
     };
-    let region = match slowed {
-        Some(_) => vec![true; better.controls()],
-        None => near_lowered(&st.c, &better.c),
-    };
+    // After a uniform slow-down every search runs again (no region).
+    let region = slowed.is_none().then(|| near_lowered(&st.c, &better.c));
     let mut scan_no = 0;
     let fine = better.controls() < RELEARN_COARSE_CONTROLS;
     let run = level::converge(
@@ -91,7 +89,7 @@ fn relearned<'a>(
         cfg,
         g_scale,
         &mut scan_no,
-        (fine, Some(&region)),
+        (fine, region.as_deref()),
     );
     let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
     Relearn::Improved(Box::new(Searched {
