@@ -188,7 +188,7 @@ pub(super) fn finish(
     }
     // A profile the dense check just passed needs no second pass.
     if !clean {
-        let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s, cfg.order_k)
+        let fixes = verify_and_repair(toolpath, &mut st, cfg.period_s)
             .map_err(SectionError::Unrepairable)?;
         repairs.extend(fixes);
     }

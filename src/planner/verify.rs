@@ -240,7 +240,6 @@ pub(crate) fn verify_and_repair(
     toolpath: &Toolpath,
     st: &mut State,
     period_s: f64,
-    _order_k: usize,
 ) -> Result<Vec<String>, Violation> {
     let mut repairs = Vec::new();
     let v = violations(toolpath, st, period_s, usize::MAX);
