@@ -26,6 +26,7 @@
 
 use super::bspline::ORDER;
 use super::samples::SampleSet;
+use super::slope_cache::Slope;
 
 /// L is lowered by this fraction: the trials compute r through u̇ = √g and the axis
 /// quantities, whose rounding differs from r's by far less.
@@ -38,9 +39,10 @@ pub(crate) const ALREADY_OVER: f64 = -1.0;
 /// The largest t ≥ 0 for which the controls c + t·δ keep every row of the samples of spans
 /// lo..=hi within ±cutoff² (see the module doc), δ zero except `dir` on controls
 /// `first`…; +∞ when no row limits it; [`ALREADY_OVER`] when c itself is refused.
+/// `slopes`: (g, g') of those samples for c, in sample order ([`super::slope_cache`]).
 pub(crate) fn largest_step(
     set: &SampleSet,
-    c: &[f64],
+    slopes: &[Slope],
     (first, dir): (usize, &[f64]),
     (lo, hi): (usize, usize),
     cutoff: f64,
@@ -48,10 +50,9 @@ pub(crate) fn largest_step(
     let bound = cutoff * cutoff;
     let limit = bound * (1.0 - ROUNDING_SLACK);
     let mut best = f64::INFINITY;
-    for s in set.range(lo, hi) {
+    for (s, &[g, dg]) in set.range(lo, hi).zip(slopes) {
         let (n, dn) = direction_at(set, s, (first, dir));
-        let gd = set.g_ders(s, c);
-        let (g, slope) = (gd[0], 0.5 * gd[1]);
+        let slope = 0.5 * dg;
         let half_dn = 0.5 * dn;
         for &[alpha, beta] in set.phase_rows(s) {
             let r0 = alpha * g + beta * slope;
@@ -60,16 +61,20 @@ pub(crate) fn largest_step(
                 return ALREADY_OVER;
             }
             let d = alpha * n + beta * half_dn;
-            let room = if d > 0.0 {
-                (limit - r0) / d
+            // the cap room/|d| is below best exactly when room < best·|d| (|d| > 0): divide
+            // only then (most rows do not bind)
+            let (room, rate) = if d > 0.0 {
+                (limit - r0, d)
             } else if d < 0.0 {
-                (limit + r0) / -d
+                (limit + r0, -d)
             } else if d == 0.0 {
                 continue;
             } else {
                 return ALREADY_OVER;
             };
-            best = best.min(room);
+            if room < best * rate {
+                best = best.min(room / rate);
+            }
         }
     }
     best
@@ -77,14 +82,13 @@ pub(crate) fn largest_step(
 
 /// (Σⱼ δⱼNⱼ, Σⱼ δⱼNⱼ') at sample s: the change of g and g' per unit step.
 fn direction_at(set: &SampleSet, s: usize, (first, dir): (usize, &[f64])) -> (f64, f64) {
+    // only the six controls span … span + 5 act on the sample's span
     let span = set.span(s);
+    let (lo, hi) = (first.max(span), (first + dir.len()).min(span + ORDER));
     let (mut n, mut dn) = (0.0, 0.0);
-    for (k, &d) in dir.iter().enumerate() {
-        // control first + k is the j-th of the six acting on the span
-        let Some(j) = (first + k).checked_sub(span).filter(|&j| j < ORDER) else {
-            continue;
-        };
-        let (b, db) = set.basis_value_slope(s, j);
+    for control in lo..hi {
+        let (b, db) = set.basis_value_slope(s, control - span);
+        let d = dir[control - first];
         n += d * b;
         dn += d * db;
     }

@@ -37,6 +37,7 @@ pub mod run;
 pub mod samples;
 pub mod search;
 pub mod section;
+mod slope_cache;
 pub mod span_time;
 pub mod state;
 pub mod sweep;

@@ -9,6 +9,7 @@ use super::bspline::KnotVector;
 use super::exact_raise;
 use super::feasibility::Checker;
 use super::samples::{GeometryPoint, SampleSet, section_geometry};
+use super::slope_cache;
 use super::span_time::TimeQuadrature;
 use crate::path::Toolpath;
 use std::sync::Arc;
@@ -195,13 +196,29 @@ impl<'a> State<'a> {
     /// The largest step t ≥ 0 along `dir` (on controls first…) that a search trial accepts,
     /// in closed form where the limits allow ([`super::exact_raise`]; None elsewhere, or when
     /// nothing bounds it), with the controls `c`.
+    #[cfg(test)]
     pub(crate) fn largest_step(&self, c: &[f64], (first, dir): (usize, &[f64])) -> Option<f64> {
         if !self.set.has_phase_rows() || dir.is_empty() {
             return None;
         }
         let spans = self.spans_of(first, first + dir.len() - 1);
+        self.largest_step_with(
+            &slope_cache::fresh_slopes(&self.set, c, spans),
+            (first, dir),
+            spans,
+        )
+    }
+
+    /// [`Self::largest_step`] from the (g, g') of the samples of `spans` (the spans controls
+    /// first… touch), in sample order.
+    pub(crate) fn largest_step_with(
+        &self,
+        slopes: &[slope_cache::Slope],
+        (first, dir): (usize, &[f64]),
+        spans: (usize, usize),
+    ) -> Option<f64> {
         let cutoff = self.chk.search_feasible();
-        let t = exact_raise::largest_step(&self.set, c, (first, dir), spans, cutoff);
+        let t = exact_raise::largest_step(&self.set, slopes, (first, dir), spans, cutoff);
         t.is_finite().then_some(t)
     }
 

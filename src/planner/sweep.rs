@@ -9,7 +9,9 @@
 //! outcomes, which are applied to the state in chunk order, so the result does not depend on
 //! the number of threads. A short section is one chunk: the paper's sequential sweep.
 
+use super::bspline::DEGREE;
 use super::rest_power::RestPower;
+use super::slope_cache::{SlopeCache, fresh_slopes};
 use super::state::State;
 use rayon::prelude::*;
 
@@ -22,6 +24,9 @@ pub(crate) const CHUNK_CONTROLS: usize = 64;
 pub(crate) const PARALLEL_MIN_CONTROLS: usize = 4 * CHUNK_CONTROLS;
 /// A sweep is cut into at most about this many chunks (each copies the controls).
 const MAX_CHUNKS: usize = 32;
+/// Controls a search reads on either side of its centre at most: the widest window's
+/// half-width and the B-spline's support (a search outside the slope table evaluates afresh).
+const SEARCH_REACH: usize = 6 + DEGREE;
 
 /// What one search did, applied to the state in search order.
 enum Outcome {
@@ -55,10 +60,24 @@ pub(crate) struct Sweep<'s, 'a> {
     culprit: usize,
     /// A window trial's values swapped in and out (no allocation per trial).
     scratch: Vec<f64>,
+    /// (g, g') at the samples this run's searches read, where raises are in closed form.
+    slopes: Option<SlopeCache>,
 }
 
 impl<'s, 'a> Sweep<'s, 'a> {
-    fn new(st: &'s State<'a>) -> Self {
+    /// A run of the searches at `centres` (their slope table covers what they read).
+    fn new(st: &'s State<'a>, centres: &[usize]) -> Self {
+        let first = centres.iter().min();
+        let last = centres.iter().max();
+        let slopes = match (first, last) {
+            (Some(&first), Some(&last)) if st.set.has_phase_rows() => {
+                let spans = st.kv.spans();
+                let lo = first.saturating_sub(SEARCH_REACH).min(spans - 1);
+                let hi = (last + SEARCH_REACH).min(spans - 1);
+                Some(SlopeCache::new(&st.set, (lo, hi)))
+            }
+            _ => None,
+        };
         Sweep {
             st,
             c: st.c.clone(),
@@ -67,6 +86,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
             trials: 0,
             culprit: usize::MAX,
             scratch: Vec::new(),
+            slopes,
         }
     }
 
@@ -127,7 +147,21 @@ impl<'s, 'a> Sweep<'s, 'a> {
     /// The largest step along `dir` (on controls first…) a trial accepts, in closed form
     /// where the limits allow (counted as one trial; None elsewhere: search it).
     pub(crate) fn exact_step(&mut self, first: usize, dir: &[f64]) -> Option<f64> {
-        let t = self.st.largest_step(&self.c, (first, dir))?;
+        if dir.is_empty() {
+            return None;
+        }
+        let st = self.st;
+        let spans = st.spans_of(first, first + dir.len() - 1);
+        let fresh;
+        let slopes = match self.slopes.as_mut() {
+            Some(table) if table.covers(spans) => table.slopes(&st.set, &self.c, spans),
+            Some(_) => {
+                fresh = fresh_slopes(&st.set, &self.c, spans);
+                &fresh
+            }
+            None => return None,
+        };
+        let t = st.largest_step_with(slopes, (first, dir), spans)?;
         self.trials += 1;
         Some(t)
     }
@@ -158,6 +192,11 @@ impl<'s, 'a> Sweep<'s, 'a> {
         values: &[f64],
         found: f64,
     ) {
+        if let Some(table) = self.slopes.as_mut() {
+            for (k, &v) in values.iter().enumerate() {
+                table.moved(&self.st.set, lo + k, v - self.c[lo + k]);
+            }
+        }
         self.c[lo..lo + values.len()].copy_from_slice(values);
         self.touched[lo..lo + values.len()].fill(true);
         self.log.push(Outcome::Raised {
@@ -189,7 +228,7 @@ pub(crate) fn sweep(
 ) -> usize {
     let n = st.controls();
     let runs: Vec<(Vec<Outcome>, usize)> = if n < PARALLEL_MIN_CONTROLS {
-        let mut sw = Sweep::new(st);
+        let mut sw = Sweep::new(st, centres);
         for &i in centres {
             search(&mut sw, i);
         }
@@ -210,7 +249,7 @@ pub(crate) fn sweep(
                 .par_iter()
                 .filter(|(id, _)| id % 2 == parity)
                 .map(|(_, members)| {
-                    let mut sw = Sweep::new(st);
+                    let mut sw = Sweep::new(st, members);
                     for &i in members {
                         search(&mut sw, i);
                     }
