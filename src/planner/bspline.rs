@@ -132,6 +132,10 @@ impl KnotVector {
         for j in 0..=DEGREE {
             ders[0][j] = ndu[j][DEGREE];
         }
+        if nd == 2 {
+            first_derivatives(&ndu, &mut ders[1]);
+            return ders;
+        }
         let mut a = [[0.0; ORDER]; 2];
         for r in 0..=DEGREE {
             let (mut s1, mut s2) = (0usize, 1usize);
@@ -217,6 +221,22 @@ impl KnotVector {
             out[k] = row.iter().zip(&c[s..s + ORDER]).map(|(n, c)| n * c).sum();
         }
         out
+    }
+}
+
+/// Row k = 1 of [`KnotVector::basis_ders`] from its triangle `ndu`, bit for bit: the
+/// general recurrence at k = 1 reduces to Nⱼ' = p·(N_{j−1,p−1}/Δⱼ₋₁ − N_{j,p−1}/Δⱼ) (the
+/// velocity/acceleration stages' samples need g and g' only).
+fn first_derivatives(ndu: &[[f64; ORDER]; ORDER], out: &mut [f64; ORDER]) {
+    for (r, o) in out.iter_mut().enumerate() {
+        let mut d = 0.0;
+        if r >= 1 {
+            d = (1.0 / ndu[DEGREE][r - 1]) * ndu[r - 1][DEGREE - 1];
+        }
+        if r < DEGREE {
+            d += (-1.0 / ndu[DEGREE][r]) * ndu[r][DEGREE - 1];
+        }
+        *o = d * DEGREE as f64;
     }
 }
 
@@ -342,8 +362,9 @@ mod tests {
         }
     }
 
-    /// The values alone are the derivative table's first row bit for bit, and `eval` with one
-    /// row is the full evaluation's value, on every span of a non-uniform vector (ends included).
+    /// The values alone are the derivative table's first row bit for bit, `eval` with one row is
+    /// the full evaluation's value, and the two-row table is the first two rows of the general
+    /// one, on every span of a non-uniform vector (ends included).
     #[test]
     fn basis_values_are_the_first_row_of_the_derivatives() {
         let kv = KnotVector::clamped(-1.0, 3.0, &[-0.7, 0.1, 0.15, 1.2, 2.9]);
@@ -358,6 +379,10 @@ mod tests {
                     "span {s}, u {u}"
                 );
                 assert_eq!(kv.eval_in(s, &c, u, 1)[0], kv.eval_in(s, &c, u, 3)[0]);
+                // two rows take the short path; three the general recurrence for row 1
+                let (two, three) = (kv.basis_ders(s, u, 2), kv.basis_ders(s, u, 3));
+                assert_eq!(two[..2], three[..2], "span {s}, u {u}");
+                assert!(two[1].iter().any(|&d| d != 0.0));
             }
         }
     }

@@ -279,6 +279,16 @@ impl SampleSet {
         (self.basis[base + j], self.basis[base + ORDER + j])
     }
 
+    /// (Nⱼ, Nⱼ') at the samples of span s, in sample order: the j-th of the six controls acting
+    /// on the span (every sample of `range(s, s)` lies in span s).
+    pub(crate) fn span_column(&self, s: usize, j: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let samples = self.range(s, s);
+        let width = self.nd * ORDER;
+        self.basis[samples.start * width..samples.end * width]
+            .chunks_exact(width)
+            .map(move |row| (row[j], row[ORDER + j]))
+    }
+
     /// The line weights per order and rows of sample i, when it is on a line.
     pub(crate) fn line_form(&self, i: usize) -> Option<(&[f64; 6], &[LineRow])> {
         let k = *self.line_index.get(i)?;

@@ -77,12 +77,8 @@ impl SlopeCache {
             if !self.filled[s - first_span] {
                 continue;
             }
-            for k in set.range(s, s) {
-                let Some(j) = i.checked_sub(set.span(k)).filter(|&j| j < ORDER) else {
-                    continue;
-                };
-                let (n, dn) = set.basis_value_slope(k, j);
-                let v = &mut self.values[k - self.first_sample];
+            let local = self.local(set.range(s, s));
+            for (v, (n, dn)) in self.values[local].iter_mut().zip(set.span_column(s, i - s)) {
                 v[0] += delta * n;
                 v[1] += delta * dn;
             }
