@@ -24,7 +24,12 @@ const REGION_REACH: usize = 11;
 /// stage-jerk: 0.7 % faster than at the coarse tolerance).
 const RELEARN_COARSE_CONTROLS: usize = 1024;
 /// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere).
-const RELEARN_ROUNDS: usize = 3;
+/// Measured on `stage-va`: at 3, two corpus programs (`multivibrator_back`, `fusion360`) still
+/// ended with a section whose peaks no taper repaired, slowed uniformly by the final
+/// verification, and which of them did moved with rounding-level changes elsewhere; at 6
+/// none does and every corpus plan is as fast or faster (`fusion360` 1.0090 → 1.0078×,
+/// `star_trek` 1.02096 → 1.02047×), for 0.1–0.3 s more on the programs that use them.
+const RELEARN_ROUNDS: usize = 6;
 /// Dense-check peaks added to the search samples at most (the worst of each span first).
 const MAX_LEARNED_SAMPLES: usize = 64;
 
