@@ -84,18 +84,25 @@ const REFERENCE_REFINE: f64 = 10.0;
 const REFERENCE_STEP_FLOOR_REL: f64 = 5e-5;
 /// …but every section keeps at least this many reference intervals.
 const MIN_REFERENCE_INTERVALS: f64 = 256.0;
+/// …and the step never exceeds this fraction of the ramp length (45 nm on the built-in
+/// stage), so a long section is resolved as finely as a short one. The default intervals
+/// alone spread over a section's length: ten laps of the Lissajous (6.1 mm) as one section had
+/// `optimal_s` 8.9·10⁻⁶ high at 40,000 intervals (3.4·10⁻⁷ at 400,000), a hundred laps were
+/// reported 0.06 % faster than the "optimum". Costs about 0.3 µs per interval.
+const REFERENCE_STEP_CEIL_REL: f64 = 1e-3;
 
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
-/// `MIN_REFERENCE_INTERVALS` intervals.
+/// `MIN_REFERENCE_INTERVALS` intervals, at most [`REFERENCE_STEP_CEIL_REL`] ramp lengths.
 pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
     let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
-    let floor = if ramp_length.is_finite() {
-        REFERENCE_STEP_FLOOR_REL * ramp_length
-    } else {
-        0.0
-    };
+    if !ramp_length.is_finite() {
+        return fine;
+    }
+    let floor = REFERENCE_STEP_FLOOR_REL * ramp_length;
+    let ceiling = REFERENCE_STEP_CEIL_REL * ramp_length;
     fine.max(floor.min((b - a) / MIN_REFERENCE_INTERVALS))
+        .min(ceiling)
 }
 
 /// The bi-directional time-optimal reference (`reference::optimal`) as a [`ReferenceFn`].
