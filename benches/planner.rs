@@ -2,6 +2,10 @@
 //! on one smooth closed section (a Lissajous figure, C2 in u, 610 µm). Run briefly:
 //! `cargo bench --bench planner -- --warm-up-time 1 --measurement-time 3` (the 100k cases take
 //! tens of seconds per iteration; filter them out with a name pattern if needed).
+//!
+//! `program_size`: the same figure traced 1 and 10 times (`NANOFEED_BENCH_LARGE=1`: also 100)
+//! as one section, 1,000 knots per lap, velocity/acceleration limits: the cost of a program
+//! that grows at a fixed knot density. Each case prints its time per lap once.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -11,8 +15,9 @@ use nanofeed::stage::{Axis, Stage};
 use nanofeed::units::LengthUnit;
 use std::hint::black_box;
 
-/// Closed interpolating cubic spline (chord-length parameter kept per piece: C2 in u).
-fn lissajous(points: usize) -> Toolpath {
+/// Closed interpolating cubic spline (chord-length parameter kept per piece: C2 in u), traced
+/// `laps` times.
+fn lissajous(points: usize, laps: usize) -> Toolpath {
     let p: Vec<Vector3<f64>> = (0..points)
         .map(|k| {
             let th = std::f64::consts::TAU * k as f64 / points as f64;
@@ -41,7 +46,7 @@ fn lissajous(points: usize) -> Toolpath {
         blend: BlendMode::ExactPath,
     };
     let mut b = ToolpathBuilder::new(LengthUnit::Um, p[0]);
-    for i in 0..n {
+    for i in (0..laps).flat_map(|_| 0..n) {
         let ip = (i + 1) % n;
         let (p0, p1, d0, d1, hi) = (p[i], p[ip], d[i], d[ip], h[i]);
         let c2 = (3.0 * (p1 - p0) / hi - 2.0 * d0 - d1) / hi;
@@ -80,7 +85,7 @@ fn stage(jerk: Option<f64>) -> Stage {
 }
 
 fn bench(c: &mut Criterion) {
-    let tp = lissajous(96);
+    let tp = lissajous(96, 1);
     let mut group = c.benchmark_group("plan_lissajous");
     group.sample_size(10);
     for (label, jerk) in [("va", None), ("jerk", Some(5.0e7))] {
@@ -98,5 +103,33 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn program_size(c: &mut Criterion) {
+    let st = stage(None);
+    let mut laps = vec![1usize, 10];
+    if std::env::var_os("NANOFEED_BENCH_LARGE").is_some() {
+        laps.push(100);
+    }
+    let mut group = c.benchmark_group("program_size");
+    group.sample_size(10);
+    for n in laps {
+        let tp = lissajous(96, n);
+        let options = PlannerOptions {
+            knots: Some(1_000 * n),
+            ..PlannerOptions::default()
+        };
+        let p = plan(&tp, &st, &options).expect("plan");
+        println!(
+            "program_size/{n}: {:.9} s per lap ({} knots; optimum {:.9} s per lap)",
+            p.duration_s / n as f64,
+            p.knot_count,
+            p.optimal_s / n as f64
+        );
+        group.bench_with_input(BenchmarkId::new("laps", n), &n, |b, _| {
+            b.iter(|| black_box(plan(&tp, &st, &options).expect("plan").duration_s))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, program_size);
 criterion_main!(benches);

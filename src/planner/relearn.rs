@@ -30,8 +30,20 @@ const RELEARN_COARSE_CONTROLS: usize = 1024;
 /// none does and every corpus plan is as fast or faster (`fusion360` 1.0090 → 1.0078×,
 /// `star_trek` 1.02096 → 1.02047×), for 0.1–0.3 s more on the programs that use them.
 const RELEARN_ROUNDS: usize = 6;
-/// Dense-check peaks added to the search samples at most (the worst of each span first).
+/// Dense-check peaks added to the search samples at most (the worst of each span first)…
 const MAX_LEARNED_SAMPLES: usize = 64;
+/// …per round, or one per this many controls on a longer section: its peaks grow with its
+/// length, and at a fixed 64 a section of 100,000 controls (a Lissajous traced 100 times)
+/// spent its rounds re-searching everything for a few peaks each (instructions ×15.3 from 10
+/// laps, ×11.3 with this). One per 16 also changed the corpus' 4,101-control sections, all
+/// but one slower (`star_trek` on the built-in stage 1.7762 → 1.7784×); at 64 they keep 64.
+const CONTROLS_PER_LEARNED_SAMPLE: usize = 64;
+
+/// How many of the dense check's peaks one round adds to the samples of a section with
+/// `controls` controls.
+fn learned_per_round(controls: usize) -> usize {
+    MAX_LEARNED_SAMPLES.max(controls / CONTROLS_PER_LEARNED_SAMPLE)
+}
 
 /// The profile re-searched with the dense check's peaks (and those `learned` in earlier rounds,
 /// to which this round's are added) among its samples, unless the dense check finds nothing
@@ -56,7 +68,7 @@ fn relearned<'a>(
         found
             .iter()
             .filter(|v| v.constraint != "sampled-joint" && spans_seen.insert(st.kv.span_of(v.u)))
-            .take(MAX_LEARNED_SAMPLES)
+            .take(learned_per_round(st.controls()))
             .map(|v| v.u),
     );
     if learned.len() == before {
@@ -235,11 +247,13 @@ mod tests {
     use super::*;
 
     /// Learned samples are carried as fractions of the section, the most recent
-    /// `MAX_LEARNED_SAMPLES` of them, none outside it.
+    /// `MAX_LEARNED_SAMPLES` of them, none outside it; a round learns more on long sections.
     #[test]
     fn learned_samples_are_carried_as_fractions() {
         assert_eq!(carried(&[2.0, 3.0, 2.5], (2.0, 4.0)), vec![0.0, 0.5, 0.25]);
         assert_eq!(carried(&[1.0, 5.0, 3.0], (2.0, 4.0)), vec![0.5]);
+        assert_eq!(learned_per_round(100), MAX_LEARNED_SAMPLES);
+        assert_eq!(learned_per_round(64_000), 1_000);
         let many: Vec<f64> = (0..100).map(|k| k as f64).collect();
         let got = carried(&many, (0.0, 100.0));
         assert_eq!(got.len(), MAX_LEARNED_SAMPLES);
