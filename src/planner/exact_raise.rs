@@ -50,34 +50,30 @@ pub(crate) fn largest_step(
     let bound = cutoff * cutoff;
     let limit = bound * (1.0 - ROUNDING_SLACK);
     let mut best = f64::INFINITY;
+    // Branch-free over the rows: the sign of d varies from row to row, and a branch on it
+    // was mispredicted often enough to dominate the kernel.
+    let mut refused = false;
     for (s, &[g, dg]) in set.range(lo, hi).zip(slopes) {
         let (n, dn) = direction_at(set, s, (first, dir));
         let slope = 0.5 * dg;
         let half_dn = 0.5 * dn;
         for &[alpha, beta] in set.phase_rows(s) {
             let r0 = alpha * g + beta * slope;
-            // a NaN is refused too, as the trials refuse it
-            if r0.is_nan() || r0.abs() > bound {
-                return ALREADY_OVER;
-            }
             let d = alpha * n + beta * half_dn;
-            // the cap room/|d| is below best exactly when room < best·|d| (|d| > 0): divide
-            // only then (most rows do not bind)
-            let (room, rate) = if d > 0.0 {
-                (limit - r0, d)
-            } else if d < 0.0 {
-                (limit + r0, -d)
-            } else if d == 0.0 {
-                continue;
+            // a NaN is refused too, as the trials refuse it
+            refused |= !(r0.abs() <= bound) | d.is_nan();
+            // d > 0: (L − r₀)/d; d < 0: (L + r₀)/(−d); d = 0: no cap
+            let rate = d.abs();
+            let room = limit - 1.0f64.copysign(d) * r0;
+            let cap = if rate > 0.0 {
+                room / rate
             } else {
-                return ALREADY_OVER;
+                f64::INFINITY
             };
-            if room < best * rate {
-                best = best.min(room / rate);
-            }
+            best = best.min(cap);
         }
     }
-    best
+    if refused { ALREADY_OVER } else { best }
 }
 
 /// (Σⱼ δⱼNⱼ, Σⱼ δⱼNⱼ') at sample s: the change of g and g' per unit step.
