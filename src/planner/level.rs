@@ -19,7 +19,7 @@ const COARSE_TOLERANCE_FACTOR: f64 = 10.0;
 /// Scans of a level whose time stays infinite before it gives up.
 const MAX_INFINITE_SCANS: usize = 3;
 /// Window half-widths (in knots) of the window moves, narrow to wide; search kinds 1, 2.
-const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
+pub(crate) const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 
 /// What a level's scans did.
 pub(crate) struct LevelScans {

@@ -88,19 +88,24 @@ const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 /// stage), so a long section is resolved as finely as a short one. The default intervals
 /// alone spread over a section's length: ten laps of the Lissajous (6.1 mm) as one section had
 /// `optimal_s` 8.9·10⁻⁶ high at 40,000 intervals (3.4·10⁻⁷ at 400,000), a hundred laps were
-/// reported 0.06 % faster than the "optimum". Costs about 0.3 µs per interval.
+/// reported 0.06 % faster than the "optimum". Costs about 0.3 µs per interval…
 const REFERENCE_STEP_CEIL_REL: f64 = 1e-3;
+/// …up to this many intervals (a section over 45 mm on the built-in stage is resolved more
+/// coarsely again: the grid's points hold ~200 bytes while it is built).
+const MAX_CEILED_REFERENCE_INTERVALS: f64 = 1.0e6;
 
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
-/// `MIN_REFERENCE_INTERVALS` intervals, at most [`REFERENCE_STEP_CEIL_REL`] ramp lengths.
+/// `MIN_REFERENCE_INTERVALS` intervals, at most [`REFERENCE_STEP_CEIL_REL`] ramp lengths
+/// unless that is more than [`MAX_CEILED_REFERENCE_INTERVALS`].
 pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
     let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
-    if !ramp_length.is_finite() {
+    if !(ramp_length.is_finite() && ramp_length > 0.0) {
         return fine;
     }
     let floor = REFERENCE_STEP_FLOOR_REL * ramp_length;
-    let ceiling = REFERENCE_STEP_CEIL_REL * ramp_length;
+    let ceiling =
+        (REFERENCE_STEP_CEIL_REL * ramp_length).max((b - a) / MAX_CEILED_REFERENCE_INTERVALS);
     fine.max(floor.min((b - a) / MIN_REFERENCE_INTERVALS))
         .min(ceiling)
 }
@@ -496,4 +501,33 @@ fn plan_one(
         order_k: ctx.order_k.clamp(2, 5),
     };
     plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::reference_step;
+    use approx::assert_relative_eq;
+
+    /// The default intervals, floored by the ramp length on short sections, capped by it on
+    /// long ones up to the interval limit; a stage without a finite positive ramp length
+    /// keeps the default (ramp length 45 µm: floor 2.25 nm, ceiling 45 nm).
+    #[test]
+    fn the_reference_step_follows_the_section_and_the_ramp_length() {
+        let tp = super::super::test_support::path();
+        let ramp = 45.0;
+        let cases = [
+            // (section length, ramp length, step)
+            (610.0, ramp, 610.0 / 40_000.0),
+            (1.0, ramp, 2.25e-3),
+            (0.1, ramp, 0.1 / 256.0),
+            (6_100.0, ramp, 0.045),
+            (1.0e5, ramp, 0.1),
+            (6_100.0, f64::INFINITY, 6_100.0 / 40_000.0),
+            (6_100.0, 0.0, 6_100.0 / 40_000.0),
+        ];
+        for (len, ramp_length, want) in cases {
+            let got = reference_step(&tp, (2.0, 2.0 + len), ramp_length);
+            assert_relative_eq!(got, want, max_relative = 1e-12);
+        }
+    }
 }

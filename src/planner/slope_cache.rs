@@ -6,10 +6,10 @@
 //!   g = Σⱼ Nⱼ·cⱼ,   g' = Σⱼ Nⱼ'·cⱼ   (j over the six controls acting on the sample's span),
 //!
 //! and a scan visits each sample once per knot over it: six times, where each control moves
-//! at most once. So the pairs are tabulated once per sweep, span by span on first read, and a
-//! move of control i by Δ adds Δ·Nᵢ and Δ·Nᵢ' to the samples of spans i − 5 … i that are
-//! tabulated. Sums of at most a few moves per sweep differ from a fresh evaluation by a few
-//! ulps, far inside the raise's rounding slack.
+//! at most once (in a window pass up to about five times). So the pairs are tabulated once per
+//! sweep, span by span on first read, and a move of control i by Δ adds Δ·Nᵢ and Δ·Nᵢ' to the
+//! samples of spans i − 5 … i that are tabulated. Sums of a few dozen moves at most differ from
+//! a fresh evaluation by a few ulps, far inside the raise's rounding slack.
 //!
 //! The table covers the spans a chunk of a sweep can read ([`SlopeCache::covers`]); a raise
 //! outside them evaluates afresh.

@@ -10,6 +10,7 @@
 //! the number of threads. A short section is one chunk: the paper's sequential sweep.
 
 use super::bspline::DEGREE;
+use super::level::WINDOW_HALF_WIDTHS;
 use super::rest_power::RestPower;
 use super::slope_cache::{SlopeCache, fresh_slopes};
 use super::state::State;
@@ -26,7 +27,7 @@ pub(crate) const PARALLEL_MIN_CONTROLS: usize = 4 * CHUNK_CONTROLS;
 const MAX_CHUNKS: usize = 32;
 /// Controls a search reads on either side of its centre at most: the widest window's
 /// half-width and the B-spline's support (a search outside the slope table evaluates afresh).
-const SEARCH_REACH: usize = 6 + DEGREE;
+const SEARCH_REACH: usize = WINDOW_HALF_WIDTHS[WINDOW_HALF_WIDTHS.len() - 1] + DEGREE;
 
 /// What one search did, applied to the state in search order.
 enum Outcome {
