@@ -61,7 +61,7 @@ pub(crate) fn largest_step(
             let r0 = alpha * g + beta * slope;
             let d = alpha * n + beta * half_dn;
             // a NaN is refused too, as the trials refuse it
-            refused |= !(r0.abs() <= bound) | d.is_nan();
+            refused |= r0.is_nan() | (r0.abs() > bound) | d.is_nan();
             // d > 0: (L − r₀)/d; d < 0: (L + r₀)/(−d); d = 0: no cap
             let rate = d.abs();
             let room = limit - 1.0f64.copysign(d) * r0;

@@ -96,8 +96,8 @@ const MAX_CEILED_REFERENCE_INTERVALS: f64 = 1.0e6;
 
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
-/// `MIN_REFERENCE_INTERVALS` intervals, at most [`REFERENCE_STEP_CEIL_REL`] ramp lengths
-/// unless that is more than [`MAX_CEILED_REFERENCE_INTERVALS`].
+/// `MIN_REFERENCE_INTERVALS` intervals, at most `REFERENCE_STEP_CEIL_REL` ramp lengths
+/// unless that is more than `MAX_CEILED_REFERENCE_INTERVALS` intervals.
 pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
     let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
     if !(ramp_length.is_finite() && ramp_length > 0.0) {
