@@ -90,9 +90,10 @@ const MIN_REFERENCE_INTERVALS: f64 = 256.0;
 /// `optimal_s` 8.9·10⁻⁶ high at 40,000 intervals (3.4·10⁻⁷ at 400,000), a hundred laps were
 /// reported 0.06 % faster than the "optimum". Costs about 0.3 µs per interval…
 const REFERENCE_STEP_CEIL_REL: f64 = 1e-3;
-/// …up to this many intervals (a section over 45 mm on the built-in stage is resolved more
-/// coarsely again: the grid's points hold ~200 bytes while it is built).
-const MAX_CEILED_REFERENCE_INTERVALS: f64 = 1.0e6;
+/// …up to this many intervals (a section over 90 mm on the built-in stage is resolved more
+/// coarsely again: the grid's points hold ~200 bytes while it is built; a hundred Lissajous
+/// laps, 1.36·10⁶ intervals, peak at the same RSS as with 10⁶, the planner's samples).
+const MAX_CEILED_REFERENCE_INTERVALS: f64 = 2.0e6;
 
 /// Grid step of the reference for a section of length `len`: the default refined
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
@@ -521,7 +522,7 @@ mod tests {
             (1.0, ramp, 2.25e-3),
             (0.1, ramp, 0.1 / 256.0),
             (6_100.0, ramp, 0.045),
-            (1.0e5, ramp, 0.1),
+            (1.0e5, ramp, 0.05),
             (6_100.0, f64::INFINITY, 6_100.0 / 40_000.0),
             (6_100.0, 0.0, 6_100.0 / 40_000.0),
         ];
