@@ -27,7 +27,7 @@ const RELEARN_COARSE_CONTROLS: usize = 1024;
 /// Measured on `stage-va`: at 3, two corpus programs (`multivibrator_back`, `fusion360`) still
 /// ended with a section whose peaks no taper repaired, slowed uniformly by the final
 /// verification, and which of them did moved with rounding-level changes elsewhere; at 6
-/// none does and every corpus plan is as fast or faster (`fusion360` 1.0090 → 1.0078×,
+/// none does and every corpus plan is as fast as at 3 or faster (`fusion360` 1.0090 → 1.0078×,
 /// `star_trek` 1.02096 → 1.02047×), for 0.1–0.3 s more on the programs that use them.
 const RELEARN_ROUNDS: usize = 6;
 /// Dense-check peaks added to the search samples at most (the worst of each span first)…
