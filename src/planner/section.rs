@@ -345,7 +345,7 @@ pub(crate) fn plan_section(
         if level == 0 {
             rest_check(&st)?;
         }
-        if let Some(f) = repair_start(&mut st, prev.as_ref(), (toolpath, &geometry)) {
+        if let Some(f) = repair_start(&mut st, prev.as_ref()) {
             repairs.push(format!(
                 "warm start of level {level} ({spans} spans) not repairable locally; slowed by {f:.5}"
             ));
@@ -390,11 +390,7 @@ pub(crate) fn plan_section(
 /// again from [`interpolated_start`] (a coarser level's profile) if that repairs locally; else
 /// (last resort) slowed uniformly by the worst excess (exact for time scaling; the scans then
 /// raise the profile again), whose factor is returned.
-fn repair_start(
-    st: &mut State,
-    coarser: Option<&(KnotVector, Vec<f64>)>,
-    (toolpath, geometry): (&Toolpath, &std::sync::Arc<[super::samples::GeometryPoint]>),
-) -> Option<f64> {
+fn repair_start(st: &mut State, coarser: Option<&(KnotVector, Vec<f64>)>) -> Option<f64> {
     if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
         return None;
     }
@@ -403,12 +399,11 @@ fn repair_start(
     // (the interpolant's excess can be far larger: on jscut_jsdc, built-in stage, slowing it
     // instead gave factors 0.88 for 0.98 and the plan 2.377 → 2.594 × the optimum).
     if let Some(c) = coarser.and_then(|(pkv, pc)| interpolated_start((pkv, pc), &st.kv, &st.c)) {
-        let mut tried =
-            State::with_geometry(toolpath, st.kv.clone(), c, st.chk, (&[], geometry.clone()));
-        if repair_local(&mut tried, WARM_REPAIR_ROUNDS).is_some() {
-            *st = tried;
+        let values = st.restart_with(c);
+        if repair_local(st, WARM_REPAIR_ROUNDS).is_some() {
             return None;
         }
+        st.restart_with(values);
     }
     Some(slow_uniformly(st).unwrap_or_else(|| {
         // No factor makes the start feasible (an unbounded excess): the level starts cold.

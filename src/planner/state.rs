@@ -282,6 +282,21 @@ impl<'a> State<'a> {
         self.last_found.clone_from(&other.last_found);
     }
 
+    /// Starts the search afresh from the controls `c` on these knots and samples, as a new
+    /// state would (no search memo), and returns the controls it had: a level start that is
+    /// tried from other values keeps its sample set, the largest part of a state.
+    pub(crate) fn restart_with(&mut self, c: Vec<f64>) -> Vec<f64> {
+        debug_assert_eq!(c.len(), self.c.len());
+        let old = std::mem::replace(&mut self.c, c);
+        self.retime();
+        for kind in 0..SEARCH_KINDS {
+            self.failed[kind].fill(0);
+            self.last_found[kind].fill(f64::NAN);
+            self.culprits[kind].fill(usize::MAX);
+        }
+        old
+    }
+
     /// Marks every span time out of date (after bulk edits of `c`).
     pub(crate) fn retime(&mut self) {
         self.clock += 1;
