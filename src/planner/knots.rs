@@ -16,6 +16,8 @@
 //! linearly, so they are strictly increasing and vary smoothly.
 
 use super::bspline::KnotVector;
+use super::rest_power::RestPower;
+use super::span_poly::SpanPoly;
 use crate::path::Toolpath;
 
 /// Highest knot density relative to the straight parts.
@@ -167,15 +169,47 @@ fn invert(xs: &[f64], cdf: &[f64], target: f64, (lo, hi): (f64, f64)) -> f64 {
 /// both ends.
 pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -> Vec<(f64, f64)> {
     let (a, b) = (kv.a(), kv.b());
-    let mut span = 0;
+    let mut g = SpanReader::new(kv, c, m);
     (0..=points)
         .map(|k| {
             let x = 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / points as f64).cos());
             let u = a + (b - a) * x;
-            span = kv.span_from(span, u);
-            (u, kv.eval_in(span, c, u, 1)[0].max(0.0).powf(1.0 / m))
+            (u, g.speed(u))
         })
         .collect()
+}
+
+/// u̇ = g^(1/m) at increasing u, from each span's polynomial ([`SpanPoly`]): the time tables
+/// read tens of points per span.
+struct SpanReader<'a> {
+    kv: &'a KnotVector,
+    c: &'a [f64],
+    span: usize,
+    poly: SpanPoly,
+    speed: RestPower,
+}
+
+impl<'a> SpanReader<'a> {
+    fn new(kv: &'a KnotVector, c: &'a [f64], m: f64) -> Self {
+        SpanReader {
+            kv,
+            c,
+            span: 0,
+            poly: SpanPoly::new(kv, 0, c),
+            speed: RestPower::new(1.0 / m),
+        }
+    }
+
+    /// u̇ at u, not before the last point read.
+    fn speed(&mut self, u: f64) -> f64 {
+        let s = self.kv.span_from(self.span, u);
+        if s != self.span {
+            self.span = s;
+            self.poly = SpanPoly::new(self.kv, s, self.c);
+        }
+        let g = self.poly.at(u);
+        if g > 0.0 { self.speed.of(g) } else { 0.0 }
+    }
 }
 
 /// (u, u̇) of the profile g = `c` on `kv` (u̇ = g^(1/m)) at `per_span` equal steps of every
@@ -187,13 +221,16 @@ pub(crate) fn profile_curve_per_span(
     m: f64,
     per_span: usize,
 ) -> Vec<(f64, f64)> {
-    let speed = |s: usize, u: f64| (u, kv.eval_in(s, c, u, 1)[0].max(0.0).powf(1.0 / m));
+    let mut g = SpanReader::new(kv, c, m);
     let mut out = Vec::with_capacity(kv.spans() * per_span + 1);
     for s in 0..kv.spans() {
         let (u0, u1) = kv.span_range(s);
-        out.extend((0..per_span).map(|k| speed(s, u0 + (u1 - u0) * k as f64 / per_span as f64)));
+        out.extend((0..per_span).map(|k| {
+            let u = u0 + (u1 - u0) * k as f64 / per_span as f64;
+            (u, g.speed(u))
+        }));
     }
-    out.push(speed(kv.spans() - 1, kv.b()));
+    out.push((kv.b(), g.speed(kv.b())));
     out
 }
 
