@@ -65,12 +65,13 @@ pub(crate) fn largest_step(
             // d > 0: (L − r₀)/d; d < 0: (L + r₀)/(−d); d = 0: no cap
             let rate = d.abs();
             let room = limit - 1.0f64.copysign(d) * r0;
-            let cap = if rate > 0.0 {
-                room / rate
-            } else {
-                f64::INFINITY
-            };
-            best = best.min(cap);
+            let quotient = room / rate;
+            let cap = if rate > 0.0 { quotient } else { f64::INFINITY };
+            // A NaN cap comes only with a NaN r₀ or d, which `refused` reports; a plain
+            // comparison keeps the NaN handling of `f64::min` off the loop-carried chain.
+            if cap < best {
+                best = cap;
+            }
         }
     }
     if refused { ALREADY_OVER } else { best }
