@@ -19,17 +19,24 @@ const MIN_PIECE_FRACTION: f64 = 1e-9;
 /// Path derivatives the reference reads: P, P', P'' (it holds only the constraints of order
 /// ≤ 2; computing the higher ones cost a fifth of its time).
 const PATH_DERIVATIVES: usize = 3;
+/// Points reserved up front at most (a section's grid is capped well below this by its
+/// caller; a larger estimate would come from a degenerate step and grows as it goes).
+const MAX_RESERVED_POINTS: f64 = 4.0e6;
 
 impl Grid {
     /// The grid over `section` with at most `step_u` between points (at least one interval per
     /// segment piece).
     pub(crate) fn new(toolpath: &Toolpath, section: (f64, f64), step_u: f64) -> Grid {
         let (u0, u1) = section;
+        // The points of a single-segment section (one more per joint): growing the vectors
+        // instead copied each ~200-byte sample about twice.
+        let points = ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2;
         let mut grid = Grid {
-            u: Vec::new(),
-            samples: Vec::new(),
-            first: vec![0],
+            u: Vec::with_capacity(points),
+            samples: Vec::with_capacity(points),
+            first: Vec::with_capacity(points + 1),
         };
+        grid.first.push(0);
         // Only the segments that overlap the section (a program of many sections would
         // otherwise pay for every segment in every section).
         let first = toolpath.locate(u0).saturating_sub(1);
