@@ -8,8 +8,8 @@
 //! timings are compared. TOPP-RA (Python `toppra`, seidel solver, both discretisations of the
 //! acceleration constraint) runs through `benches/toppra_path.py` when `python3 -c "import
 //! toppra"` works; otherwise the stored measurement below is printed with its provenance.
-//! 1k and 10k knots run at the default tolerance, 10k knots also at 10⁻⁶ (matched to TOPP-RA's
-//! 10⁵ grid), 320 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
+//! 700, 1k and 10k knots run at the default tolerance, 6k and 10k knots also at 10⁻⁶ (matched
+//! to TOPP-RA's 10⁵ grid), 320 knots as a coarse plan (tolerance 10⁻³, no window moves, a 4·10³-interval
 //! reference; matched to its 10³ grid); `NANOFEED_BENCH_LARGE=1` adds 100k knots, and 10k and
 //! 100k knots with every level run (`all_levels`: by default refining stops where a level no
 //! longer buys the tolerance, and each line says on how many spans the plan ended).
@@ -206,12 +206,16 @@ type Config = (usize, f64, bool, bool);
 
 /// The heuristic's settings. 320 knots coarse at tolerance 10⁻³ is the plan matched to
 /// TOPP-RA's 10³ grid, 10k knots at tolerance 10⁻⁶ the one matched to its 10⁵ grid (its error
-/// within the limits ~2·10⁻⁵).
+/// within the limits ~2·10⁻⁵). 700 and 6k knots (at 10⁻⁶) are the fewest knots, in steps of 100
+/// and 1k, whose plans stay within TOPP-RA's error at its 10⁴ and 10⁵ grids (600 and 5k knots
+/// do not: +7.0·10⁻⁴ and +2.4·10⁻⁵).
 fn configs() -> Vec<Config> {
     let default = PlannerOptions::default().tolerance;
     let mut k = vec![
         (320, 1e-3, true, false),
+        (700, default, false, false),
         (1_000, default, false, false),
+        (6_000, 1e-6, false, false),
         (10_000, default, false, false),
         (10_000, 1e-6, false, false),
     ];

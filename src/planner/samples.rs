@@ -98,8 +98,17 @@ impl SampleSet {
         geometry: &[GeometryPoint],
     ) -> Self {
         let (a, b) = (kv.a(), kv.b());
-        let mut pts: Vec<(f64, usize, bool)> = Vec::new(); // (u, segment, is joint-right)
         let spans = kv.spans();
+        // (u, segment, is joint-right); sized for curved spans, the extras, the end spans'
+        // grading and the geometry points (joints may add more)
+        let mut pts: Vec<(f64, usize, bool)> = Vec::with_capacity(
+            spans * PER_SPAN
+                + 2 * NEAR_END_SPANS * PER_SPAN_NEAR_END
+                + 2 * END_SPAN_SAMPLES
+                + extra.len()
+                + geometry.len()
+                + 1,
+        );
         let mut seg = toolpath.locate(a);
         for s in 0..spans {
             let (u0, u1) = kv.span_range(s);
@@ -236,7 +245,11 @@ impl SampleSet {
     /// Records each sample's second-order rows (`rows` appends them), the rows with β = 0
     /// (speed caps) merged into one with the largest α: |α·u̇²| is largest where α is.
     pub(crate) fn set_phase_rows(&mut self, rows: impl Fn(&PathSample, &mut Vec<PhaseRow>)) {
-        let (mut start, mut all) = (Vec::with_capacity(self.len() + 1), Vec::new());
+        // about one speed cap and two axis rows per sample (a planar path)
+        let (mut start, mut all) = (
+            Vec::with_capacity(self.len() + 1),
+            Vec::with_capacity(3 * self.len()),
+        );
         let mut scratch = Vec::new();
         for p in &self.path {
             start.push(all.len() as u32);

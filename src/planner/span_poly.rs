@@ -3,7 +3,7 @@
 //!
 //! On span s = [u₀, u₁) g is a quintic, so g(u) = Σₖ aₖ·xᵏ exactly, with x = u − u₀ and
 //! aₖ = g⁽ᵏ⁾(u₀)/k! (k = 0 … 5). The coefficients cost one basis-derivative table per span;
-//! each point then costs five fused steps of Horner's rule, where a B-spline evaluation runs the
+//! each point then costs five steps of Horner's rule, where a B-spline evaluation runs the
 //! Cox–de Boor triangle (fifteen divisions) at every point.
 //!
 //! Precondition: x ∈ [0, u₁ − u₀]. The two forms agree to rounding (relative ~10⁻¹⁴ of
@@ -35,7 +35,8 @@ impl SpanPoly {
     /// g(u) for u on the span.
     pub(crate) fn at(&self, u: f64) -> f64 {
         let x = u - self.u0;
-        self.a.iter().rev().fold(0.0, |acc, &ak| acc.mul_add(x, ak))
+        // plain products: `mul_add` is a library call on the baseline x86-64 target
+        self.a.iter().rev().fold(0.0, |acc, &ak| acc * x + ak)
     }
 }
 
