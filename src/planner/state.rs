@@ -381,6 +381,31 @@ mod tests {
         assert_eq!(st.time(), fresh.time(), "after a bulk edit");
     }
 
+    /// A restarted state is a fresh one: its time is that of a state built from the new
+    /// controls, no search is remembered as stuck, and it hands back the controls it had.
+    #[test]
+    fn a_restart_forgets_the_search_and_returns_the_old_controls() {
+        let fx = VaFixture::new();
+        let chk = fx.checker();
+        let kv = fx.knots(24);
+        let c0 = start(&kv);
+        let mut st = State::new(&fx.tp, kv.clone(), c0.clone(), &chk);
+        st.assign(7, &[2.0e4]);
+        st.mark_stuck(0, 12);
+        assert!(
+            st.known_stuck(0, 12, (12, 12)),
+            "the memo holds before the restart"
+        );
+        let halved: Vec<f64> = c0.iter().map(|c| 0.5 * c).collect();
+        let old = st.restart_with(halved.clone());
+        let mut want = c0.clone();
+        want[7] = 2.0e4;
+        assert_eq!(old, want);
+        assert!(!st.known_stuck(0, 12, (12, 12)));
+        let mut fresh = State::new(&fx.tp, kv, halved, &chk);
+        assert_eq!(st.time(), fresh.time());
+    }
+
     /// v/a stages keep 5× the tolerance, between the floor and the usual margin; any limit of
     /// order ≥ 3, or one that time does not scale, keeps the wide margin whatever the tolerance.
     #[test]
