@@ -51,13 +51,13 @@ fn learned_per_round(controls: usize) -> usize {
 /// a taper of knots around a peak by its whole excess; the scans that follow raise what the
 /// new samples allow back (measured: the G64 square on stage-jerk 0.8 % faster than repairing
 /// alone).
-fn relearned<'a>(
+fn relearned(
     toolpath: &Toolpath,
-    st: &State<'a>,
+    st: &mut State,
     cfg: &SectionConfig,
     g_scale: f64,
     (learned, dirty): (&mut Vec<f64>, Option<&[bool]>),
-) -> Relearn<'a> {
+) -> Relearn {
     let found = violations_where(toolpath, st, cfg.period_s, usize::MAX, dirty);
     if found.is_empty() {
         return Relearn::Clean;
@@ -74,43 +74,42 @@ fn relearned<'a>(
     if learned.len() == before {
         return Relearn::Stuck;
     }
-    let mut better = State::with_geometry(
-        toolpath,
-        st.kv.clone(),
-        st.c.clone(),
-        st.chk,
-        (learned, st.geometry.clone()),
-    );
+    let checked = st.c.clone();
     // The memo stays exact: added samples only make a trial stricter, so a search that failed
     // fails again until a control it reads changes.
-    better.adopt_memo(st);
+    st.add_samples(toolpath, &learned[before..]);
     // Peaks on an acceleration ramp that no taper repairs: the whole profile is slowed by the
     // worst excess on the new samples (then feasible on all of them) and searched again
     // everywhere, so the scans raise back all they allow (on `stage-va` two 4,096-span
     // sections of `jscut_jsdc` were slowed uniformly in the end instead: 1.00285 → 1.00164×).
-    let slowed = match repair_local(&mut better, WARM_REPAIR_ROUNDS) {
+    let slowed = match repair_local(st, WARM_REPAIR_ROUNDS) {
         Some(_) => None,
         // An excess without bound or not a number: no factor makes the samples feasible, the
-        // final verification decides.
-        None => match slow_uniformly(&mut better) {
+        // final verification decides, on the samples the profile was searched on.
+        None => match slow_uniformly(st) {
             Some(f) => Some(f),
-            None => return Relearn::Stuck,
+            None => {
+                let mut searched_on = State::with_geometry(
+                    toolpath,
+                    st.kv.clone(),
+                    checked,
+                    st.chk,
+                    (&learned[..before], st.geometry.clone()),
+                );
+                searched_on.adopt_memo(st);
+                *st = searched_on;
+                return Relearn::Stuck;
+            }
         },
     };
     // After a uniform slow-down every search runs again (no region).
-    let region = slowed.is_none().then(|| near_lowered(&st.c, &better.c));
+    let region = slowed.is_none().then(|| near_lowered(&checked, &st.c));
     let mut scan_no = 0;
-    let fine = better.controls() < RELEARN_COARSE_CONTROLS;
-    let run = level::converge(
-        &mut better,
-        cfg,
-        g_scale,
-        &mut scan_no,
-        (fine, region.as_deref()),
-    );
+    let fine = st.controls() < RELEARN_COARSE_CONTROLS;
+    let run = level::converge(st, cfg, g_scale, &mut scan_no, (fine, region.as_deref()));
     let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
     Relearn::Improved(Box::new(Searched {
-        state: better,
+        checked,
         run,
         bad_spans,
         slowed,
@@ -118,19 +117,20 @@ fn relearned<'a>(
 }
 
 /// What one round of [`relearned`] did.
-enum Relearn<'a> {
+enum Relearn {
     /// The dense check found nothing: the profile is verified.
     Clean,
     /// Violations that re-searching cannot help (no new sample, or no factor makes the new
     /// samples feasible).
     Stuck,
     /// Re-searched with the new samples.
-    Improved(Box<Searched<'a>>),
+    Improved(Box<Searched>),
 }
 
-/// A profile re-searched with the dense check's peaks among its samples.
-struct Searched<'a> {
-    state: State<'a>,
+/// What re-searching a profile with the dense check's peaks among its samples did.
+struct Searched {
+    /// The controls the dense check read.
+    checked: Vec<f64>,
     run: level::LevelScans,
     /// The spans where the check found violations.
     bad_spans: Vec<usize>,
@@ -174,7 +174,7 @@ pub(super) fn finish(
             .map(|(checked, bad)| dirty_spans(&st.kv, checked, &st.c, bad));
         match relearned(
             toolpath,
-            &st,
+            &mut st,
             cfg,
             g_scale,
             (&mut learned, dirty.as_deref()),
@@ -186,7 +186,7 @@ pub(super) fn finish(
             Relearn::Stuck => break,
             Relearn::Improved(searched) => {
                 let Searched {
-                    state: better,
+                    checked,
                     run,
                     bad_spans: bad,
                     slowed,
@@ -198,8 +198,7 @@ pub(super) fn finish(
                 }
                 trials += run.trials;
                 scans.extend(run.scans);
-                last_check = Some((std::mem::take(&mut st.c), bad));
-                st = better;
+                last_check = Some((checked, bad));
             }
         }
     }

@@ -15,6 +15,9 @@ use crate::constraints::{LineRow, PhaseRow};
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
+mod insert;
+pub(crate) use insert::{PhaseRowsFn, SampleForms};
+
 /// Uniform constraint samples per knot span.
 pub(crate) const PER_SPAN: usize = 8;
 /// Uniform samples per span inside one straight piece (P'' ≡ 0: a derivative limit reads the
@@ -46,9 +49,11 @@ pub(crate) const NEAR_END_SPANS: usize = 2;
 const CURVATURE_GRID: usize = 24;
 
 /// Precomputed constraint samples of one section.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) struct SampleSet {
     pub(crate) path: Vec<PathSample>,
+    /// Per sample, its toolpath segment (at a joint the two one-sided samples differ here).
+    seg: Vec<u32>,
     /// Basis derivatives, `nd` rows of 6 per sample.
     basis: Vec<f64>,
     nd: usize,
@@ -157,6 +162,7 @@ impl SampleSet {
 
         let mut set = SampleSet {
             path: Vec::with_capacity(pts.len()),
+            seg: Vec::with_capacity(pts.len()),
             basis: Vec::with_capacity(pts.len() * nd * ORDER),
             nd,
             span: Vec::with_capacity(pts.len()),
@@ -176,6 +182,7 @@ impl SampleSet {
             s = kv.span_from(s, u);
             set.path
                 .push(toolpath.sample_jet_in(seg, u, path_derivatives));
+            set.seg.push(seg as u32);
             let ders = kv.basis_ders(s, u, nd);
             for row in ders.iter().take(nd) {
                 set.basis.extend_from_slice(row);
@@ -224,16 +231,7 @@ impl SampleSet {
         let index: Vec<u32> = self
             .path
             .iter()
-            .map(|p| {
-                let from = rows.len() as u32;
-                match form(p, &mut rows) {
-                    Some(w) => {
-                        forms.push((w, (from, rows.len() as u32)));
-                        forms.len() as u32 - 1
-                    }
-                    None => NOT_ON_LINE,
-                }
-            })
+            .map(|p| push_line_form(p, &form, (&mut forms, &mut rows)))
             .collect();
         if !forms.is_empty() {
             self.line_index = index;
@@ -253,14 +251,7 @@ impl SampleSet {
         let mut scratch = Vec::new();
         for p in &self.path {
             start.push(all.len() as u32);
-            scratch.clear();
-            rows(p, &mut scratch);
-            let cap = scratch
-                .iter()
-                .filter(|r| r[1] == 0.0)
-                .fold(0.0f64, |a, r| a.max(r[0].abs()));
-            all.push([cap, 0.0]);
-            all.extend(scratch.iter().filter(|r| r[1] != 0.0));
+            push_phase_rows(p, &rows, (&mut all, &mut scratch));
         }
         start.push(all.len() as u32);
         self.phase_start = start;
@@ -294,6 +285,7 @@ impl SampleSet {
 
     /// (Nⱼ, Nⱼ') at the samples of span s, in sample order: the j-th of the six controls acting
     /// on the span (every sample of `range(s, s)` lies in span s).
+    #[inline]
     pub(crate) fn span_column(&self, s: usize, j: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
         let samples = self.range(s, s);
         let width = self.nd * ORDER;
@@ -336,6 +328,40 @@ impl SampleSet {
         }
         out
     }
+}
+
+/// Appends the line form of sample `p` (`form` appends its rows) to `forms` and `rows`;
+/// returns its index there, or [`NOT_ON_LINE`].
+fn push_line_form(
+    p: &PathSample,
+    form: &impl Fn(&PathSample, &mut Vec<LineRow>) -> Option<[f64; 6]>,
+    (forms, rows): (&mut Vec<LineForm>, &mut Vec<LineRow>),
+) -> u32 {
+    let from = rows.len() as u32;
+    match form(p, rows) {
+        Some(w) => {
+            forms.push((w, (from, rows.len() as u32)));
+            forms.len() as u32 - 1
+        }
+        None => NOT_ON_LINE,
+    }
+}
+
+/// Appends the second-order rows of sample `p` to `all`: the speed caps (β = 0) merged into
+/// one row with the largest |α|, first, then the others.
+fn push_phase_rows(
+    p: &PathSample,
+    rows: &impl Fn(&PathSample, &mut Vec<PhaseRow>),
+    (all, scratch): (&mut Vec<PhaseRow>, &mut Vec<PhaseRow>),
+) {
+    scratch.clear();
+    rows(p, scratch);
+    let cap = scratch
+        .iter()
+        .filter(|r| r[1] == 0.0)
+        .fold(0.0f64, |a, r| a.max(r[0].abs()));
+    all.push([cap, 0.0]);
+    all.extend(scratch.iter().filter(|r| r[1] != 0.0));
 }
 
 /// A geometry sample point: (u, segment).

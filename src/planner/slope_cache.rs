@@ -69,6 +69,7 @@ impl SlopeCache {
     }
 
     /// Control i moved by `delta`: the tabulated samples it acts on follow.
+    #[inline]
     pub(crate) fn moved(&mut self, set: &SampleSet, i: usize, delta: f64) {
         let first_span = *self.spans.start();
         let lo = i.saturating_sub(ORDER - 1).max(first_span);

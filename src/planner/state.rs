@@ -8,9 +8,11 @@
 use super::bspline::KnotVector;
 use super::exact_raise;
 use super::feasibility::Checker;
-use super::samples::{GeometryPoint, SampleSet, section_geometry};
+use super::samples::{GeometryPoint, PhaseRowsFn, SampleForms, SampleSet, section_geometry};
 use super::slope_cache;
 use super::span_time::TimeQuadrature;
+use crate::constraints::{LineRow, PhaseRow};
+use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 use std::sync::Arc;
 
@@ -280,6 +282,28 @@ impl<'a> State<'a> {
         self.changed.clone_from(&other.changed);
         self.failed.clone_from(&other.failed);
         self.last_found.clone_from(&other.last_found);
+    }
+
+    /// Adds the points `extra` (u values) to the search samples, as a state built with them
+    /// would have them ([`SampleSet::insert_points`]). The memo stays exact, as
+    /// [`Self::adopt_memo`] keeps it: more samples only make a trial stricter. The culprit
+    /// hints are dropped (they are sample indices, which move).
+    pub(crate) fn add_samples(&mut self, toolpath: &Toolpath, extra: &[f64]) {
+        let chk = self.chk;
+        let rest = |p: &PathSample| chk.rest_utilisation(p);
+        let line = |p: &PathSample, rows: &mut Vec<LineRow>| chk.line_form(p, rows);
+        let phase = |p: &PathSample, rows: &mut Vec<PhaseRow>| chk.phase_rows(p, rows);
+        let phase: &PhaseRowsFn<'_> = &phase;
+        let forms = SampleForms {
+            rest: &rest,
+            line: &line,
+            phase: chk.phase_rowed.then_some(phase),
+        };
+        self.set
+            .insert_points(toolpath, (&self.kv, chk.path_derivatives), extra, &forms);
+        for hints in &mut self.culprits {
+            hints.fill(usize::MAX);
+        }
     }
 
     /// Starts the search afresh from the controls `c` on these knots and samples, as a new
