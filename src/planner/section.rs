@@ -341,6 +341,9 @@ pub(crate) fn plan_section(
         };
         c[0] = 0.0;
         c[n - 1] = 0.0;
+        // The coarser level's state is this level's start no more (`prev` holds its profile):
+        // freed before this one's samples are formed, not held beside them.
+        drop(st_final.take());
         let mut st = State::with_geometry(toolpath, kv, c, chk, (&[], geometry.clone()));
         if level == 0 {
             rest_check(&st)?;

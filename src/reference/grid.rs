@@ -28,18 +28,22 @@ impl Grid {
     /// segment piece).
     pub(crate) fn new(toolpath: &Toolpath, section: (f64, f64), step_u: f64) -> Grid {
         let (u0, u1) = section;
-        // The points of a single-segment section (one more per joint): growing the vectors
-        // instead copied each ~200-byte sample about twice.
-        let points = ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2;
+        // Only the segments that overlap the section (a program of many sections would
+        // otherwise pay for every segment in every section).
+        let first = toolpath.locate(u0).saturating_sub(1);
+        // The points: the section's length in steps, plus up to one more per segment (its
+        // intervals round up) and its joint's second sample. Growing the vectors instead
+        // copied each ~160-byte sample about twice, and an estimate short of the joints
+        // doubled the capacity at the end (a 100-lap Lissajous: 434 MB for 1.5·10⁶ samples).
+        let segments = toolpath.locate(u1) + 1 - first;
+        let points =
+            ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2 * segments + 2;
         let mut grid = Grid {
             u: Vec::with_capacity(points),
             samples: Vec::with_capacity(points),
             first: Vec::with_capacity(points + 1),
         };
         grid.first.push(0);
-        // Only the segments that overlap the section (a program of many sections would
-        // otherwise pay for every segment in every section).
-        let first = toolpath.locate(u0).saturating_sub(1);
         for (idx, seg) in toolpath.segments.iter().enumerate().skip(first) {
             if seg.u_start > u1 {
                 break;

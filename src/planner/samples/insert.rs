@@ -32,16 +32,26 @@ pub(crate) struct SampleForms<'f> {
     pub(crate) phase: Option<&'f PhaseRowsFn<'f>>,
 }
 
-/// Where a sample of the merged set comes from.
+/// Where a sample of the merged set comes from: a kept sample's index, or the index of an
+/// added point.
 #[derive(Clone, Copy)]
 enum Source {
     Kept(usize),
-    Added(f64, usize),
+    Added(usize),
+}
+
+/// An added point's sample, formed before the set's vectors are spread.
+struct Added {
+    path: PathSample,
+    seg: u32,
+    span: u32,
+    basis: [[f64; ORDER]; ORDER],
 }
 
 impl SampleSet {
     /// Adds the points `extra` (u values) as [`SampleSet::new`] on `kv` with the same
-    /// `path_derivatives` would have them; `forms` as the set's were formed.
+    /// `path_derivatives` would have them; `forms` as the set's were formed. The vectors grow
+    /// in place, each kept sample moved toward the back once: no second set is held.
     pub(crate) fn insert_points(
         &mut self,
         toolpath: &Toolpath,
@@ -49,161 +59,181 @@ impl SampleSet {
         extra: &[f64],
         forms: &SampleForms,
     ) {
-        let order = self.merged_order(toolpath, kv, extra);
+        let (order, points) = self.merged_order(toolpath, kv, extra);
         if order.len() == self.len() {
             return;
         }
-        let right: Vec<bool> = {
-            let mut right = vec![false; self.len()];
-            for &(_, r) in &self.joints {
-                right[r] = true;
+        let added = self.added_samples(kv, path_derivatives, toolpath, (&order, &points));
+        let right = self.right_samples();
+        let rest: Vec<f64> = added.iter().map(|a| (forms.rest)(&a.path)).collect();
+        let phase: Option<Vec<Vec<PhaseRow>>> =
+            forms.phase.filter(|_| self.has_phase_rows()).map(|rows| {
+                let mut scratch = Vec::new();
+                added
+                    .iter()
+                    .map(|a| {
+                        let mut out = Vec::new();
+                        push_phase_rows(&a.path, &rows, (&mut out, &mut scratch));
+                        out
+                    })
+                    .collect()
+            });
+        let width = self.nd * ORDER;
+        let filler = added[0].path;
+        spread(&mut self.path, 1, &order, filler, |j, out| {
+            out[0] = added[j].path
+        });
+        spread(&mut self.seg, 1, &order, 0, |j, out| out[0] = added[j].seg);
+        spread(&mut self.span, 1, &order, 0, |j, out| {
+            out[0] = added[j].span
+        });
+        let nd = self.nd;
+        spread(&mut self.basis, width, &order, 0.0, |j, out| {
+            for (k, row) in added[j].basis.iter().take(nd).enumerate() {
+                out[k * ORDER..(k + 1) * ORDER].copy_from_slice(row);
             }
-            right
-        };
-        let old = std::mem::replace(self, self.emptied(order.len(), kv.spans()));
-        let mut joint_spans = Vec::new();
-        let mut span = 0;
-        for (idx, &src) in order.iter().enumerate() {
-            let (path, seg, is_right) = match src {
-                Source::Kept(i) => {
-                    span = old.span[i] as usize;
-                    let width = old.nd * ORDER;
-                    self.basis
-                        .extend_from_slice(&old.basis[i * width..(i + 1) * width]);
-                    (old.path[i], old.seg[i], right[i])
-                }
-                Source::Added(u, seg) => {
-                    span = kv.span_from(span, u);
-                    let ders = kv.basis_ders(span, u, self.nd);
-                    for row in ders.iter().take(self.nd) {
-                        self.basis.extend_from_slice(row);
-                    }
-                    let path = toolpath.sample_jet_in(seg, u, path_derivatives);
-                    (path, seg as u32, false)
-                }
-            };
-            self.path.push(path);
-            self.seg.push(seg);
-            self.span.push(span as u32);
-            self.span_start[span + 1] += 1;
-            if is_right && idx > 0 {
-                self.joints.push((idx - 1, idx));
-                joint_spans.push(span);
-            }
+        });
+        if !self.rest_floor.is_empty() {
+            spread(&mut self.rest_floor, 1, &order, 0.0, |j, out| {
+                out[0] = rest[j]
+            });
+        } else if rest.iter().any(|&r| r > REST_FLOOR_MIN) {
+            self.set_rest_utilisation(forms.rest);
         }
-        for s in 0..kv.spans() {
-            self.span_start[s + 1] += self.span_start[s];
+        if let Some(rows) = phase {
+            self.spread_phase_rows(&order, &rows);
         }
-        for &s in &joint_spans {
-            self.joint_start[s + 1] += 1;
-        }
-        for s in 0..kv.spans() {
-            self.joint_start[s + 1] += self.joint_start[s];
-        }
-        self.merge_rest_floor(&old, &order, forms.rest);
-        self.merge_line_forms(&old, &order, forms.line);
-        if let Some(rows) = forms.phase.filter(|_| old.has_phase_rows()) {
-            self.merge_phase_rows(&old, &order, rows);
-        }
+        self.merge_line_forms(&order, forms.line);
+        self.index_spans_and_joints(kv.spans(), &order, &right);
     }
 
-    /// The merged samples in `new`'s order: the kept ones and the added points whose key no
-    /// sample has.
-    fn merged_order(&self, toolpath: &Toolpath, kv: &KnotVector, extra: &[f64]) -> Vec<Source> {
+    /// The merged samples in `new`'s order (kept ones and added points whose key no sample
+    /// has), and the added points (u, segment).
+    fn merged_order(
+        &self,
+        toolpath: &Toolpath,
+        kv: &KnotVector,
+        extra: &[f64],
+    ) -> (Vec<Source>, Vec<(f64, usize)>) {
         let (a, b) = (kv.a(), kv.b());
-        let mut added: Vec<(f64, usize)> = extra
+        let mut candidates: Vec<(f64, usize)> = extra
             .iter()
             .filter(|&&u| u > a && u < b)
             .map(|&u| (u, toolpath.locate(u)))
             .collect();
-        added.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        added.dedup();
+        candidates.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        candidates.dedup();
         let key = |i: usize| (self.path[i].u, self.seg[i] as usize);
-        let before = |x: (f64, usize), y: (f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
-        let mut order = Vec::with_capacity(self.len() + added.len());
+        let cmp = |x: (f64, usize), y: (f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
+        let mut order = Vec::with_capacity(self.len() + candidates.len());
+        let mut points = Vec::new();
         let mut i = 0;
-        for p in added {
-            while i < self.len() && before(key(i), p).is_lt() {
+        for p in candidates {
+            while i < self.len() && cmp(key(i), p).is_lt() {
                 order.push(Source::Kept(i));
                 i += 1;
             }
-            let taken = (i < self.len() && before(key(i), p).is_eq())
-                || (i > 0 && before(key(i - 1), p).is_eq());
+            let taken =
+                (i < self.len() && cmp(key(i), p).is_eq()) || (i > 0 && cmp(key(i - 1), p).is_eq());
             if !taken {
-                order.push(Source::Added(p.0, p.1));
+                order.push(Source::Added(points.len()));
+                points.push(p);
             }
         }
         order.extend((i..self.len()).map(Source::Kept));
-        order
+        (order, points)
     }
 
-    /// A set with this one's layout and no samples, sized for `samples` on `spans` spans.
-    fn emptied(&self, samples: usize, spans: usize) -> SampleSet {
-        SampleSet {
-            path: Vec::with_capacity(samples),
-            seg: Vec::with_capacity(samples),
-            basis: Vec::with_capacity(samples * self.nd * ORDER),
-            nd: self.nd,
-            span: Vec::with_capacity(samples),
-            span_start: vec![0; spans + 1],
-            joints: Vec::with_capacity(self.joints.len()),
-            joint_start: vec![0; spans + 1],
-            rest_floor: Vec::new(),
-            line_index: Vec::new(),
-            line_forms: Vec::new(),
-            line_rows: Vec::new(),
-            phase_start: Vec::new(),
-            phase_rows: Vec::new(),
-        }
-    }
-
-    /// Rest utilisations: the kept samples' values and the added ones'. An empty record (no
-    /// value above [`REST_FLOOR_MIN`]) stays empty unless an added one is above it; then every
-    /// value is formed again, as `set_rest_utilisation` would.
-    fn merge_rest_floor(
-        &mut self,
-        old: &SampleSet,
-        order: &[Source],
-        rest: &dyn Fn(&PathSample) -> f64,
-    ) {
-        let added = |k: usize| rest(&self.path[k]);
-        if old.rest_floor.is_empty() {
-            let any_above = order
-                .iter()
-                .enumerate()
-                .any(|(k, s)| matches!(s, Source::Added(..)) && added(k) > REST_FLOOR_MIN);
-            if any_above {
-                self.set_rest_utilisation(rest);
+    /// The added points' samples: a point's span is the first whose end lies above it, found
+    /// walking forward from the sample before it, as `new` does.
+    fn added_samples(
+        &self,
+        kv: &KnotVector,
+        path_derivatives: usize,
+        toolpath: &Toolpath,
+        (order, points): (&[Source], &[(f64, usize)]),
+    ) -> Vec<Added> {
+        let mut span = 0;
+        let mut out = Vec::with_capacity(points.len());
+        for src in order {
+            match *src {
+                Source::Kept(i) => span = self.span[i] as usize,
+                Source::Added(j) => {
+                    let (u, seg) = points[j];
+                    span = kv.span_from(span, u);
+                    out.push(Added {
+                        path: toolpath.sample_jet_in(seg, u, path_derivatives),
+                        seg: seg as u32,
+                        span: span as u32,
+                        basis: kv.basis_ders(span, u, self.nd),
+                    });
+                }
             }
-            return;
         }
-        self.rest_floor = order
-            .iter()
-            .enumerate()
-            .map(|(k, s)| match *s {
-                Source::Kept(i) => old.rest_floor[i],
-                Source::Added(..) => added(k),
-            })
-            .collect();
+        out
     }
 
-    /// Line forms: the kept samples' (their rows re-based) and the added ones'; none recorded
-    /// while no sample has one.
-    fn merge_line_forms(&mut self, old: &SampleSet, order: &[Source], form: &LineFormFn) {
+    /// Per sample, whether it is the right-hand sample of a joint.
+    fn right_samples(&self) -> Vec<bool> {
+        let mut right = vec![false; self.len()];
+        for &(_, r) in &self.joints {
+            right[r] = true;
+        }
+        right
+    }
+
+    /// Second-order rows moved to their merged places, the added points' (`added`) filled in.
+    fn spread_phase_rows(&mut self, order: &[Source], added: &[Vec<PhaseRow>]) {
+        let old_start = std::mem::take(&mut self.phase_start);
+        let mut start = Vec::with_capacity(order.len() + 1);
+        start.push(0u32);
+        for src in order {
+            let len = match *src {
+                Source::Kept(i) => old_start[i + 1] - old_start[i],
+                Source::Added(j) => added[j].len() as u32,
+            };
+            start.push(start.last().copied().unwrap_or(0) + len);
+        }
+        let total = *start.last().unwrap_or(&0) as usize;
+        self.phase_rows.resize(total, [0.0; 2]);
+        // backward: a kept sample's rows only move toward the back, past rows already read
+        for (k, src) in order.iter().enumerate().rev() {
+            let to = start[k] as usize;
+            match *src {
+                Source::Kept(i) => {
+                    let from = old_start[i] as usize..old_start[i + 1] as usize;
+                    self.phase_rows.copy_within(from, to);
+                }
+                Source::Added(j) => {
+                    self.phase_rows[to..to + added[j].len()].copy_from_slice(&added[j])
+                }
+            }
+        }
+        self.phase_start = start;
+    }
+
+    /// Line forms: the kept samples' (their rows re-based) and the added ones', in sample
+    /// order; none recorded while no sample has one. Reads the merged path samples.
+    fn merge_line_forms(&mut self, order: &[Source], form: &LineFormFn<'_>) {
+        let old_index = std::mem::take(&mut self.line_index);
+        let old_forms = std::mem::take(&mut self.line_forms);
+        let old_rows = std::mem::take(&mut self.line_rows);
         let (mut forms, mut rows) = (Vec::new(), Vec::new());
         let index: Vec<u32> = order
             .iter()
             .enumerate()
             .map(|(k, s)| match *s {
-                Source::Kept(i) => match old.line_form(i) {
-                    Some((w, r)) => {
-                        let from = rows.len() as u32;
-                        rows.extend_from_slice(r);
-                        forms.push((*w, (from, rows.len() as u32)));
-                        forms.len() as u32 - 1
+                Source::Kept(i) => {
+                    match old_index.get(i).and_then(|&f| old_forms.get(f as usize)) {
+                        Some(&(w, (a, b))) => {
+                            let from = rows.len() as u32;
+                            rows.extend_from_slice(&old_rows[a as usize..b as usize]);
+                            forms.push((w, (from, rows.len() as u32)));
+                            forms.len() as u32 - 1
+                        }
+                        None => NOT_ON_LINE,
                     }
-                    None => NOT_ON_LINE,
-                },
+                }
                 Source::Added(..) => push_line_form(&self.path[k], &form, (&mut forms, &mut rows)),
             })
             .collect();
@@ -214,23 +244,44 @@ impl SampleSet {
         }
     }
 
-    /// Second-order rows: the kept samples' and the added ones'.
-    fn merge_phase_rows(&mut self, old: &SampleSet, order: &[Source], rows: &PhaseRowsFn) {
-        let mut start = Vec::with_capacity(order.len() + 1);
-        let mut all = Vec::with_capacity(old.phase_rows.len() + 3 * (order.len() - old.len()));
-        let mut scratch = Vec::new();
-        for (k, s) in order.iter().enumerate() {
-            start.push(all.len() as u32);
-            match *s {
-                Source::Kept(i) => all.extend_from_slice(old.phase_rows(i)),
-                Source::Added(..) => {
-                    push_phase_rows(&self.path[k], &rows, (&mut all, &mut scratch))
-                }
+    /// Span and joint tables of the merged samples (`right`: the kept samples' joint flags).
+    fn index_spans_and_joints(&mut self, spans: usize, order: &[Source], right: &[bool]) {
+        self.span_start = vec![0; spans + 1];
+        self.joint_start = vec![0; spans + 1];
+        self.joints.clear();
+        for (k, src) in order.iter().enumerate() {
+            let span = self.span[k] as usize;
+            self.span_start[span + 1] += 1;
+            if matches!(*src, Source::Kept(i) if right[i]) && k > 0 {
+                self.joints.push((k - 1, k));
+                self.joint_start[span + 1] += 1;
             }
         }
-        start.push(all.len() as u32);
-        self.phase_start = start;
-        self.phase_rows = all;
+        for s in 0..spans {
+            self.span_start[s + 1] += self.span_start[s];
+            self.joint_start[s + 1] += self.joint_start[s];
+        }
+    }
+}
+
+/// Grows `v` (rows of `width` items, one per sample) to the merged samples in place: each
+/// kept row moved to its place, walking backward (a kept sample only moves toward the back,
+/// past rows already read), each added one filled by `fill` (its index among the added).
+fn spread<T: Copy>(
+    v: &mut Vec<T>,
+    width: usize,
+    order: &[Source],
+    filler: T,
+    mut fill: impl FnMut(usize, &mut [T]),
+) {
+    v.resize(order.len() * width, filler);
+    for (k, src) in order.iter().enumerate().rev() {
+        let to = k * width;
+        match *src {
+            Source::Kept(i) if i != k => v.copy_within(i * width..(i + 1) * width, to),
+            Source::Kept(_) => {}
+            Source::Added(j) => fill(j, &mut v[to..to + width]),
+        }
     }
 }
 
