@@ -67,8 +67,9 @@ pub(crate) fn largest_step(
             let room = limit - 1.0f64.copysign(d) * r0;
             let quotient = room / rate;
             let cap = if rate > 0.0 { quotient } else { f64::INFINITY };
-            // A NaN cap comes only with a NaN r₀ or d, which `refused` reports; a plain
-            // comparison keeps the NaN handling of `f64::min` off the loop-carried chain.
+            // A NaN cap (a NaN r₀ or d, which `refused` reports, or an infinite cutoff) is
+            // skipped, as `f64::min` skipped it; a plain comparison keeps `min`'s NaN handling
+            // off the loop-carried chain.
             if cap < best {
                 best = cap;
             }

@@ -1,5 +1,5 @@
-//! g on one span as its Taylor polynomial at the span's start, for reading g at many points of
-//! the same span.
+//! g on one span as its Taylor polynomial about one of the span's ends, for reading g at many
+//! points of the same span.
 //!
 //! On span s = [u₀, u₁) g is a quintic, so g(u) = Σₖ aₖ·xᵏ exactly, with x = u − e and
 //! aₖ = g⁽ᵏ⁾(e)/k! (k = 0 … 5) about either end e. The coefficients cost two basis-derivative
@@ -13,10 +13,10 @@
 
 use super::bspline::{KnotVector, ORDER};
 
-/// g = Σ aₖ (u − u₀)ᵏ on one span.
+/// g = Σ aₖ (u − e)ᵏ on one span, e the end it is expanded about.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct SpanPoly {
-    u0: f64,
+    centre: f64,
     a: [f64; ORDER],
 }
 
@@ -28,7 +28,7 @@ impl SpanPoly {
         let (start, end) = kv.span_range(s);
         let at_start = kv.eval_in(s, c, start, ORDER);
         let at_end = kv.eval_in(s, c, end, ORDER);
-        let (u0, mut a) = if at_end[0].abs() < at_start[0].abs() {
+        let (centre, mut a) = if at_end[0].abs() < at_start[0].abs() {
             (end, at_end)
         } else {
             (start, at_start)
@@ -38,12 +38,13 @@ impl SpanPoly {
             factorial *= k as f64;
             *ak /= factorial;
         }
-        SpanPoly { u0, a }
+        SpanPoly { centre, a }
     }
 
     /// g(u) for u on the span.
     pub(crate) fn at(&self, u: f64) -> f64 {
-        let x = u - self.u0;
+        // exact where u and the end lie within a factor of two (Sterbenz): spans off u = 0
+        let x = u - self.centre;
         // plain products: `mul_add` is a library call on the baseline x86-64 target
         self.a.iter().rev().fold(0.0, |acc, &ak| acc * x + ak)
     }

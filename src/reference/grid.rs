@@ -19,8 +19,8 @@ const MIN_PIECE_FRACTION: f64 = 1e-9;
 /// Path derivatives the reference reads: P, P', P'' (it holds only the constraints of order
 /// ≤ 2; computing the higher ones cost a fifth of its time).
 const PATH_DERIVATIVES: usize = 3;
-/// Points reserved up front at most (a section's grid is capped well below this by its
-/// caller; a larger estimate would come from a degenerate step and grows as it goes).
+/// Points reserved up front at most: the planner's default steps stay below it (at most
+/// 2·10⁶ intervals); a finer step asked for grows its grid as it goes.
 const MAX_RESERVED_POINTS: f64 = 4.0e6;
 
 impl Grid {

@@ -51,7 +51,8 @@ struct Added {
 impl SampleSet {
     /// Adds the points `extra` (u values) as [`SampleSet::new`] on `kv` with the same
     /// `path_derivatives` would have them; `forms` as the set's were formed. The vectors grow
-    /// in place, each kept sample moved toward the back once: no second set is held.
+    /// in place (at most one reallocation each), each kept sample moved toward the back once:
+    /// no second set is held.
     pub(crate) fn insert_points(
         &mut self,
         toolpath: &Toolpath,
@@ -59,6 +60,11 @@ impl SampleSet {
         extra: &[f64],
         forms: &SampleForms,
     ) {
+        debug_assert_eq!(
+            forms.phase.is_some(),
+            self.has_phase_rows(),
+            "the rows are formed as the set's were"
+        );
         let (order, points) = self.merged_order(toolpath, kv, extra);
         if order.len() == self.len() {
             return;
@@ -292,7 +298,8 @@ mod tests {
 
     /// Points added to a set give the set built with them, field for field: new points
     /// inside spans, at a sample's u (dropped), at the joint, outside the section, repeated,
-    /// and in two rounds.
+    /// and in two rounds; with no rest utilisation recorded, one recorded, and one that only
+    /// an added point brings above the record's floor.
     #[test]
     fn added_points_give_the_set_built_with_them() {
         let fx = VaFixture::new();
@@ -301,41 +308,51 @@ mod tests {
         let (a, b) = (kv.a(), kv.b());
         let geometry = super::super::section_geometry(&fx.tp, (a, b));
         let nd = (chk.orders, chk.path_derivatives);
-        let build = |extra: &[f64]| {
-            let mut set = SampleSet::new(&fx.tp, &kv, nd, extra, &geometry);
-            set.set_rest_utilisation(|p| chk.rest_utilisation(p));
-            set.set_line_forms(|p, rows| chk.line_form(p, rows));
-            set.set_phase_rows(|p, rows| chk.phase_rows(p, rows));
-            set
-        };
-        let rest = |p: &PathSample| chk.rest_utilisation(p);
-        let line = |p: &PathSample, rows: &mut Vec<LineRow>| chk.line_form(p, rows);
-        let phase = |p: &PathSample, rows: &mut Vec<PhaseRow>| chk.phase_rows(p, rows);
-        let forms = SampleForms {
-            rest: &rest,
-            line: &line,
-            phase: Some(&phase),
-        };
-        let base = build(&[]);
-        let existing = base.path[37].u;
-        let joint = fx.tp.segments[1].u_start;
-        let first: Vec<f64> = vec![
-            a + 0.013 * (b - a),
-            existing,
-            joint,
-            a + 0.5 * (b - a) + 1e-7,
-            b + 1.0,
-            a,
-            a + 0.013 * (b - a),
-            b - 1e-9 * (b - a),
+        let near = a + 0.013 * (b - a);
+        let rests: [&dyn Fn(&PathSample) -> f64; 3] = [
+            &|p: &PathSample| chk.rest_utilisation(p),
+            &|p: &PathSample| if p.u < a + 0.1 * (b - a) { 0.995 } else { 0.5 },
+            &|p: &PathSample| if p.u == near { 0.995 } else { 0.5 },
         ];
-        let second = [a + 0.77 * (b - a), a + 0.2 * (b - a)];
-        let mut grown = base.clone();
-        grown.insert_points(&fx.tp, (&kv, chk.path_derivatives), &first, &forms);
-        assert_eq!(grown, build(&first), "after one round");
-        assert!(grown.len() > base.len() + 2, "the new points are in");
-        grown.insert_points(&fx.tp, (&kv, chk.path_derivatives), &second, &forms);
-        let all: Vec<f64> = first.iter().chain(&second).copied().collect();
-        assert_eq!(grown, build(&all), "after two rounds");
+        for (case, rest) in rests.into_iter().enumerate() {
+            let build = |extra: &[f64]| {
+                let mut set = SampleSet::new(&fx.tp, &kv, nd, extra, &geometry);
+                set.set_rest_utilisation(rest);
+                set.set_line_forms(|p, rows| chk.line_form(p, rows));
+                set.set_phase_rows(|p, rows| chk.phase_rows(p, rows));
+                set
+            };
+            let line = |p: &PathSample, rows: &mut Vec<LineRow>| chk.line_form(p, rows);
+            let phase = |p: &PathSample, rows: &mut Vec<PhaseRow>| chk.phase_rows(p, rows);
+            let forms = SampleForms {
+                rest,
+                line: &line,
+                phase: Some(&phase),
+            };
+            let base = build(&[]);
+            let existing = base.path[37].u;
+            let joint = fx.tp.segments[1].u_start;
+            let first: Vec<f64> = vec![
+                near,
+                existing,
+                joint,
+                a + 0.5 * (b - a) + 1e-7,
+                b + 1.0,
+                a,
+                near,
+                b - 1e-9 * (b - a),
+            ];
+            let second = [a + 0.77 * (b - a), a + 0.2 * (b - a)];
+            let mut grown = base.clone();
+            grown.insert_points(&fx.tp, (&kv, chk.path_derivatives), &first, &forms);
+            assert_eq!(grown, build(&first), "case {case}, after one round");
+            assert!(grown.len() > base.len() + 2, "the new points are in");
+            grown.insert_points(&fx.tp, (&kv, chk.path_derivatives), &second, &forms);
+            let all: Vec<f64> = first.iter().chain(&second).copied().collect();
+            assert_eq!(grown, build(&all), "case {case}, after two rounds");
+            let recorded = [false, true, true][case];
+            assert_eq!(!grown.rest_floor.is_empty(), recorded, "case {case}");
+            assert_eq!(base.rest_floor.is_empty(), case != 1, "case {case}");
+        }
     }
 }
