@@ -16,8 +16,8 @@
 //! linearly, so they are strictly increasing and vary smoothly.
 
 use super::bspline::KnotVector;
+use super::profile::SplineProfile;
 use super::rest_power::RestPower;
-use super::span_poly::SpanPoly;
 use crate::path::Toolpath;
 
 /// Highest knot density relative to the straight parts.
@@ -179,35 +179,30 @@ pub(crate) fn profile_curve(kv: &KnotVector, c: &[f64], m: f64, points: usize) -
         .collect()
 }
 
-/// u̇ = g^(1/m) at increasing u, from each span's polynomial ([`SpanPoly`]): the time tables
-/// read tens of points per span.
+/// u̇ = g^(1/m) at increasing u, from the profile's per-span Taylor form ([`SplineProfile`],
+/// five products a point where the B-spline's own evaluation runs a Cox–de Boor triangle with
+/// fifteen divisions): the time tables read tens of points per span.
 struct SpanReader<'a> {
     kv: &'a KnotVector,
-    c: &'a [f64],
+    profile: SplineProfile,
     span: usize,
-    poly: SpanPoly,
     speed: RestPower,
 }
 
 impl<'a> SpanReader<'a> {
-    fn new(kv: &'a KnotVector, c: &'a [f64], m: f64) -> Self {
+    fn new(kv: &'a KnotVector, c: &[f64], m: f64) -> Self {
         SpanReader {
             kv,
-            c,
+            profile: SplineProfile::new(kv.clone(), c.to_vec(), m),
             span: 0,
-            poly: SpanPoly::new(kv, 0, c),
             speed: RestPower::new(1.0 / m),
         }
     }
 
     /// u̇ at u, not before the last point read.
     fn speed(&mut self, u: f64) -> f64 {
-        let s = self.kv.span_from(self.span, u);
-        if s != self.span {
-            self.span = s;
-            self.poly = SpanPoly::new(self.kv, s, self.c);
-        }
-        let g = self.poly.at(u);
+        self.span = self.kv.span_from(self.span, u);
+        let g = self.profile.g_ders_in(self.span, u, 1)[0];
         if g > 0.0 { self.speed.of(g) } else { 0.0 }
     }
 }

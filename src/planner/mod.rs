@@ -38,7 +38,6 @@ pub mod samples;
 pub mod search;
 pub mod section;
 mod slope_cache;
-mod span_poly;
 pub mod span_time;
 pub mod state;
 pub mod sweep;
