@@ -210,6 +210,17 @@ impl SampleSet {
         self.path.len()
     }
 
+    /// Records each sample's rest utilisation, line form and second-order rows (where
+    /// `forms` has them) as [`Self::set_rest_utilisation`], [`Self::set_line_forms`] and
+    /// [`Self::set_phase_rows`] do.
+    pub(crate) fn set_forms(&mut self, forms: &SampleForms) {
+        self.set_rest_utilisation(forms.rest);
+        self.set_line_forms(forms.line);
+        if let Some(rows) = forms.phase {
+            self.set_phase_rows(rows);
+        }
+    }
+
     /// Records each sample's utilisation at rest (`rest(path)`), kept only when some sample's
     /// is above [`REST_FLOOR_MIN`].
     pub(crate) fn set_rest_utilisation(&mut self, rest: impl Fn(&PathSample) -> f64) {

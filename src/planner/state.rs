@@ -91,6 +91,21 @@ pub(crate) struct State<'a> {
     pub(crate) geometry: Arc<[GeometryPoint]>,
 }
 
+/// Calls `f` with the checker's forms of a sample's rest utilisation, line form and
+/// second-order rows (the latter where the checker has them): the one place that says which
+/// rows a state's samples carry, for building a set and for adding to one.
+fn with_forms<R>(chk: &Checker, f: impl FnOnce(&SampleForms) -> R) -> R {
+    let rest = |p: &PathSample| chk.rest_utilisation(p);
+    let line = |p: &PathSample, rows: &mut Vec<LineRow>| chk.line_form(p, rows);
+    let phase = |p: &PathSample, rows: &mut Vec<PhaseRow>| chk.phase_rows(p, rows);
+    let phase: &PhaseRowsFn<'_> = &phase;
+    f(&SampleForms {
+        rest: &rest,
+        line: &line,
+        phase: chk.phase_rowed.then_some(phase),
+    })
+}
+
 /// Search kinds memoised in [`State`]: the single-knot search and one per window width.
 pub(crate) const SEARCH_KINDS: usize = 3;
 
@@ -134,11 +149,7 @@ impl<'a> State<'a> {
             extra,
             &geometry,
         );
-        set.set_rest_utilisation(|p| chk.rest_utilisation(p));
-        set.set_line_forms(|p, rows| chk.line_form(p, rows));
-        if chk.phase_rowed {
-            set.set_phase_rows(|p, rows| chk.phase_rows(p, rows));
-        }
+        with_forms(chk, |forms| set.set_forms(forms));
         let tq = TimeQuadrature::new(&kv, chk.m);
         let span_t: Vec<f64> = (0..tq.spans()).map(|s| tq.span_time(s, &c)).collect();
         let n = c.len();
@@ -290,17 +301,10 @@ impl<'a> State<'a> {
     /// hints are dropped (they are sample indices, which move).
     pub(crate) fn add_samples(&mut self, toolpath: &Toolpath, extra: &[f64]) {
         let chk = self.chk;
-        let rest = |p: &PathSample| chk.rest_utilisation(p);
-        let line = |p: &PathSample, rows: &mut Vec<LineRow>| chk.line_form(p, rows);
-        let phase = |p: &PathSample, rows: &mut Vec<PhaseRow>| chk.phase_rows(p, rows);
-        let phase: &PhaseRowsFn<'_> = &phase;
-        let forms = SampleForms {
-            rest: &rest,
-            line: &line,
-            phase: chk.phase_rowed.then_some(phase),
-        };
-        self.set
-            .insert_points(toolpath, (&self.kv, chk.path_derivatives), extra, &forms);
+        with_forms(chk, |forms| {
+            self.set
+                .insert_points(toolpath, (&self.kv, chk.path_derivatives), extra, forms)
+        });
         for hints in &mut self.culprits {
             hints.fill(usize::MAX);
         }
