@@ -8,16 +8,19 @@
 //! rows are tabulated once per point and the interval, the MVC and the backward pass's
 //! controllable bound are closed forms (`rows`); otherwise the root finder searches them
 //! (measured on the Lissajous, 40,000 intervals: the reference 2.2× faster, its time equal to
-//! 3·10⁻⁸; the grid's path samples are now most of its cost).
+//! 3·10⁻⁸). The caps and rows are then all the scan reads, so they are tabulated as the grid
+//! makes its points ([`Bounds::along`]) and the path samples are not kept.
 //!
 //! The searches assume the admissible x at a point form an interval [0, x_max]: true for
 //! constraints linear in (x, ü) (the set is the projection of a convex polygon containing
 //! x = 0). The piezo damping term c·v = c·P'·√x is not linear in x; see the module docs of
 //! `reference`.
 
-use super::grid::Grid;
+use super::grid::{Grid, SampleStore};
 use super::rows::RowTable;
-use crate::constraints::{Constraint, UNBOUNDED, intersect};
+use crate::constraints::{Constraint, PhaseRow, UNBOUNDED, intersect};
+use crate::kinematics::PathSample;
+use crate::path::Toolpath;
 
 /// Relative precision of the searches for x_max and the controllable sets. The searches keep
 /// the feasible end of their bracket, so imprecision only makes the reference slightly slower,
@@ -46,6 +49,9 @@ pub(crate) struct Bounds<'a> {
 }
 
 impl<'a> Bounds<'a> {
+    /// The bounds of a grid whose samples are kept ([`Grid::new`]); what [`Bounds::along`]
+    /// makes in one pass.
+    #[cfg(test)]
     pub(crate) fn new(constraints: &'a [Box<dyn Constraint>], grid: &Grid) -> Self {
         Self::build(constraints, grid, true)
     }
@@ -56,40 +62,44 @@ impl<'a> Bounds<'a> {
         Self::build(constraints, grid, false)
     }
 
+    #[cfg(test)]
     fn build(constraints: &'a [Box<dyn Constraint>], grid: &Grid, closed_forms: bool) -> Self {
-        let probe = &grid.samples(0)[0];
-        let (capped, interval): (Vec<&dyn Constraint>, Vec<&dyn Constraint>) = constraints
-            .iter()
-            .map(|c| c.as_ref())
-            .filter(|c| c.order() <= 2)
-            .partition(|c| c.order() <= 1 && c.ud_max(probe).is_some());
-        let mut x_cap: Vec<f64> = (0..grid.len())
-            .map(|i| {
-                let mut cap = f64::INFINITY;
-                for s in grid.samples(i) {
-                    for c in &capped {
-                        let ud = c.ud_max(s).unwrap_or(0.0);
-                        cap = cap.min(ud * ud);
-                    }
-                }
-                cap
-            })
-            .collect();
-        let rows = if closed_forms {
-            row_table(&interval, grid)
-        } else {
-            None
-        };
-        if let Some(t) = &rows {
-            for (i, cap) in x_cap.iter_mut().enumerate() {
-                *cap = cap.min(t.cap(i));
+        let mut t = Tabulator::new(constraints, &grid.samples(0)[0], closed_forms, grid.len());
+        for i in 0..grid.len() {
+            t.push(grid.samples(i));
+        }
+        t.finish()
+    }
+
+    /// [`Grid::new`] and [`Bounds::new`] in one pass: each point's path samples are tabulated
+    /// as the grid makes them, and kept only where the root finder needs them (a piezo
+    /// envelope). With the closed forms the samples were most of the reference's memory and
+    /// cost (~160 bytes each, written and read back once: on the Lissajous at 40,000
+    /// intervals, fresh pages and copies were a fifth of its time). None for a grid without
+    /// points.
+    pub(crate) fn along(
+        constraints: &'a [Box<dyn Constraint>],
+        toolpath: &Toolpath,
+        section: (f64, f64),
+        step_u: f64,
+    ) -> Option<(Grid, Self)> {
+        let points = Grid::reserved_points(toolpath, section, step_u);
+        let mut tab: Option<Tabulator> = None;
+        let mut kept: Option<SampleStore> = None;
+        let grid = Grid::walk(toolpath, section, step_u, |s| {
+            let t = tab.get_or_insert_with(|| Tabulator::new(constraints, &s[0], true, points));
+            t.push(s);
+            if t.rows.is_none() {
+                kept.get_or_insert_with(|| SampleStore::with_capacity(points))
+                    .push(s);
             }
-        }
-        Bounds {
-            interval,
-            x_cap,
-            rows,
-        }
+        });
+        let bounds = tab?.finish();
+        let grid = match kept {
+            Some(store) => grid.with_samples(store),
+            None => grid,
+        };
+        Some((grid, bounds))
     }
 
     /// The largest x ≤ `x_max` at point i from which some admissible ü brakes into
@@ -146,24 +156,71 @@ impl<'a> Bounds<'a> {
     }
 }
 
-/// The rows of `interval` at every grid point, when each of them has a second-order form.
-fn row_table(interval: &[&dyn Constraint], grid: &Grid) -> Option<RowTable> {
-    let mut scratch = Vec::new();
-    let probe = &grid.samples(0)[0];
-    if !interval.iter().all(|c| c.phase_rows(probe, &mut scratch)) {
-        return None;
+/// The caps and rows of [`Bounds`], point by point.
+struct Tabulator<'a> {
+    capped: Vec<&'a dyn Constraint>,
+    interval: Vec<&'a dyn Constraint>,
+    x_cap: Vec<f64>,
+    /// The `interval` constraints' rows, when each has a second-order form at the probe.
+    rows: Option<RowTable>,
+    scratch: Vec<PhaseRow>,
+}
+
+impl<'a> Tabulator<'a> {
+    /// Sorts the order ≤ 2 constraints into caps and ü intervals by what they give at `probe`
+    /// (a grid point's sample), with room for `points` points; rows only with `closed_forms`.
+    fn new(
+        constraints: &'a [Box<dyn Constraint>],
+        probe: &PathSample,
+        closed_forms: bool,
+        points: usize,
+    ) -> Self {
+        let (capped, interval): (Vec<&dyn Constraint>, Vec<&dyn Constraint>) = constraints
+            .iter()
+            .map(|c| c.as_ref())
+            .filter(|c| c.order() <= 2)
+            .partition(|c| c.order() <= 1 && c.ud_max(probe).is_some());
+        let mut scratch = Vec::new();
+        let rows = (closed_forms && interval.iter().all(|c| c.phase_rows(probe, &mut scratch)))
+            .then(|| RowTable::with_capacity(points));
+        Tabulator {
+            capped,
+            interval,
+            x_cap: Vec::with_capacity(points),
+            rows,
+            scratch,
+        }
     }
-    let mut table = RowTable::with_capacity(grid.len());
-    for i in 0..grid.len() {
-        scratch.clear();
-        for s in grid.samples(i) {
-            for c in interval {
-                c.phase_rows(s, &mut scratch);
+
+    /// The next point, from its samples: x_cap,i = min over `capped` and the samples of
+    /// u̇_max², and of the rows' caps.
+    fn push(&mut self, samples: &[PathSample]) {
+        let mut cap = f64::INFINITY;
+        for s in samples {
+            for c in &self.capped {
+                let ud = c.ud_max(s).unwrap_or(0.0);
+                cap = cap.min(ud * ud);
             }
         }
-        table.push_point(&scratch);
+        if let Some(t) = &mut self.rows {
+            self.scratch.clear();
+            for s in samples {
+                for c in &self.interval {
+                    c.phase_rows(s, &mut self.scratch);
+                }
+            }
+            cap = cap.min(t.push_point(&self.scratch));
+        }
+        self.x_cap.push(cap);
     }
-    Some(table)
+
+    fn finish(self) -> Bounds<'a> {
+        Bounds {
+            interval: self.interval,
+            x_cap: self.x_cap,
+            rows: self.rows,
+        }
+    }
 }
 
 /// The largest x in [lo, hi] with f(x) ≥ 0, assuming {f ≥ 0} ∩ [lo, hi] = [lo, x*] (f may be
@@ -312,6 +369,46 @@ mod tests {
         let (t_rows, t_searched) = (time(&rows), time(&searched));
         assert!(t_rows.is_finite() && t_rows > 0.0);
         assert_relative_eq!(t_rows, t_searched, max_relative = 1e-9);
+    }
+
+    /// One pass ([`Bounds::along`]) tabulates what the grid with its samples kept and
+    /// [`Bounds::new`] give, on a velocity/acceleration stage (closed forms: no samples kept)
+    /// and on the built-in piezo stage (searches: the samples kept); the path has a joint,
+    /// whose point carries a one-sided sample of each segment.
+    #[test]
+    fn one_pass_tabulates_what_the_kept_samples_give() {
+        let fx = VaFixture::new();
+        let piezo = crate::constraints::for_stage(&crate::stage::Stage::builtin_default());
+        let section = fx.tp.sections()[0];
+        let step = (section.1 - section.0) / 700.0;
+        for (constraints, closed) in [(fx.constraints(), true), (&piezo[..], false)] {
+            let grid = Grid::new(&fx.tp, section, step);
+            let want = Bounds::new(constraints, &grid);
+            let (got_grid, got) = Bounds::along(constraints, &fx.tp, section, step).unwrap();
+            assert_eq!(got_grid.u, grid.u);
+            assert_eq!(got.x_cap, want.x_cap);
+            assert_eq!(got.rows, want.rows);
+            assert_eq!(got.rows.is_some(), closed);
+            if !closed {
+                for i in 0..grid.len() {
+                    assert_eq!(got_grid.samples(i), grid.samples(i), "point {i}");
+                }
+            }
+        }
+        // The joint (where the line ends) is the one point with two samples, whose P'' differ
+        // (0 on the line); every point has its own u.
+        let grid = Grid::new(&fx.tp, section, step);
+        let two: Vec<usize> = (0..grid.len())
+            .filter(|&i| grid.samples(i).len() == 2)
+            .collect();
+        assert_eq!(two.len(), 1);
+        let joint = grid.samples(two[0]);
+        assert_eq!(grid.u[two[0]], fx.tp.segments[1].u_start);
+        assert_eq!(joint[0].d[2].norm(), 0.0);
+        assert!(joint[1].d[2].norm() > 0.0);
+        assert!(grid.u.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!((grid.u[0], *grid.u.last().unwrap()), section);
+        assert!((0..grid.len()).all(|i| grid.samples(i).iter().all(|s| s.u == grid.u[i])));
     }
 
     /// (f, lo, hi, root)

@@ -1,15 +1,17 @@
 //! The reference's grid over one section: uniform within each segment piece, with every
 //! segment joint a grid point. At a joint P'' (and P''') jumps, so a joint point carries the
-//! samples of both neighbouring segments and the constraints must hold for both.
+//! samples of both neighbouring segments and the constraints must hold for both. The samples
+//! are handed out point by point ([`Grid::walk`]) and kept only where the constraints are
+//! searched at them later (a piezo envelope).
 
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
 
-/// Grid points u_0 < … < u_N with their path samples (one, or two at a joint).
+/// Grid points u_0 < … < u_N with their path samples (one, or two at a joint) when kept.
 pub(crate) struct Grid {
     pub(crate) u: Vec<f64>,
     samples: Vec<PathSample>,
-    /// Samples of point i are `samples[first[i]..first[i + 1]]`.
+    /// Samples of point i are `samples[first[i]..first[i + 1]]` (empty when not kept).
     first: Vec<usize>,
 }
 
@@ -23,27 +25,99 @@ const PATH_DERIVATIVES: usize = 3;
 /// 2·10⁶ intervals); a finer step asked for grows its grid as it goes.
 const MAX_RESERVED_POINTS: f64 = 4.0e6;
 
+/// A point's samples: its own and, at a segment joint, the next segment's one-sided sample.
+/// Reused from point to point: each sample is written once.
+struct PointSamples {
+    samples: [PathSample; 2],
+    len: usize,
+}
+
+impl PointSamples {
+    fn new(s: PathSample) -> Self {
+        PointSamples {
+            samples: [s; 2],
+            len: 1,
+        }
+    }
+
+    /// The next point's own sample.
+    fn start(&mut self, s: PathSample) {
+        self.samples[0] = s;
+        self.len = 1;
+    }
+
+    fn add(&mut self, s: PathSample) {
+        self.samples[1] = s;
+        self.len = 2;
+    }
+
+    fn get(&self) -> &[PathSample] {
+        &self.samples[..self.len]
+    }
+}
+
+/// The samples of every point, in order (what [`Grid::samples`] reads).
+pub(crate) struct SampleStore {
+    samples: Vec<PathSample>,
+    first: Vec<usize>,
+}
+
+impl SampleStore {
+    pub(crate) fn with_capacity(points: usize) -> Self {
+        let mut first = Vec::with_capacity(points + 1);
+        first.push(0);
+        SampleStore {
+            samples: Vec::with_capacity(points),
+            first,
+        }
+    }
+
+    /// Appends the next point's samples.
+    pub(crate) fn push(&mut self, samples: &[PathSample]) {
+        self.samples.extend_from_slice(samples);
+        self.first.push(self.samples.len());
+    }
+}
+
 impl Grid {
     /// The grid over `section` with at most `step_u` between points (at least one interval per
-    /// segment piece).
+    /// segment piece), every point's samples kept (the reference itself keeps them only where
+    /// it needs them: [`super::bounds::Bounds::along`]).
+    #[cfg(test)]
     pub(crate) fn new(toolpath: &Toolpath, section: (f64, f64), step_u: f64) -> Grid {
+        let mut store =
+            SampleStore::with_capacity(Grid::reserved_points(toolpath, section, step_u));
+        Grid::walk(toolpath, section, step_u, |s| store.push(s)).with_samples(store)
+    }
+
+    /// The points [`Grid::new`] makes (a bound: the section's length in steps, plus up to one
+    /// more per segment, whose intervals round up, and its joint's second sample), at most
+    /// [`MAX_RESERVED_POINTS`]. Growing the vectors instead copied each ~160-byte sample about
+    /// twice, and an estimate short of the joints doubled the capacity at the end (a 100-lap
+    /// Lissajous: 434 MB for 1.5·10⁶ samples).
+    pub(crate) fn reserved_points(toolpath: &Toolpath, (u0, u1): (f64, f64), step_u: f64) -> usize {
+        let first = toolpath.locate(u0).saturating_sub(1);
+        let segments = toolpath.locate(u1) + 1 - first;
+        ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2 * segments + 2
+    }
+
+    /// The points of [`Grid::new`] without their samples: each point's samples, complete (both
+    /// at a joint), are handed to `visit` in order instead, so that a caller that tabulates what
+    /// it needs from them does not hold ~160 bytes a sample for the whole section.
+    pub(crate) fn walk(
+        toolpath: &Toolpath,
+        section: (f64, f64),
+        step_u: f64,
+        mut visit: impl FnMut(&[PathSample]),
+    ) -> Grid {
         let (u0, u1) = section;
         // Only the segments that overlap the section (a program of many sections would
         // otherwise pay for every segment in every section).
         let first = toolpath.locate(u0).saturating_sub(1);
-        // The points: the section's length in steps, plus up to one more per segment (its
-        // intervals round up) and its joint's second sample. Growing the vectors instead
-        // copied each ~160-byte sample about twice, and an estimate short of the joints
-        // doubled the capacity at the end (a 100-lap Lissajous: 434 MB for 1.5·10⁶ samples).
-        let segments = toolpath.locate(u1) + 1 - first;
-        let points =
-            ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2 * segments + 2;
-        let mut grid = Grid {
-            u: Vec::with_capacity(points),
-            samples: Vec::with_capacity(points),
-            first: Vec::with_capacity(points + 1),
-        };
-        grid.first.push(0);
+        let mut u = Vec::with_capacity(Grid::reserved_points(toolpath, section, step_u));
+        // The last point's samples: complete once the next piece has added its one-sided
+        // sample at their joint, or there is no next piece.
+        let mut last: Option<PointSamples> = None;
         for (idx, seg) in toolpath.segments.iter().enumerate().skip(first) {
             if seg.u_start > u1 {
                 break;
@@ -53,32 +127,51 @@ impl Grid {
             if b - a <= MIN_PIECE_FRACTION * step_u {
                 continue;
             }
-            if grid.u.is_empty() {
-                grid.push_point(a, toolpath.sample_jet_in(idx, a, PATH_DERIVATIVES));
-            } else {
+            let joint = u.last().copied();
+            if let (Some(p), Some(joint)) = (last.as_mut(), joint) {
                 // The joint: the previous piece ended here; add this segment's one-sided sample.
-                let joint = *grid.u.last().unwrap();
-                grid.samples
-                    .push(toolpath.sample_jet_in(idx, joint, PATH_DERIVATIVES));
-                *grid.first.last_mut().unwrap() = grid.samples.len();
+                p.add(toolpath.sample_jet_in(idx, joint, PATH_DERIVATIVES));
+            } else {
+                u.push(a);
+                last = Some(PointSamples::new(toolpath.sample_jet_in(
+                    idx,
+                    a,
+                    PATH_DERIVATIVES,
+                )));
             }
             let n = ((b - a) / step_u).ceil().max(1.0) as usize;
             for i in 1..=n {
-                let u = if i == n {
+                let ui = if i == n {
                     b
                 } else {
                     a + (b - a) * i as f64 / n as f64
                 };
-                grid.push_point(u, toolpath.sample_jet_in(idx, u, PATH_DERIVATIVES));
+                // `last` is set: this piece pushed its start above, or ended a joint.
+                if let Some(p) = &mut last {
+                    visit(p.get());
+                    u.push(ui);
+                    p.start(toolpath.sample_jet_in(idx, ui, PATH_DERIVATIVES));
+                }
             }
         }
-        grid
+        if let Some(p) = &last {
+            visit(p.get());
+        }
+        Grid {
+            u,
+            samples: Vec::new(),
+            first: Vec::new(),
+        }
     }
 
-    fn push_point(&mut self, u: f64, s: PathSample) {
-        self.u.push(u);
-        self.samples.push(s);
-        self.first.push(self.samples.len());
+    /// This grid's points with `store`'s samples (one entry per point).
+    pub(crate) fn with_samples(self, store: SampleStore) -> Grid {
+        debug_assert_eq!(store.first.len(), self.u.len() + 1);
+        Grid {
+            samples: store.samples,
+            first: store.first,
+            ..self
+        }
     }
 
     /// Number of grid points.

@@ -73,11 +73,11 @@ pub fn optimal(
     if toolpath.segments.is_empty() || section.1 <= section.0 || step <= 0.0 {
         return ReferenceProfile::new(vec![section.0, section.1], vec![0.0; 2], vec![0.0; 2]);
     }
-    let grid = grid::Grid::new(toolpath, section, step);
-    if grid.len() < 2 {
+    let Some((grid, bounds)) = bounds::Bounds::along(constraints, toolpath, section, step)
+        .filter(|(grid, _)| grid.len() >= 2)
+    else {
         return ReferenceProfile::new(vec![section.0, section.1], vec![0.0; 2], vec![0.0; 2]);
-    }
-    let bounds = bounds::Bounds::new(constraints, &grid);
+    };
     let result = scan::scan(&grid, &bounds);
     ReferenceProfile::new(grid.u, result.x, result.mvc)
 }

@@ -18,6 +18,7 @@
 use crate::constraints::PhaseRow;
 
 /// Normalised rows (a, b) of every grid point: ü ∈ [−b − a·x, b − a·x].
+#[cfg_attr(test, derive(Debug, PartialEq))]
 pub(crate) struct RowTable {
     rows: Vec<[f64; 2]>,
     /// Rows of point i are `rows[first[i]..first[i + 1]]`.
@@ -40,8 +41,8 @@ impl RowTable {
         }
     }
 
-    /// Appends the next point's phase rows.
-    pub(crate) fn push_point(&mut self, phase_rows: &[PhaseRow]) {
+    /// Appends the next point's phase rows; returns its cap (see [`RowTable::cap`]).
+    pub(crate) fn push_point(&mut self, phase_rows: &[PhaseRow]) -> f64 {
         let mut cap = f64::INFINITY;
         for &[alpha, beta] in phase_rows {
             let (a, b) = (alpha / beta, 1.0 / beta.abs());
@@ -55,6 +56,7 @@ impl RowTable {
         }
         self.first.push(self.rows.len());
         self.cap.push(cap);
+        cap
     }
 
     fn at(&self, i: usize) -> &[[f64; 2]] {
@@ -62,6 +64,7 @@ impl RowTable {
     }
 
     /// The cap x ≤ 1/|α| of point i's β = 0 rows.
+    #[cfg(test)]
     pub(crate) fn cap(&self, i: usize) -> f64 {
         self.cap[i]
     }
