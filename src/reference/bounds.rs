@@ -71,8 +71,9 @@ impl<'a> Bounds<'a> {
         t.finish()
     }
 
-    /// [`Grid::new`] and [`Bounds::new`] in one pass: each point's path samples are tabulated
-    /// as the grid makes them, and kept only where the root finder needs them (a piezo
+    /// The grid over `section` (step at most `step_u`) and its bounds in one pass: each point's
+    /// path samples are tabulated as the grid makes them ([`Grid::walk`]), and kept only where
+    /// the root finder needs them (a constraint without a second-order form: the piezo
     /// envelope). With the closed forms the samples were most of the reference's memory and
     /// cost (~160 bytes each, written and read back once: on the Lissajous at 40,000
     /// intervals, fresh pages and copies were a fifth of its time). None for a grid without
@@ -389,6 +390,7 @@ mod tests {
             assert_eq!(got.x_cap, want.x_cap);
             assert_eq!(got.rows, want.rows);
             assert_eq!(got.rows.is_some(), closed);
+            assert_eq!(got_grid.holds_samples(), !closed);
             if !closed {
                 for i in 0..grid.len() {
                     assert_eq!(got_grid.samples(i), grid.samples(i), "point {i}");
@@ -409,6 +411,55 @@ mod tests {
         assert!(grid.u.windows(2).all(|w| w[0] < w[1]));
         assert_eq!((grid.u[0], *grid.u.last().unwrap()), section);
         assert!((0..grid.len()).all(|i| grid.samples(i).iter().all(|s| s.u == grid.u[i])));
+    }
+
+    /// Pieces far shorter than the step (a first one, and one between a line and a curve) get
+    /// no interval of their own: the grid steps over them (starting at the second piece), and
+    /// the point where the line ends carries the curve's one-sided sample, taken at the curve's
+    /// start.
+    #[test]
+    fn the_grid_steps_over_pieces_shorter_than_a_step() {
+        use crate::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
+        use crate::units::LengthUnit;
+        use nalgebra::Vector3;
+        let meta = SegmentMeta {
+            line: 1,
+            kind: MotionKind::Linear,
+            feed_cap: 2500.0,
+            blend: BlendMode::ExactPath,
+        };
+        let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);
+        let tiny = 1e-13;
+        let mut b = ToolpathBuilder::new(LengthUnit::Um, v(0.0, 0.0));
+        b.push_line(v(0.0, 0.0), v(tiny, 0.0), meta);
+        b.push_line(v(tiny, 0.0), v(20.0, 0.0), meta);
+        b.push_line(v(20.0, 0.0), v(20.0 + tiny, 0.0), meta);
+        let p = v(20.0 + tiny, 0.0);
+        b.push_bezier([p, v(40.0, 0.0), v(30.0, 30.0), v(60.0, 25.0)], meta);
+        let tp = b.finish(1);
+        assert_eq!(
+            tp.segments.len(),
+            4,
+            "the tiny pieces are kept by the builder"
+        );
+        let section = tp.sections()[0];
+        let step = (section.1 - section.0) / 700.0;
+        let grid = Grid::new(&tp, section, step);
+        assert!(grid.u.windows(2).all(|w| w[1] - w[0] > 0.5 * step));
+        // The grid starts where the first piece it does not step over starts.
+        let start = tp.segments[1].u_start;
+        assert!(start > section.0 && start - section.0 < 1e-9 * step);
+        assert_eq!((grid.u[0], *grid.u.last().unwrap()), (start, section.1));
+        let two: Vec<usize> = (0..grid.len())
+            .filter(|&i| grid.samples(i).len() == 2)
+            .collect();
+        assert_eq!(two.len(), 1);
+        let joint = grid.samples(two[0]);
+        assert_eq!(grid.u[two[0]], tp.segments[2].u_start);
+        assert_eq!(joint[0].d[2].norm(), 0.0);
+        let curve_start = tp.sample_jet_in(3, tp.segments[3].u_start, 3);
+        assert_eq!(joint[1].d, curve_start.d);
+        assert_eq!(grid.samples(0), [tp.sample_jet_in(1, start, 3)]);
     }
 
     /// (f, lo, hi, root)

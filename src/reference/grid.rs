@@ -11,7 +11,8 @@ use crate::path::Toolpath;
 pub(crate) struct Grid {
     pub(crate) u: Vec<f64>,
     samples: Vec<PathSample>,
-    /// Samples of point i are `samples[first[i]..first[i + 1]]` (empty when not kept).
+    /// Samples of point i are `samples[first[i]..first[i + 1]]`; both vectors are empty when
+    /// the samples are not kept.
     first: Vec<usize>,
 }
 
@@ -90,7 +91,7 @@ impl Grid {
         Grid::walk(toolpath, section, step_u, |s| store.push(s)).with_samples(store)
     }
 
-    /// The points [`Grid::new`] makes (a bound: the section's length in steps, plus up to one
+    /// The points a grid over `section` makes (a bound: the section's length in steps, plus up to one
     /// more per segment, whose intervals round up, and its joint's second sample), at most
     /// [`MAX_RESERVED_POINTS`]. Growing the vectors instead copied each ~160-byte sample about
     /// twice, and an estimate short of the joints doubled the capacity at the end (a 100-lap
@@ -101,8 +102,8 @@ impl Grid {
         ((u1 - u0) / step_u).ceil().min(MAX_RESERVED_POINTS) as usize + 2 * segments + 2
     }
 
-    /// The points of [`Grid::new`] without their samples: each point's samples, complete (both
-    /// at a joint), are handed to `visit` in order instead, so that a caller that tabulates what
+    /// The grid's points without their samples: each point's samples, complete (both at a
+    /// joint), are handed to `visit` in order instead, so that a caller that tabulates what
     /// it needs from them does not hold ~160 bytes a sample for the whole section.
     pub(crate) fn walk(
         toolpath: &Toolpath,
@@ -179,8 +180,15 @@ impl Grid {
         self.u.len()
     }
 
-    /// The samples at point i (two at a segment joint).
+    /// The samples at point i (two at a segment joint). Only for a grid whose samples are kept
+    /// ([`Grid::with_samples`]): [`super::bounds::Bounds`] reads them only then.
     pub(crate) fn samples(&self, i: usize) -> &[PathSample] {
+        debug_assert!(self.holds_samples(), "the grid's samples were not kept");
         &self.samples[self.first[i]..self.first[i + 1]]
+    }
+
+    /// Whether the points' samples are kept.
+    pub(crate) fn holds_samples(&self) -> bool {
+        !self.first.is_empty()
     }
 }

@@ -44,8 +44,8 @@ use crate::trajectory::Profile;
 /// Default grid resolution: intervals per section (segment joints add points).
 pub(crate) const DEFAULT_GRID_INTERVALS: f64 = 4000.0;
 
-/// Upper bound on grid intervals per section (memory: ~200 bytes per point); a finer
-/// requested step is coarsened to this.
+/// Upper bound on grid intervals per section (memory: ~100 bytes per point, ~250 where the
+/// path samples are kept for a piezo envelope); a finer requested step is coarsened to this.
 pub(crate) const MAX_GRID_INTERVALS: f64 = 1.0e7;
 
 /// The default grid step for a section: its length / `DEFAULT_GRID_INTERVALS`.
