@@ -52,15 +52,24 @@ const STAGE_VA: &str = "units = \"um\"\nsample_rate_hz = 20000\n\
     [axes.x]\ntravel = [-100.0, 100.0]\nvelocity = 3000.0\nacceleration = 2.0e5\n\
     [axes.y]\ntravel = [-100.0, 100.0]\nvelocity = 2000.0\nacceleration = 1.0e5\n";
 
-/// A line into an S-shaped Bézier (curvature of both signs, a joint where P'' jumps).
-pub(crate) fn path() -> Toolpath {
-    let meta = SegmentMeta {
+/// The segment data of [`path`]'s pieces: source line 1, exact path, a 2500 µm/s feed cap.
+pub(crate) fn meta() -> SegmentMeta {
+    SegmentMeta {
         line: 1,
         kind: MotionKind::Linear,
         feed_cap: 2500.0,
         blend: BlendMode::ExactPath,
-    };
-    let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);
+    }
+}
+
+/// The point (x, y, 0).
+pub(crate) fn v(x: f64, y: f64) -> Vector3<f64> {
+    Vector3::new(x, y, 0.0)
+}
+
+/// A line into an S-shaped Bézier (curvature of both signs, a joint where P'' jumps).
+pub(crate) fn path() -> Toolpath {
+    let meta = meta();
     let mut b = ToolpathBuilder::new(LengthUnit::Um, v(0.0, 0.0));
     b.push_line(v(0.0, 0.0), v(20.0, 0.0), meta);
     b.push_bezier(

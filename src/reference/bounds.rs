@@ -419,16 +419,10 @@ mod tests {
     /// start.
     #[test]
     fn the_grid_steps_over_pieces_shorter_than_a_step() {
-        use crate::path::{BlendMode, MotionKind, SegmentMeta, ToolpathBuilder};
+        use crate::path::ToolpathBuilder;
+        use crate::planner::test_support::{meta, v};
         use crate::units::LengthUnit;
-        use nalgebra::Vector3;
-        let meta = SegmentMeta {
-            line: 1,
-            kind: MotionKind::Linear,
-            feed_cap: 2500.0,
-            blend: BlendMode::ExactPath,
-        };
-        let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);
+        let meta = meta();
         let tiny = 1e-13;
         let mut b = ToolpathBuilder::new(LengthUnit::Um, v(0.0, 0.0));
         b.push_line(v(0.0, 0.0), v(tiny, 0.0), meta);
