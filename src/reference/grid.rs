@@ -91,9 +91,9 @@ impl Grid {
         Grid::walk(toolpath, section, step_u, |s| store.push(s)).with_samples(store)
     }
 
-    /// The points a grid over `section` makes (a bound: the section's length in steps, plus up to one
-    /// more per segment, whose intervals round up, and its joint's second sample), at most
-    /// [`MAX_RESERVED_POINTS`]. Growing the vectors instead copied each ~160-byte sample about
+    /// The points a grid over `section` makes (a bound: the section's length in steps, plus up
+    /// to one more per segment, whose intervals round up, and its joint's second sample), at
+    /// most [`MAX_RESERVED_POINTS`]. Growing the vectors instead copied each ~160-byte sample about
     /// twice, and an estimate short of the joints doubled the capacity at the end (a 100-lap
     /// Lissajous: 434 MB for 1.5·10⁶ samples).
     pub(crate) fn reserved_points(toolpath: &Toolpath, (u0, u1): (f64, f64), step_u: f64) -> usize {
