@@ -1,6 +1,6 @@
 //! The shared corpus of real CAM output (`../shared/corpus/` beside the repository):
-//! every file parses, or fails with a located error for a feature we do not support. Skips
-//! visibly (a `SKIPPED` line on the terminal) when the corpus is absent, e.g. on a fresh clone.
+//! every file parses, or fails with a located error for a feature we do not support. Ignored
+//! by default (a clone has no corpus); run with `--ignored corpus::`, it fails without one.
 
 use nanofeed::program::{ParseOptions, parse_program};
 use std::path::PathBuf;
@@ -12,13 +12,9 @@ const UNSUPPORTED: &[&str] = &["is not supported", "are not supported", "unknown
 use crate::util::corpus_dir;
 
 #[test]
+#[ignore = "needs ../shared/corpus"]
 fn corpus_parses_or_names_the_unsupported_feature() {
-    let Some(dir) = corpus_dir() else {
-        crate::util::skip(
-            "corpus_parses_or_names_the_unsupported_feature: ../shared/corpus not found",
-        );
-        return;
-    };
+    let dir = corpus_dir();
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())

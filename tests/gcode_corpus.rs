@@ -2,8 +2,9 @@
 //! read as `nanofeed plan FILE --fit --extra-axes tool` reads it on the built-in XY stage
 //! (interpreted, scaled into the travel, travel-checked: `pipeline::program_toolpath`), and
 //! whatever we reject, LinuxCNC's `rs274` must reject too; and everything we read plans and
-//! passes the independent check (timings with the release binary: table in the README).
-//! Skips, with a printed line, without the corpus (or, for the first test, rs274).
+//! passes the independent check (timings with the release binary: docs/benchmarks.md).
+//! Ignored by default (a clone has neither); run with `--ignored corpus::`, each test fails
+//! when the corpus (or, for the first, rs274) is absent.
 
 use crate::gcode_linuxcnc::{for_linuxcnc, rs274, run};
 use nanofeed::pipeline::{JobOptions, Scaling, program_toolpath};
@@ -11,15 +12,15 @@ use nanofeed::program::{ExtraAxes, ParseOptions};
 use nanofeed::stage::Stage;
 use std::path::PathBuf;
 
-fn corpus() -> Option<Vec<PathBuf>> {
-    let dir = crate::util::corpus_dir()?;
+fn corpus() -> Vec<PathBuf> {
+    let dir = crate::util::corpus_dir();
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .ok()?
+        .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.is_file() && p.file_name().is_some_and(|n| n != "README.md"))
         .collect();
     files.sort();
-    Some(files)
+    files
 }
 
 /// The options of `nanofeed plan FILE --fit --extra-axes tool` on `stage`.
@@ -36,15 +37,10 @@ fn fit_with_tool(stage: &Stage) -> JobOptions {
 }
 
 #[test]
+#[ignore = "needs ../shared/corpus and rs274 (LinuxCNC)"]
 fn what_we_reject_linuxcnc_rejects() {
-    let Some(files) = corpus() else {
-        crate::util::skip("what_we_reject_linuxcnc_rejects: corpus not found");
-        return;
-    };
-    let Some(rs274) = rs274() else {
-        crate::util::skip("what_we_reject_linuxcnc_rejects: rs274 (LinuxCNC) is not installed");
-        return;
-    };
+    let files = corpus();
+    let rs274 = rs274();
     let stage = Stage::builtin_default();
     let options = fit_with_tool(&stage);
     let mut accepted = 0;
@@ -96,6 +92,7 @@ fn what_we_reject_linuxcnc_rejects() {
 /// back). This is the slow half of the corpus test (about 1.5 min here):
 /// planning a 400-line program took minutes before the planner-speed work.
 #[test]
+#[ignore = "needs ../shared/corpus"]
 fn every_program_we_read_plans_and_passes_check() {
     plans_and_passes_check_with_local_repairs(&Stage::builtin_default(), "built-in stage");
 }
@@ -104,6 +101,7 @@ fn every_program_we_read_plans_and_passes_check() {
 /// release three programs (9 sections) were slowed uniformly: peaks at the bottom of braking
 /// ramps at the acceleration limit, which no narrow dip repairs.
 #[test]
+#[ignore = "needs ../shared/corpus"]
 fn every_program_we_read_plans_on_stage_va_with_local_repairs() {
     let text = std::fs::read_to_string("programs/stage-va.toml").unwrap();
     let stage = Stage::from_toml("stage-va.toml", &text).unwrap();
@@ -114,10 +112,7 @@ fn every_program_we_read_plans_on_stage_va_with_local_repairs() {
 /// the plan passes the independent check, is no faster than the optimum, and was not slowed
 /// uniformly at the end.
 fn plans_and_passes_check_with_local_repairs(stage: &Stage, label: &str) {
-    let Some(files) = corpus() else {
-        crate::util::skip(&format!("corpus plans on the {label}: corpus not found"));
-        return;
-    };
+    let files = corpus();
     let options = fit_with_tool(stage);
     let mut planned = 0;
     for path in &files {

@@ -1,5 +1,6 @@
 //! Differential test against LinuxCNC's own interpreter, `rs274 -g FILE` (Debian package
-//! linuxcnc-uspace), when it is installed; skips with a printed line when it is not.
+//! linuxcnc-uspace). Ignored by default (a clone's machine may not have it); run with
+//! `--ignored linuxcnc::`, each test fails when rs274 is not installed.
 //!
 //! rs274 prints canonical machining calls (STRAIGHT_FEED, ARC_FEED with centre and turn count,
 //! NURBS_FEED for G5/G5.1 without its end point) in program coordinates and units to 4
@@ -25,11 +26,14 @@ const PRINT_ROUNDING: f64 = 0.5e-4;
 /// Moves shorter than this (mm) print as zero-length in an inch program; skipped on both sides.
 const ZERO_MOVE_MM: f64 = 4.0 * PRINT_ROUNDING * 25.4;
 
-pub(crate) fn rs274() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
+/// `rs274` on PATH; panics with what to install when it is not there (the tests that call this
+/// are `#[ignore]`d and run explicitly, where an absent interpreter must fail, not pass).
+pub(crate) fn rs274() -> PathBuf {
+    let path = std::env::var_os("PATH").unwrap_or_default();
     std::env::split_paths(&path)
         .map(|d| d.join("rs274"))
         .find(|p| p.is_file())
+        .expect("this test needs LinuxCNC's rs274 on PATH (Debian package linuxcnc-uspace)")
 }
 
 /// rs274 runs one at a time: concurrent runs were seen to fail spuriously.
@@ -531,31 +535,14 @@ G21
 G1 X3 Y3
 ";
 
+/// The inline programs and the grammar's examples: their canonical moves agree with rs274's.
 #[test]
+#[ignore = "needs rs274 (LinuxCNC)"]
 fn toolpaths_match_linuxcnc() {
-    let Some(rs274) = rs274() else {
-        crate::util::skip("toolpaths_match_linuxcnc: rs274 (LinuxCNC) is not installed");
-        return;
-    };
     let mut inputs: Vec<(String, String)> = PROGRAMS
         .iter()
         .map(|(n, s)| (n.to_string(), s.to_string()))
         .collect();
-    let corpus = crate::util::corpus_dir();
-    if corpus.is_none() {
-        crate::util::skip(
-            "toolpaths_match_linuxcnc: ../shared/corpus not found, inline programs only",
-        );
-    }
-    if let Some(Ok(dir)) = corpus.map(std::fs::read_dir) {
-        for e in dir.flatten() {
-            let p = e.path();
-            if p.extension().is_some_and(|x| x != "md") {
-                let text = String::from_utf8_lossy(&std::fs::read(&p).unwrap()).into_owned();
-                inputs.push((p.display().to_string(), text));
-            }
-        }
-    }
     // The grammar's examples (between `---- example: NAME ----` and `---- end ----`).
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let grammar = std::fs::read_to_string(root.join("grammars/gcode.ebnf")).unwrap();
@@ -573,29 +560,56 @@ fn toolpaths_match_linuxcnc() {
             body.push('\n');
         }
     }
+    // Not vacuous: the test programs alone have 30 moves.
+    let compared = moves_agree_with_linuxcnc(inputs, false);
+    assert!(compared >= 30, "only {compared} moves compared");
+}
+
+/// Every corpus program rs274 accepts: its canonical moves agree with ours (those LinuxCNC
+/// rejects are `gcode_corpus::what_we_reject_linuxcnc_rejects`' business).
+#[test]
+#[ignore = "needs ../shared/corpus and rs274 (LinuxCNC)"]
+fn corpus_toolpaths_match_linuxcnc() {
+    let mut inputs = Vec::new();
+    for e in std::fs::read_dir(crate::util::corpus_dir())
+        .unwrap()
+        .flatten()
+    {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x != "md") {
+            let text = String::from_utf8_lossy(&std::fs::read(&p).unwrap()).into_owned();
+            inputs.push((p.display().to_string(), text));
+        }
+    }
+    // Not vacuous: the corpus has about 1700 moves rs274 accepts.
+    let compared = moves_agree_with_linuxcnc(inputs, true);
+    assert!(compared >= 1000, "only {compared} moves compared");
+}
+
+/// Runs rs274 on each `(name, source)` and compares its canonical moves with our toolpath;
+/// panics listing every disagreement, else returns the number of moves compared. With
+/// `skip_rejected` (corpus programs), a program rs274 rejects is not compared.
+fn moves_agree_with_linuxcnc(mut inputs: Vec<(String, String)>, skip_rejected: bool) -> usize {
+    let rs274 = rs274();
     inputs.sort();
     let mut bad = Vec::new();
     let mut compared = 0;
     for (name, src) in &inputs {
         match run(&rs274, &for_linuxcnc(src)) {
             Ok(canon) => bad.extend(compare(name, src, &canon, &mut compared)),
-            // Corpus programs LinuxCNC rejects are the corpus test's business.
-            Err(e) if name.contains("corpus") => eprintln!("{name}: not compared, rs274: {e}"),
+            Err(e) if skip_rejected => eprintln!("{name}: not compared, rs274: {e}"),
             Err(e) => bad.push(format!("{name}: rs274 failed: {e}")),
         }
     }
     assert!(bad.is_empty(), "\n{}", bad.join("\n"));
-    // Not vacuous: the test programs alone have 30 moves, the corpus about 1700.
-    assert!(compared >= 30, "only {compared} moves compared");
     eprintln!("{compared} moves agree with rs274");
+    compared
 }
 
 #[test]
+#[ignore = "needs rs274 (LinuxCNC)"]
 fn our_errors_are_linuxcnc_errors() {
-    let Some(rs274) = rs274() else {
-        crate::util::skip("our_errors_are_linuxcnc_errors: rs274 (LinuxCNC) is not installed");
-        return;
-    };
+    let rs274 = rs274();
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad");
     let mut bad = Vec::new();
     for e in std::fs::read_dir(dir).unwrap().flatten() {

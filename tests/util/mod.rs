@@ -30,10 +30,22 @@ pub(crate) fn skip(reason: &str) {
 }
 
 /// `../shared/corpus/` beside the repository (real CAM programs that may not be copied into
-/// it), when present.
-pub(crate) fn corpus_dir() -> Option<std::path::PathBuf> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus");
-    dir.is_dir().then_some(dir)
+/// it), or the directory `NANOFEED_CORPUS` names. The tests that read it are `#[ignore = "needs
+/// ../shared/corpus"]` (a clone has no corpus) and live in modules whose paths contain
+/// `corpus::` (CI selects them with `--ignored corpus::`); run explicitly, they fail here when it
+/// is absent instead of passing without testing anything.
+pub(crate) fn corpus_dir() -> std::path::PathBuf {
+    let dir = std::env::var_os("NANOFEED_CORPUS").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus"),
+        std::path::PathBuf::from,
+    );
+    assert!(
+        dir.is_dir(),
+        "this test needs the corpus of CAM programs at {} (../shared/corpus beside the \
+         repository, or set NANOFEED_CORPUS)",
+        dir.display()
+    );
+    dir
 }
 
 /// The names in `dir`, sorted (what an output test leaves behind).
