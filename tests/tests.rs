@@ -9,6 +9,7 @@ mod check_matrix;
 mod constraints_table;
 mod constraints_travel;
 mod corpus;
+mod docs_links;
 mod emit_line;
 mod extremes;
 mod gcode_arc_props;
