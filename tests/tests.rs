@@ -6,6 +6,7 @@ mod util;
 
 mod check_faults;
 mod check_matrix;
+mod cli_help;
 mod constraints_table;
 mod constraints_travel;
 mod corpus;

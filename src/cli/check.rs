@@ -18,11 +18,11 @@ pub(crate) struct Args {
     /// (the polyline and arcs as written: blends and smoothing are not applied to it).
     #[arg(long)]
     pub program: Option<String>,
-    #[command(flatten)]
-    pub program_args: ProgramArgs,
     /// Print the report as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub program_args: ProgramArgs,
 }
 
 pub(crate) fn run(args: Args) -> Result<Outcome> {

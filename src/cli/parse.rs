@@ -47,14 +47,14 @@ pub(crate) struct Args {
     /// Largest distance between an arc (G2/G3) and a cubic approximation, in stage units.
     /// Arcs are exact pieces now, so this only has to be a positive number (kept so that
     /// existing scripts keep working). The default 1e-4 is 0.1 nm on a micrometre stage.
-    #[arg(long, default_value_t = ParseOptions::default().arc_tolerance)]
+    #[arg(long, help_heading = "Toolpath", default_value_t = ParseOptions::default().arc_tolerance)]
     pub arc_tolerance: f64,
     /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
     /// mode (default 100 nm).
-    #[arg(long)]
+    #[arg(long, help_heading = "Toolpath")]
     pub blend_tolerance: Option<f64>,
     /// Exact path: no corner blending or smoothing anywhere (every corner stops).
-    #[arg(long)]
+    #[arg(long, help_heading = "Toolpath")]
     pub exact: bool,
 }
 

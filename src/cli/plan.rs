@@ -38,38 +38,45 @@ pub(crate) enum PlannerChoice {
     Optimal,
 }
 
-/// How the program is read (shared with `check --program`).
+/// How the program is read (shared with `check --program` and `simulate --program`); its
+/// options are listed under "Input and scaling" and "Toolpath" in `--help`.
 #[derive(Debug, Clone, clap::Args)]
 pub(crate) struct ProgramArgs {
-    /// Read program coordinates as stage units (ignore G20/G21 and unit directives).
-    #[arg(long)]
-    pub program_in_stage_units: bool,
-    /// Scale the program by this factor (about the origin; with --fit, about the centre).
-    #[arg(long)]
-    pub scale: Option<f64>,
     /// Scale the program to fill 90 % of the stage travel and centre it there.
-    #[arg(long)]
+    #[arg(long, help_heading = "Input and scaling")]
     pub fit: bool,
-    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
-    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
-    #[arg(long)]
-    pub blend_tolerance: Option<f64>,
-    /// Exact path: no corner blending or smoothing anywhere (every corner stops).
-    #[arg(long)]
-    pub exact: bool,
+    /// Scale the program by this factor (about the origin; with --fit, about the centre).
+    #[arg(long, help_heading = "Input and scaling")]
+    pub scale: Option<f64>,
+    /// Read program coordinates as stage units (ignore G20/G21 and unit directives).
+    #[arg(long, help_heading = "Input and scaling")]
+    pub program_in_stage_units: bool,
     /// Program axes the stage lacks (Z on an XY stage, A B C U V W): `error` (the stage
     /// file's `extra_axes`, else the default), `ignore` (dropped), `tool` (dropped; Z switches
     /// the `tool` column and every switch is a rest point).
-    #[arg(long, value_enum, value_name = "MODE")]
+    #[arg(
+        long,
+        help_heading = "Input and scaling",
+        value_enum,
+        value_name = "MODE"
+    )]
     pub extra_axes: Option<ExtraAxesArg>,
     /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units).
     #[arg(
         long,
+        help_heading = "Input and scaling",
         value_name = "Z",
         default_value_t = 0.0,
         allow_negative_numbers = true
     )]
     pub tool_z: f64,
+    /// Exact path: no corner blending or smoothing anywhere (every corner stops).
+    #[arg(long, help_heading = "Toolpath")]
+    pub exact: bool,
+    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
+    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
+    #[arg(long, help_heading = "Toolpath")]
+    pub blend_tolerance: Option<f64>,
 }
 
 /// `--extra-axes` (see [`ExtraAxes`]).
@@ -103,10 +110,7 @@ pub(crate) struct Args {
     pub output: Option<String>,
     #[arg(long, value_enum, default_value_t = FormatArg::Csv)]
     pub format: FormatArg,
-    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool.
-    #[arg(long, value_delimiter = ',')]
-    pub columns: Vec<String>,
-    /// Write the JSON report (see the README) to this file.
+    /// Write the JSON report (see docs/guide.md) to this file.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// No summary, no warnings, no progress bar on stderr.
@@ -114,53 +118,64 @@ pub(crate) struct Args {
     pub quiet: bool,
     #[command(flatten)]
     pub program_args: ProgramArgs,
+    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool.
+    #[arg(long, help_heading = "Output", value_delimiter = ',')]
+    pub columns: Vec<String>,
+    /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
+    #[arg(long, help_heading = "Output", value_name = "N", default_value_t = DEFAULT_MAX_SAMPLES)]
+    pub max_samples: u64,
     /// Knot spans per section.
-    #[arg(long)]
+    #[arg(long, help_heading = "Planner tuning")]
     pub knots: Option<usize>,
     /// Mean knot spacing in stage units.
-    #[arg(long)]
+    #[arg(long, help_heading = "Planner tuning")]
     pub knot_spacing: Option<f64>,
-    /// Retraction factor ρ of the knot search (x ← x₀ + ρ(x_max − x₀)).
-    #[arg(long)]
-    pub retract: Option<f64>,
     /// Relative time improvement that ends the scans (on velocity/acceleration stages also
     /// caps the search's margin under the limits at 5× this, at least 5e-6).
-    #[arg(long)]
+    #[arg(long, help_heading = "Planner tuning")]
     pub tolerance: Option<f64>,
-    #[arg(long)]
-    pub max_scans: Option<usize>,
-    /// No window moves (the smooth bumps tried where single-knot scans stall): cheaper, and on
-    /// coarse plans (a few hundred knots) often as good; at 1k knots they halve the error.
-    #[arg(long)]
-    pub no_window_moves: bool,
     /// Refine every section up to its knot count (`--knots`) even where a finer level no
     /// longer buys time (by default a section stops refining once a level bought less than the
     /// tolerance; on velocity/acceleration stages from about 1,200 spans on).
-    #[arg(long)]
+    #[arg(long, help_heading = "Planner tuning")]
     pub all_levels: bool,
+    /// No window moves (the smooth bumps tried where single-knot scans stall): cheaper, and on
+    /// coarse plans (a few hundred knots) often as good; at 1k knots they halve the error.
+    #[arg(long, help_heading = "Planner tuning")]
+    pub no_window_moves: bool,
     /// Intervals of each section's time-optimal reference (it places the first knots and gives
     /// `optimal_s`); default 40,000 (fewer for short moves). 4,000 are within ~1e-5 on smooth
     /// paths, 0.9 % high on a sharp airfoil.
-    #[arg(long, value_name = "N")]
+    #[arg(long, help_heading = "Planner tuning", value_name = "N")]
     pub reference_intervals: Option<usize>,
-    #[arg(long, value_enum, default_value_t = PlannerChoice::Heuristic)]
-    pub planner: PlannerChoice,
-    /// Save a Rerun recording of the plan (toolpath coloured by feed, per-axis derivatives
-    /// against their limits, the u–u̇ phase plane, the scan history); open it with `rerun FILE`.
-    #[arg(long, value_name = "FILE.rrd")]
-    pub rerun: Option<PathBuf>,
-    /// Largest number of points per time series in the Rerun recording (long programs are
-    /// decimated, keeping each bucket's extremes).
-    #[arg(long, value_name = "N", default_value_t = 20_000)]
-    pub rerun_points: usize,
+    /// Retraction factor ρ of the knot search (x ← x₀ + ρ(x_max − x₀)).
+    #[arg(long, help_heading = "Planner tuning")]
+    pub retract: Option<f64>,
+    /// Scans per level at most (default 200).
+    #[arg(long, help_heading = "Planner tuning")]
+    pub max_scans: Option<usize>,
     /// Sections planned together. A program of more than one batch written into a file (not
     /// stdout, not with --rerun) is planned, verified and written batch by batch, holding
     /// one batch's sections in memory; batches are separated by 6 rest samples.
-    #[arg(long, value_name = "N", default_value_t = nanofeed::planner::api::DEFAULT_BATCH_SECTIONS)]
+    #[arg(long, help_heading = "Planner tuning", value_name = "N", default_value_t = nanofeed::planner::api::DEFAULT_BATCH_SECTIONS)]
     pub batch_sections: usize,
-    /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_SAMPLES)]
-    pub max_samples: u64,
+    /// `heuristic` (the jerk-limited plan) or `optimal` (emit the time-optimal reference: its
+    /// jerk is unbounded, so only velocity/acceleration-type limits are verified for it).
+    #[arg(long, help_heading = "Planner tuning", value_enum, default_value_t = PlannerChoice::Heuristic)]
+    pub planner: PlannerChoice,
+    /// Save a Rerun recording of the plan (toolpath coloured by feed, per-axis derivatives
+    /// against their limits, the u–u̇ phase plane, the scan history); open it with `rerun FILE`.
+    #[arg(long, help_heading = "Recording", value_name = "FILE.rrd")]
+    pub rerun: Option<PathBuf>,
+    /// Largest number of points per time series in the Rerun recording (long programs are
+    /// decimated, keeping each bucket's extremes).
+    #[arg(
+        long,
+        help_heading = "Recording",
+        value_name = "N",
+        default_value_t = 20_000
+    )]
+    pub rerun_points: usize,
 }
 
 /// Default `--max-samples`: 10⁹ rows, 13.9 h at 20 kHz, about 40 GB of CSV.

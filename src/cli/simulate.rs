@@ -27,43 +27,58 @@ pub(crate) struct Args {
     /// Measure the contour error from this program's path (else from the setpoint polyline).
     #[arg(long)]
     pub program: Option<String>,
-    #[command(flatten)]
-    pub program_args: ProgramArgs,
     /// Write the JSON report (version 1, see the `simulate` module docs) to this file.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Print the JSON report on stdout.
     #[arg(long)]
     pub json: bool,
+    /// No summary on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
     /// Exit with code 1 when the peak contour error exceeds this (stage units).
     #[arg(long, value_name = "E")]
     pub max_contour_error: Option<f64>,
     /// Also report the peak contour error within --near-radius of this point (x,y[,z], stage
     /// units), e.g. a corner; samples after the last setpoint count.
-    #[arg(long, value_name = "X,Y[,Z]", value_delimiter = ',')]
+    #[arg(
+        long,
+        help_heading = "Contour and settling",
+        value_name = "X,Y[,Z]",
+        value_delimiter = ','
+    )]
     pub near: Vec<f64>,
     /// Radius of --near (stage units); default 1 µm.
-    #[arg(long, value_name = "R")]
+    #[arg(long, help_heading = "Contour and settling", value_name = "R")]
     pub near_radius: Option<f64>,
     /// Simulated time after the last setpoint, for the residual vibration (s).
-    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    #[arg(
+        long,
+        help_heading = "Contour and settling",
+        value_name = "S",
+        default_value_t = 0.05
+    )]
     pub settle_time: f64,
     /// Settling band (stage units); default 1 nm.
-    #[arg(long, value_name = "B")]
+    #[arg(long, help_heading = "Contour and settling", value_name = "B")]
     pub settle_band: Option<f64>,
+    #[command(flatten)]
+    pub program_args: ProgramArgs,
     /// Write every simulated period as CSV: t,settling,rx,ry,rz,x,y,z,contour,fx,fy,fz.
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, help_heading = "Output", value_name = "FILE.csv")]
     pub trace: Option<PathBuf>,
     /// Save a Rerun recording (commanded vs simulated position, errors over time, the
     /// contour error along the path).
-    #[arg(long, value_name = "FILE.rrd")]
+    #[arg(long, help_heading = "Recording", value_name = "FILE.rrd")]
     pub rerun: Option<PathBuf>,
     /// Largest number of points per time series in the Rerun recording.
-    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    #[arg(
+        long,
+        help_heading = "Recording",
+        value_name = "N",
+        default_value_t = 20_000
+    )]
     pub rerun_points: usize,
-    /// No summary on stderr.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 pub(super) fn run(args: Args) -> Result<Outcome> {
