@@ -9,7 +9,7 @@
 //!
 //! `random_paths_quick_slice` runs a few dozen cases; the large run is
 //! `RANDOM_PATH_CASES=10000 cargo test --release --test tests random_paths_large -- --ignored
-//! --nocapture` (prints the tally; figures in the README, "Reliability").
+//! --nocapture` (prints the tally; figures in docs/reliability.md).
 
 use nanofeed::check::{CheckReport, check_stream};
 use nanofeed::emit::{self, Column, Format};

@@ -167,7 +167,7 @@ fn quintic_interpolates_every_point() {
     );
 }
 
-/// Measurement for the README ("Spline paths") (`cargo test --test tests spline_degree_measurements --
+/// Measurement for docs/design.md ("The spline degree") (`cargo test --test tests spline_degree_measurements --
 /// --ignored --nocapture`): for every point-list program, the largest distance between the
 /// quintic and the cubic spline, and each one's largest distance from the polyline through
 /// the points (ringing shows as the quintic exceeding the cubic there).
