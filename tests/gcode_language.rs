@@ -176,7 +176,7 @@ fn many_pecks_build_a_toolpath() {
 /// 25,000 corners of `G85 L6311` took 14 s.)
 #[test]
 fn canned_cycles_are_not_blended() {
-    use nanofeed::path::{RestKind, blend::BLEND_DEGREE};
+    use nanofeed::path::{BLEND_DEGREE, RestKind};
     // (The approach is G61: the joint into a cycle follows the mode of the move before it.)
     let src = "G21 F100 M3\nG61 G0 Z5\nG64 P0.001 G91 G85 X1 Y1 Z-1 R-2 L40\nG90 G80\n\
                G1 X50 Y0\nG1 X50 Y10\nM2\n";

@@ -6,9 +6,9 @@
 
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
+use nanofeed::path::CORNER_ANGLE_RAD;
 use nanofeed::path::MotionKind;
 use nanofeed::path::Toolpath;
-use nanofeed::path::builder::CORNER_ANGLE_RAD;
 use nanofeed::path::spline::{CubicSpline, EndCondition, Parametrisation};
 use nanofeed::program::splinepath::parse;
 use nanofeed::program::{ParseOptions, ParsedProgram, ProgramKind, detect_kind, parse_program};

@@ -21,6 +21,7 @@ mod gcode_language;
 mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_props;
+mod module_cycles;
 mod output_faults;
 mod output_safety;
 mod pipeline_cli;

@@ -156,7 +156,7 @@ pub(crate) struct Args {
     /// Sections planned together. A program of more than one batch written into a file (not
     /// stdout, not with --rerun) is planned, verified and written batch by batch, holding
     /// one batch's sections in memory; batches are separated by 6 rest samples.
-    #[arg(long, value_name = "N", default_value_t = nanofeed::planner::api::DEFAULT_BATCH_SECTIONS)]
+    #[arg(long, value_name = "N", default_value_t = nanofeed::planner::DEFAULT_BATCH_SECTIONS)]
     pub batch_sections: usize,
     /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_SAMPLES)]

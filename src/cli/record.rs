@@ -111,7 +111,7 @@ fn sample_motion(rec: &Recording<'_>) -> (viz::MotionSamples, Vec<f64>, Vec<(f64
 fn blend_markers(tp: &Toolpath) -> Vec<viz::Marker> {
     tp.segments
         .iter()
-        .filter(|s| s.curve.degree() == Some(nanofeed::path::blend::BLEND_DEGREE))
+        .filter(|s| s.curve.degree() == Some(nanofeed::path::BLEND_DEGREE))
         .map(|s| viz::Marker {
             position: s.curve.position(0.5 * s.curve.len).into(),
             label: format!("blend (line {})", s.meta.line),

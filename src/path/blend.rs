@@ -35,15 +35,15 @@ type V3 = Vector3<f64>;
 /// are found again, e.g. for the recording's blend markers.
 pub const BLEND_DEGREE: usize = 9;
 /// Turns sharper than this (about 179°) stay stops: the blend would fold back on itself.
-pub const MAX_BLEND_TURN_RAD: f64 = 3.124;
+pub(crate) const MAX_BLEND_TURN_RAD: f64 = 3.124;
 /// Derivative jumps below this (relative to the larger side, or to 1/len^k) are rounding.
-pub const SMOOTH_JUMP_REL: f64 = 1e-9;
+pub(crate) const SMOOTH_JUMP_REL: f64 = 1e-9;
 /// Points of a blend at which its distance from the programmed pieces is measured.
-pub const DEVIATION_SAMPLES: usize = 48;
+pub(crate) const DEVIATION_SAMPLES: usize = 48;
 /// A blend is accepted when its sampled deviation is within this share of the tolerance: the
 /// distance between samples of a smooth blend exceeds the sampled maximum by far less (second
 /// order in the sample spacing, ≈ 5e-4 relative at 48 samples).
-pub const ACCEPT_SHARE: f64 = 0.99;
+pub(crate) const ACCEPT_SHARE: f64 = 0.99;
 /// Shrink steps before a joint is left unblended.
 const MAX_SHRINKS: usize = 80;
 /// A blend shorter than this fraction of the shorter neighbour is not worth a piece.
@@ -51,7 +51,7 @@ const MIN_BLEND_REL: f64 = 1e-9;
 
 /// A planned blend at one joint.
 #[derive(Debug, Clone, Copy)]
-pub struct Blend {
+pub(crate) struct Blend {
     /// Parameter cut from the end of the incoming and the start of the outgoing piece.
     pub cut_in: f64,
     /// Parameter cut from the start of the outgoing piece.
@@ -63,7 +63,7 @@ pub struct Blend {
 }
 
 /// True when the joint between `a` and `b` (one parameter u) is below C4.
-pub fn needs_blend(a: &Segment, b: &Segment) -> bool {
+pub(crate) fn needs_blend(a: &Segment, b: &Segment) -> bool {
     let l = a.curve.derivatives(a.curve.len);
     let r = b.curve.derivatives(0.0);
     let len = a.curve.len.min(b.curve.len);
@@ -74,7 +74,7 @@ pub fn needs_blend(a: &Segment, b: &Segment) -> bool {
 }
 
 /// Turning angle between the end tangent of `a` and the start tangent of `b`.
-pub fn turn(a: &Segment, b: &Segment) -> f64 {
+pub(crate) fn turn(a: &Segment, b: &Segment) -> f64 {
     let t0 = a.curve.tangent(a.curve.len);
     let t1 = b.curve.tangent(0.0);
     t0.dot(&t1).clamp(-1.0, 1.0).acos()
@@ -82,7 +82,7 @@ pub fn turn(a: &Segment, b: &Segment) -> f64 {
 
 /// The largest blend within `tolerance` using at most `budget_in` of `a`'s end and `budget_out`
 /// of `b`'s start; `None` when none is possible.
-pub fn plan_blend(
+pub(crate) fn plan_blend(
     a: &Curve,
     b: &Curve,
     budget_in: f64,
@@ -109,7 +109,7 @@ pub fn plan_blend(
 }
 
 /// The blend cutting `cut_in` from the end of `a` and `cut_out` from the start of `b`.
-pub fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
+pub(crate) fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
     let s_a = a.len - cut_in;
     let l = cut_in + cut_out;
     let data = |c: &Curve, s: f64| {

@@ -5,7 +5,8 @@ use super::curve::Curve;
 use super::exact_arc::ArcShape;
 use super::smooth;
 use super::toolpath::{
-    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, Toolpath,
+    BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, SAME_POINT_U, Segment, SegmentMeta,
+    Toolpath,
 };
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -13,9 +14,6 @@ use nalgebra::Vector3;
 /// Tangent directions that differ by more than this are a corner (the motion must stop there:
 /// a kink at speed needs an infinite acceleration).
 pub const CORNER_ANGLE_RAD: f64 = 1e-6;
-
-/// Rest points closer than this in u are the same place.
-pub(crate) const SAME_POINT_U: f64 = 1e-12;
 
 /// Builds a [`Toolpath`] piece by piece: smooth joints speed-matched, corners and rests recorded.
 pub struct ToolpathBuilder {

@@ -1,22 +1,31 @@
 //! The parametric toolpath: a chain of pieces in 3-D (polynomials up to degree 9 and exact
-//! arcs, see [`curve`]) over one global parameter u, approximately arc length, with explicit
+//! arcs, see [`Curve`]) over one global parameter u, approximately arc length, with explicit
 //! rest points.
+//!
+//! Public: the [`Toolpath`] and its [`ToolpathBuilder`], the piece types ([`Curve`], [`Shape`],
+//! [`Cubic`]), segment metadata, and [`spline`] (C2 cubic interpolation, for callers that build
+//! a path from points). Corner blending, smoothing, fitting and the polynomial kernels are
+//! internal.
 
-pub mod blend;
-pub mod builder;
-pub mod cubic;
-pub mod curve;
-pub mod exact_arc;
-pub mod fit;
-pub mod nearest;
-pub mod poly;
-pub mod quintic;
-pub mod smooth;
+pub(crate) mod blend;
+pub(crate) mod builder;
+pub(crate) mod cubic;
+pub(crate) mod curve;
+pub(crate) mod exact_arc;
+pub(crate) mod fit;
+pub(crate) mod nearest;
+pub(crate) mod poly;
+pub(crate) mod quintic;
+pub(crate) mod smooth;
 pub mod spline;
+mod spline_pieces;
 pub(crate) mod toolpath;
 
-pub use builder::ToolpathBuilder;
+pub use blend::BLEND_DEGREE;
+pub use builder::{CORNER_ANGLE_RAD, ToolpathBuilder};
 pub use cubic::Cubic;
+pub use exact_arc::ArcShape;
+pub use poly::Poly;
 pub use curve::{Curve, Shape};
 pub use toolpath::{
     BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, ToolSwitches,

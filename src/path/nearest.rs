@@ -13,7 +13,7 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// Grid intervals on the stretch for the nearest-point search before Newton.
-pub const NEAREST_GRID: usize = 32;
+pub(crate) const NEAREST_GRID: usize = 32;
 /// Most Newton steps after the grid.
 const NEWTON_STEPS: usize = 30;
 /// Steps below this share of the stretch are at the rounding floor of f: there Newton stops
@@ -23,7 +23,7 @@ const NEWTON_STEPS: usize = 30;
 const NEWTON_FLOOR_REL: f64 = 1e-9;
 
 /// One stretch of one piece, its grid evaluated.
-pub struct Nearest<'c> {
+pub(crate) struct Nearest<'c> {
     curve: &'c Curve,
     s0: f64,
     s1: f64,
@@ -33,7 +33,7 @@ pub struct Nearest<'c> {
 
 impl<'c> Nearest<'c> {
     /// The stretch [s0, s1] of `curve`.
-    pub fn new(curve: &'c Curve, s0: f64, s1: f64) -> Self {
+    pub(crate) fn new(curve: &'c Curve, s0: f64, s1: f64) -> Self {
         let grid = if curve.degree() == Some(1) {
             Vec::new()
         } else {
@@ -53,7 +53,7 @@ impl<'c> Nearest<'c> {
     }
 
     /// min over s ∈ [s₀, s₁] of |C(s) − q| (to the search's accuracy).
-    pub fn distance(&self, q: V3) -> f64 {
+    pub(crate) fn distance(&self, q: V3) -> f64 {
         let c = self.curve;
         if self.grid.is_empty() {
             let (p0, d) = (c.position(0.0), c.derivatives(0.0)[1]);

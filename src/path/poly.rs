@@ -13,7 +13,7 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// Highest degree held (a degree-9 Hermite piece fixes P … P'''' at both ends).
-pub const MAX_DEGREE: usize = 9;
+pub(crate) const MAX_DEGREE: usize = 9;
 
 /// Coefficients of one polynomial piece in t ∈ [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,7 +110,7 @@ fn falling(j: usize, k: usize) -> f64 {
 /// The degree-9 polynomial on t ∈ [0, 1] with dᵏP/dtᵏ(0) = start\[k\] and dᵏP/dtᵏ(1) = end\[k\],
 /// k = 0…4 (two-point Hermite interpolation; the unique solution of a 10 × 10 system, solved
 /// here in closed form by writing P = Σₖ start\[k\]·H₀ₖ(t) + end\[k\]·H₁ₖ(t)).
-pub fn hermite9(start: &[V3; 5], end: &[V3; 5]) -> Poly {
+pub(crate) fn hermite9(start: &[V3; 5], end: &[V3; 5]) -> Poly {
     // Coefficients of q(t) with the start data: P(t) = T(t) + t⁵·R(t), T the order-4 Taylor
     // polynomial at 0, R of degree 4 fitted to the end data.
     let fact = [1.0, 1.0, 2.0, 6.0, 24.0];

@@ -22,8 +22,6 @@
 //! crawl through every knot (the servo samples see ≈ (2/3)·Δj/T); the quintic's first
 //! discontinuous derivative is the fifth.
 
-use super::builder::ToolpathBuilder;
-use super::curve::Curve;
 use super::poly::Poly;
 use super::spline::{CubicSpline, EndCondition, Parametrisation, SplineError};
 use nalgebra::Vector3;
@@ -31,7 +29,7 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// Knots of periodic padding on each side (0.43⁴⁸ ≈ 2e-18).
-pub const PERIODIC_PADDING: usize = 48;
+pub(crate) const PERIODIC_PADDING: usize = 48;
 /// Lower and upper bandwidth of the continuity system.
 const KL: usize = 3;
 const KU: usize = 3;
@@ -40,7 +38,7 @@ const W: usize = 2 * KL + KU + 1;
 
 /// A quintic spline: knots, points and the derivatives S', S'' at every knot.
 #[derive(Debug, Clone, PartialEq)]
-pub struct QuinticSpline {
+pub(crate) struct QuinticSpline {
     /// Knots tᵢ (the cubic spline's parameter, ascending).
     pub knots: Vec<f64>,
     /// Points pᵢ = S(tᵢ) (stage units).
@@ -79,7 +77,7 @@ fn end_rows(h: f64) -> [[f64; 6]; 4] {
 impl QuinticSpline {
     /// The interpolating quintic through `points` (same conventions as
     /// [`CubicSpline::interpolate`]).
-    pub fn interpolate(
+    pub(crate) fn interpolate(
         points: &[V3],
         parametrisation: Parametrisation,
         ends: EndCondition,
@@ -133,12 +131,12 @@ impl QuinticSpline {
     }
 
     /// Number of pieces (points − 1).
-    pub fn pieces(&self) -> usize {
+    pub(crate) fn pieces(&self) -> usize {
         self.points.len() - 1
     }
 
     /// Piece i as a polynomial in τ = (t − tᵢ)/hᵢ ∈ [0, 1].
-    pub fn piece(&self, i: usize) -> Poly {
+    pub(crate) fn piece(&self, i: usize) -> Poly {
         let h = self.knots[i + 1] - self.knots[i];
         let data = [
             self.points[i],
@@ -162,14 +160,6 @@ impl QuinticSpline {
             comb(&high[1]),
             comb(&high[2]),
         ])
-    }
-
-    /// Appends every piece to `builder` as a [`MotionKind::Spline`](crate::path::MotionKind::Spline) piece; piece i carries
-    /// source line `lines[i]` and the tangential speed cap.
-    pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
-        builder.push_spline(self.pieces(), lines, feed_cap, |i| {
-            Curve::poly(self.piece(i))
-        });
     }
 }
 

@@ -23,17 +23,17 @@ use nalgebra::Vector3;
 type V3 = Vector3<f64>;
 
 /// Joints turning more than this (30°) are real corners: they end a run.
-pub const RUN_MAX_TURN_RAD: f64 = std::f64::consts::PI / 6.0;
+pub(crate) const RUN_MAX_TURN_RAD: f64 = std::f64::consts::PI / 6.0;
 /// Points per piece at which the deviation is measured (each way).
-pub const DEVIATION_SAMPLES: usize = 24;
+pub(crate) const DEVIATION_SAMPLES: usize = 24;
 /// Accepted share of the tolerance (headroom for the distance between samples).
-pub const ACCEPT_SHARE: f64 = 0.99;
+pub(crate) const ACCEPT_SHARE: f64 = 0.99;
 /// Fewest moves worth smoothing.
 const MIN_RUN_MOVES: usize = 2;
 
 /// A smoothed run: moves `first..first + pieces.len()` become `pieces`.
 #[derive(Debug, Clone)]
-pub struct SmoothRun {
+pub(crate) struct SmoothRun {
     /// Index of the first replaced move.
     pub first: usize,
     /// The smooth pieces that replace the run.
@@ -44,7 +44,7 @@ pub struct SmoothRun {
 
 /// The Q tolerance of a segment (Q, else P as in LinuxCNC, else the default), if it may join
 /// a run.
-pub fn q_tolerance(seg: &Segment, default: f64) -> Option<f64> {
+pub(crate) fn q_tolerance(seg: &Segment, default: f64) -> Option<f64> {
     match (seg.meta.kind, seg.meta.blend) {
         (
             MotionKind::Linear,
@@ -63,7 +63,7 @@ pub fn q_tolerance(seg: &Segment, default: f64) -> Option<f64> {
 
 /// Candidate runs: index ranges of consecutive smoothable moves. `joint_ok(k)` tells whether
 /// the joint before segment k may lie inside a run (no rest but a corner there).
-pub fn candidate_runs(
+pub(crate) fn candidate_runs(
     segments: &[Segment],
     default: f64,
     joint_ok: impl Fn(usize) -> bool,
@@ -98,7 +98,7 @@ pub fn candidate_runs(
 }
 
 /// Smooths moves `start..end` within `q`, splitting where needed.
-pub fn smooth_run(
+pub(crate) fn smooth_run(
     segments: &[Segment],
     start: usize,
     end: usize,

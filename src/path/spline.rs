@@ -29,8 +29,6 @@
 //! Preconditions: consecutive points distinct (zero knot intervals are rejected), finite
 //! coordinates. The systems are strictly diagonally dominant, so no pivoting is needed.
 
-use super::builder::ToolpathBuilder;
-use super::curve::Curve;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -204,14 +202,6 @@ impl CubicSpline {
         let d1 = self.evaluate(i, self.knots[i + 1])[1];
         let (p0, p1) = (self.points[i], self.points[i + 1]);
         [p0, p0 + d0 * (h / 3.0), p1 - d1 * (h / 3.0), p1]
-    }
-
-    /// Appends every piece to `builder` as a [`MotionKind::Spline`](crate::path::MotionKind::Spline) Bézier; piece i carries
-    /// source line `lines[i]` (the line of its start point) and the tangential speed cap.
-    pub fn push_to(&self, builder: &mut ToolpathBuilder, lines: &[usize], feed_cap: f64) {
-        builder.push_spline(self.pieces(), lines, feed_cap, |i| {
-            Curve::bezier(self.bezier(i))
-        });
     }
 }
 

@@ -6,6 +6,9 @@ use crate::units::LengthUnit;
 use nalgebra::Vector3;
 use serde::Serialize;
 
+/// Rest points closer than this in u are the same place.
+pub(crate) const SAME_POINT_U: f64 = 1e-12;
+
 /// How a block was programmed to move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -261,7 +264,7 @@ impl Toolpath {
     /// points, each starting and ending at rest.
     pub fn sections(&self) -> Vec<(f64, f64)> {
         let mut cuts: Vec<f64> = self.rest_points.iter().map(|r| r.u).collect();
-        cuts.dedup_by(|a, b| (*a - *b).abs() <= crate::path::builder::SAME_POINT_U);
+        cuts.dedup_by(|a, b| (*a - *b).abs() <= SAME_POINT_U);
         cuts.windows(2)
             .filter(|w| w[1] > w[0])
             .map(|w| (w[0], w[1]))

@@ -1,54 +1,43 @@
 //! The heuristic smooth feedrate planner (the paper's algorithm, made sound).
 //!
-//! Per section between rest points, the feedrate is a clamped quintic B-spline in
-//! g = u̇^m over u (C⁴, local support: one knot acts on six spans), m = k/(k−1) for the highest
-//! limited derivative order k (2 → m = 2, 3 → 3/2, 4 → 4/3, 5 → 5/4), so that g is linear at
-//! the rest ends and starting/stopping takes finite time within every limit.
-//! The knots are raised by the paper's scan (doubling/halving search per knot, checking only the
-//! samples the knot affects, retraction x ← x₀ + ρ(x_max − x₀)), coarse-to-fine with alternating
-//! direction, window moves where single knots stall, knots placed where the motion spends its
-//! time; the time is the exact ∫du/u̇; the result is verified at the servo rate and repaired
+//! Per section between rest points, the feedrate is a clamped quintic B-spline in g = u̇^m over
+//! u (C⁴, local support: one knot acts on six spans), m = k/(k−1) for the highest limited
+//! derivative order k, so that g is linear at the rest ends and starting/stopping takes finite
+//! time within every limit. Its knots are raised by the paper's scan, coarse to fine, checked
+//! only on the samples each knot affects; the result is verified at the servo rate and repaired
 //! locally, never emitted infeasible.
 //!
-//! One file per step: [`bspline`] (basis), [`motion`] (chain rule g → u̇, ü, …), [`rest_power`] (u̇ = g^r),
-//! [`span_time`] (time, rules from `crate::quadrature`), [`samples`] (where to check), [`joint`] (the sampled-joint term),
-//! [`feasibility`], [`state`], [`search`] (scan and window moves), [`exact_raise`] (a knot's
-//! largest value in closed form under velocity/acceleration limits), [`sweep`] (their order,
-//! in parallel chunks), [`level`] (scans until stalled), [`neighbour`] (starting from a similar section's plan), [`knots`] (placement), [`transfer`] (a profile onto other knots),
-//! [`repair`], [`verify`], [`section`] (levels), [`profile`] (the output), [`api`] (types) and
-//! [`run`] (the whole program: sections in parallel, holds, reference).
+//! # Map
+//!
+//! ```text
+//! driver::program   plan / plan_with / plan_batched: sections in parallel, references, holds
+//!  └ driver::section      one section: coarse-to-fine levels (knots placed, warm starts)
+//!     └ search::level_scans    one level: scans until the time stops improving
+//!        └ search::knot_moves      one scan: single-knot and window moves (doubling, bisection)
+//!           └ search::scan_order       the order of the moves, distant chunks in parallel
+//!              └ search::state, feasibility::checker   trial values checked on their samples
+//!     └ finish::relearn       dense verification, repair, re-search where peaks hid
+//!  └ driver::assemble     section outcomes → one Plan
+//! ```
+//!
+//! `spline/` holds the feedrate's mathematics (basis, chain rule g → u̇, ü, …, time), and
+//! `feasibility/` where and how the limits are checked. The full map, a glossary and the design
+//! log are in `docs/planner.md`.
 
-pub mod api;
-mod assemble;
-pub mod bspline;
-pub mod exact_raise;
-pub mod feasibility;
-pub mod joint;
-pub mod knots;
-pub mod level;
-pub mod motion;
-pub mod neighbour;
-mod peak;
-pub mod profile;
-pub mod relearn;
-pub mod repair;
-pub mod rest_power;
-pub mod run;
-pub mod samples;
-pub mod search;
-pub mod section;
-mod slope_cache;
-pub mod span_time;
-pub mod state;
-pub mod sweep;
+mod driver;
+mod feasibility;
+mod finish;
+mod search;
+mod section_types;
+mod spline;
 #[cfg(test)]
 pub(crate) mod test_support;
-pub mod transfer;
-pub mod verify;
+mod types;
 
-pub use api::{
-    Plan, PlanError, PlannerKind, PlannerOptions, PlanningPhases, ScanRecord, SectionStats,
+pub use driver::program::{PlanContext, plan, plan_batched, plan_with};
+pub use feasibility::joint::JointLimits;
+pub use spline::profile::SplineProfile;
+pub use types::{
+    DEFAULT_BATCH_SECTIONS, Plan, PlanError, PlannerKind, PlannerOptions, PlanningPhases,
+    ScanRecord, SectionStats,
 };
-pub use joint::JointLimits;
-pub use profile::SplineProfile;
-pub use run::{PlanContext, plan, plan_batched, plan_with};

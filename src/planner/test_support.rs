@@ -1,11 +1,11 @@
 //! Shared fixtures of the planner's unit tests: a velocity/acceleration stage, a path with a
 //! line, an S-curve and a joint where P'' jumps, and a feasible start on it.
 
-use super::bspline::KnotVector;
-use super::feasibility::Checker;
-use super::joint::JointLimits;
 use crate::constraints::{Constraint, for_stage};
 use crate::path::{BlendMode, MotionKind, SegmentMeta, Toolpath, ToolpathBuilder};
+use crate::planner::feasibility::checker::Checker;
+use crate::planner::feasibility::joint::JointLimits;
+use crate::planner::spline::basis::KnotVector;
 use crate::stage::Stage;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -37,7 +37,7 @@ impl VaFixture {
         Checker::new(
             &self.constraints,
             &self.joint,
-            (2.0, super::api::DEFAULT_TOLERANCE),
+            (2.0, crate::planner::types::DEFAULT_TOLERANCE),
         )
     }
 

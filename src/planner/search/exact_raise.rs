@@ -24,9 +24,9 @@
 //! orders ≥ 3 only). A start that some row already refuses (or a NaN) gives
 //! `ALREADY_OVER`: nothing is raised, as every trial would be refused.
 
-use super::bspline::ORDER;
-use super::samples::SampleSet;
-use super::slope_cache::Slope;
+use crate::planner::feasibility::samples::SampleSet;
+use crate::planner::search::slope_cache::Slope;
+use crate::planner::spline::basis::ORDER;
 
 /// L is lowered by this fraction: the trials compute r through u̇ = √g and the axis
 /// quantities, whose rounding differs from r's by far less.
@@ -39,7 +39,7 @@ pub(crate) const ALREADY_OVER: f64 = -1.0;
 /// The largest t ≥ 0 for which the controls c + t·δ keep every row of the samples of spans
 /// lo..=hi within ±cutoff² (see the module doc), δ zero except `dir` on controls
 /// `first`…; +∞ when no row limits it; [`ALREADY_OVER`] when c itself is refused.
-/// `slopes`: (g, g') of those samples for c, in sample order ([`super::slope_cache`]).
+/// `slopes`: (g, g') of those samples for c, in sample order ([`crate::planner::search::slope_cache`]).
 pub(crate) fn largest_step(
     set: &SampleSet,
     slopes: &[Slope],
@@ -95,9 +95,9 @@ fn direction_at(set: &SampleSet, s: usize, (first, dir): (usize, &[f64])) -> (f6
 
 #[cfg(test)]
 mod tests {
-    use super::super::state::State;
-    use super::super::test_support::{VaFixture, start};
     use super::ALREADY_OVER;
+    use crate::planner::search::state::State;
+    use crate::planner::test_support::{VaFixture, start};
 
     /// The closed form agrees with the trials it replaces: each knot (and a window along a
     /// bump) at the step found is accepted by `within`, a step 10⁻⁵ larger is refused, on the

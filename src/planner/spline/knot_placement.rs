@@ -15,10 +15,10 @@
 //! both ends (cosine spacing, so the steep time near a rest is resolved) and interpolated
 //! linearly, so they are strictly increasing and vary smoothly.
 
-use super::bspline::KnotVector;
-use super::profile::SplineProfile;
-use super::rest_power::RestPower;
 use crate::path::Toolpath;
+use crate::planner::spline::basis::KnotVector;
+use crate::planner::spline::profile::SplineProfile;
+use crate::planner::spline::rest_power::RestPower;
 
 /// Highest knot density relative to the straight parts.
 pub(crate) const MAX_DENSITY: f64 = 16.0;

@@ -5,59 +5,18 @@
 //! of those six spans and re-integrates their times: O(1) per trial, independent of the number
 //! of knots. The total is re-summed from the span times after every scan (no drift).
 
-use super::bspline::KnotVector;
-use super::exact_raise;
-use super::feasibility::Checker;
-use super::samples::{GeometryPoint, PhaseRowsFn, SampleForms, SampleSet, section_geometry};
-use super::slope_cache;
-use super::span_time::TimeQuadrature;
 use crate::constraints::{LineRow, PhaseRow};
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
+use crate::planner::feasibility::checker::Checker;
+use crate::planner::feasibility::samples::{
+    GeometryPoint, PhaseRowsFn, SampleForms, SampleSet, section_geometry,
+};
+use crate::planner::search::exact_raise;
+use crate::planner::search::slope_cache;
+use crate::planner::spline::basis::KnotVector;
+use crate::planner::spline::span_time::TimeQuadrature;
 use std::sync::Arc;
-
-/// A profile is feasible when every utilisation is at most this (1 = at the limit).
-pub(crate) const FEASIBLE: f64 = 1.0;
-
-/// A utilisation (or excess) that is over the limit, or not a number (counted as a violation).
-pub(crate) fn violates(x: f64) -> bool {
-    x.is_nan() || x > FEASIBLE
-}
-/// Margin kept by the search below the limits, so that the dense verification (which sees
-/// points between the search samples) rarely finds the profile over a limit; it costs about
-/// this fraction of the time. With jerk or higher limits the chain-rule terms of the highest
-/// order vary fast between the samples (the dense check finds peaks a few 10⁻⁴ above them)…
-pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
-/// …while velocity, feed and acceleration utilisations are smooth between samples and scale
-/// exactly with time, so the repairs' factors (1 − 2·margin)/E land: with only such limits the
-/// search keeps this (measured: every `programs/` file on `stage-va` verifies without a repair
-/// at it, 15 of 16 plans 1–2·10⁻⁴ faster, the Lissajous at 1k knots 2.5·10⁻⁴ from the optimum
-/// instead of 4.3·10⁻⁴). A piezo envelope has a static part that time does not scale, and at
-/// this margin a one-shot repair can stop 1e-4 short (a v/a stage with piezos failed a line
-/// that plans at 2·10⁻⁴). See [`search_margin`].
-pub(crate) const SEARCH_MARGIN_VA: f64 = 2e-5;
-
-/// With only such limits the margin is also at most this many times the search's tolerance
-/// (a plan asked to converge to 10⁻⁶ should not stop 2·10⁻⁵ below its limits; the default
-/// tolerance, 10⁻⁴, keeps [`SEARCH_MARGIN_VA`])…
-pub(crate) const MARGIN_PER_TOLERANCE_VA: f64 = 5.0;
-/// …but never less than this: the dense check finds the profile a few 10⁻⁵ over between the
-/// search samples below it, and level starts no longer repair locally (measured on the
-/// Lissajous at 10k knots: margin 5·10⁻⁶, 1.4·10⁻⁵ from the optimum, no repair; 5·10⁻⁷,
-/// uniform slow-downs and 2.1–3.2·10⁻⁵).
-pub(crate) const SEARCH_MARGIN_VA_MIN: f64 = 5e-6;
-
-/// The search margin for limits whose highest order is `max_order`, `homogeneous` when every
-/// one scales exactly with time (a line weight, [`crate::constraints::Constraint::line_weight`]:
-/// velocity, feed, acceleration, …), for a search that stops at relative improvement
-/// `tolerance`.
-pub(crate) fn search_margin(max_order: usize, homogeneous: bool, tolerance: f64) -> f64 {
-    if max_order <= 2 && homogeneous {
-        (MARGIN_PER_TOLERANCE_VA * tolerance).clamp(SEARCH_MARGIN_VA_MIN, SEARCH_MARGIN_VA)
-    } else {
-        SEARCH_MARGIN
-    }
-}
 
 pub(crate) struct State<'a> {
     pub(crate) kv: KnotVector,
@@ -76,7 +35,7 @@ pub(crate) struct State<'a> {
     changed: Vec<u64>,
     /// Per search kind (single knot, each window width) and centre: the clock at which that
     /// search last found no raise (0: never). Its result depends only on the controls within
-    /// [`super::bspline::DEGREE`] of the ones it moves, so while none of those changed, the
+    /// [`crate::planner::spline::basis::DEGREE`] of the ones it moves, so while none of those changed, the
     /// same search would fail again and is skipped — an exact shortcut.
     failed: Vec<Vec<u64>>,
     /// Per search kind and centre, the relative raise its last search found (NaN: none yet;
@@ -207,7 +166,7 @@ impl<'a> State<'a> {
     }
 
     /// The largest step t ≥ 0 along `dir` (on controls first…) that a search trial accepts,
-    /// in closed form where the limits allow ([`super::exact_raise`]; None elsewhere, or when
+    /// in closed form where the limits allow ([`crate::planner::search::exact_raise`]; None elsewhere, or when
     /// nothing bounds it), with the controls `c`.
     #[cfg(test)]
     pub(crate) fn largest_step(&self, c: &[f64], (first, dir): (usize, &[f64])) -> Option<f64> {
@@ -339,7 +298,7 @@ impl<'a> State<'a> {
         if stamp == 0 {
             return false;
         }
-        let reach = super::bspline::DEGREE;
+        let reach = crate::planner::spline::basis::DEGREE;
         let a = lo.saturating_sub(reach);
         let b = (hi + reach).min(self.c.len() - 1);
         self.changed[a..=b].iter().all(|&t| t <= stamp)
@@ -379,8 +338,8 @@ impl<'a> State<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::{VaFixture, start};
     use super::*;
+    use crate::planner::test_support::{VaFixture, start};
 
     /// Span times brought up to date when the time is read equal those of a state built from
     /// the same controls, after single assignments, windows and a bulk edit.
@@ -432,28 +391,5 @@ mod tests {
         assert!(!st.known_stuck(0, 12, (12, 12)));
         let mut fresh = State::new(&fx.tp, kv, halved, &chk);
         assert_eq!(st.time(), fresh.time());
-    }
-
-    /// v/a stages keep 5× the tolerance, between the floor and the usual margin; any limit of
-    /// order ≥ 3, or one that time does not scale, keeps the wide margin whatever the tolerance.
-    #[test]
-    fn the_margin_follows_order_scaling_and_tolerance() {
-        let cases = [
-            (2, true, 1e-4, SEARCH_MARGIN_VA),
-            (1, true, 1e-3, SEARCH_MARGIN_VA),
-            (2, true, 2e-6, 1e-5),
-            (2, true, 1e-6, SEARCH_MARGIN_VA_MIN),
-            (2, true, 1e-9, SEARCH_MARGIN_VA_MIN),
-            (2, false, 1e-6, SEARCH_MARGIN),
-            (3, true, 1e-6, SEARCH_MARGIN),
-            (5, true, 1e-4, SEARCH_MARGIN),
-        ];
-        for (order, homogeneous, tolerance, want) in cases {
-            let got = search_margin(order, homogeneous, tolerance);
-            assert!(
-                (got - want).abs() <= 1e-18,
-                "{order} {homogeneous} {tolerance}: {got}"
-            );
-        }
     }
 }

@@ -7,16 +7,16 @@ pub(crate) const DEFAULT_RETRACT: f64 = 0.63;
 /// Default relative time-improvement tolerance that ends a level's scans (0.01 %).
 pub(crate) const DEFAULT_TOLERANCE: f64 = 1e-4;
 /// Default cap on scans per coarse-to-fine level.
-pub const DEFAULT_MAX_SCANS: usize = 200;
+pub(crate) const DEFAULT_MAX_SCANS: usize = 200;
 /// Default knot spans per section (see `run::spans_for`): this many per toolpath segment…
-pub const SPANS_PER_SEGMENT: usize = 8;
+pub(crate) const SPANS_PER_SEGMENT: usize = 8;
 /// …at least this many where the reference optimum has a plateau…
-pub const DEFAULT_MIN_SPANS: usize = 256;
+pub(crate) const DEFAULT_MIN_SPANS: usize = 256;
 /// …and this many where it is a single start–stop bump (a short move; its knots are graded
 /// toward the rest ends by time, where 32 do better than 64 uniform ones did)…
-pub const DEFAULT_SHORT_SPANS: usize = 32;
+pub(crate) const DEFAULT_SHORT_SPANS: usize = 32;
 /// …and at most this many.
-pub const DEFAULT_MAX_SPANS: usize = 4096;
+pub(crate) const DEFAULT_MAX_SPANS: usize = 4096;
 
 /// Which profile to emit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -92,7 +92,7 @@ pub const DEFAULT_BATCH_SECTIONS: usize = 4096;
 
 /// See [`PlannerOptions::compact_above_sections`]: below it rebuilding costs more time than
 /// the memory is worth (4096 sections keep ~15 MB of tables).
-pub const DEFAULT_COMPACT_ABOVE_SECTIONS: usize = 4096;
+pub(crate) const DEFAULT_COMPACT_ABOVE_SECTIONS: usize = 4096;
 
 impl Default for PlannerOptions {
     fn default() -> Self {

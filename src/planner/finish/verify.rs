@@ -3,18 +3,19 @@
 //!
 //! Points: uᵢ₊₁ = uᵢ + max(u̇(uᵢ)·T/`OVERSAMPLE`, Δu_min), i.e. at least OVERSAMPLE points per
 //! servo period of motion, plus every search sample (joints one-sided, curvature extrema).
-//! Violations are repaired locally first ([`super::repair`], widening tapers); as the last resort the whole
+//! Violations are repaired locally first ([`crate::planner::finish::repair`], widening tapers); as the last resort the whole
 //! section is slowed by λ = 1 / max(U_v, √U_a, ∛U_j, …) (an order-o quantity scales as λ^o when
 //! the time is stretched uniformly; the joint terms, which mix orders, use the square root,
 //! their most conservative scaling). A profile that still fails is an error, never emitted.
 
-use super::bspline::KnotVector;
-use super::feasibility::order_excess;
-use super::profile::SplineProfile;
-use super::repair::{lower, repair_tapered};
-use super::state::{State, violates};
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
+use crate::planner::feasibility::checker::order_excess;
+use crate::planner::feasibility::margin::violates;
+use crate::planner::finish::repair::{lower, repair_tapered};
+use crate::planner::search::state::State;
+use crate::planner::spline::basis::KnotVector;
+use crate::planner::spline::profile::SplineProfile;
 use rayon::prelude::*;
 
 /// Verification points per servo period of motion (a limit can peak for less than one servo
@@ -146,7 +147,7 @@ pub(crate) fn violations_where(
     out.extend(marched.into_iter().flatten());
     // The section's end belongs to the piece before it: at a corner the next piece starts at
     // the same u with another direction.
-    let last = super::samples::segment_before(toolpath, b);
+    let last = crate::planner::feasibility::samples::segment_before(toolpath, b);
     check(b, &toolpath.sample_in(last, b), &mut out);
     for p in &st.set.path {
         check(p.u, p, &mut out);
@@ -193,7 +194,7 @@ pub(crate) fn dirty_spans(
 const PEAK_STEPS: usize = 48;
 
 /// The largest excess max U^(1/order) near the violation `v` found by the dense march:
-/// golden-section search ([`super::peak`]) over one march step either side of it (its
+/// golden-section search ([`crate::planner::finish::peak`]) over one march step either side of it (its
 /// neighbours in the march) within the section, never less than `v.excess`.
 pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Violation) -> f64 {
     let (a, b) = (st.kv.a(), st.kv.b());
@@ -201,7 +202,7 @@ pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Vi
     let profile = SplineProfile::new(st.kv.clone(), st.c.clone(), chk.m);
     // The section's own pieces only: at b the next piece starts (after a corner, another
     // direction), as in the march's end point.
-    let last = super::samples::segment_before(toolpath, b);
+    let last = crate::planner::feasibility::samples::segment_before(toolpath, b);
     let excess_at = |u: f64| {
         let path = toolpath.sample_in(toolpath.locate(u).min(last), u);
         let m = chk.motion(&profile.g_ders(u.clamp(a, b), chk.orders));
@@ -221,7 +222,7 @@ pub(crate) fn peak_excess(toolpath: &Toolpath, st: &State, period_s: f64, v: &Vi
         .ud();
     let h = march_step(ud, period_s, min_step((a, b)));
     let bracket = ((v.u - h).max(a), (v.u + h).min(b));
-    let (_, found) = super::peak::golden_max(excess_at, bracket, PEAK_STEPS);
+    let (_, found) = crate::planner::finish::peak::golden_max(excess_at, bracket, PEAK_STEPS);
     // A non-finite value near a finite violation is left to the checks that follow (slowing
     // by it would stop the section).
     if found.is_finite() {
@@ -292,8 +293,8 @@ pub(crate) fn verify_and_repair(
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::{VaFixture, start};
     use super::*;
+    use crate::planner::test_support::{VaFixture, start};
 
     /// Controls changed mark the spans they act on; violations mark their span and its
     /// neighbours; nothing else is dirty.

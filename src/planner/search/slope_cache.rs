@@ -1,6 +1,6 @@
 //! g and g' at a run of search samples, kept up to date while a sweep moves controls.
 //!
-//! A closed-form raise ([`super::exact_raise`]) reads at every sample of the six spans a
+//! A closed-form raise ([`crate::planner::search::exact_raise`]) reads at every sample of the six spans a
 //! knot touches
 //!
 //!   g = Σⱼ Nⱼ·cⱼ,   g' = Σⱼ Nⱼ'·cⱼ   (j over the six controls acting on the sample's span),
@@ -14,8 +14,8 @@
 //! The table covers the spans a chunk of a sweep can read ([`SlopeCache::covers`]); a raise
 //! outside them evaluates afresh.
 
-use super::bspline::ORDER;
-use super::samples::SampleSet;
+use crate::planner::feasibility::samples::SampleSet;
+use crate::planner::spline::basis::ORDER;
 use std::ops::{Range, RangeInclusive};
 
 /// (g, g') at a sample.
@@ -104,9 +104,9 @@ pub(crate) fn fresh_slopes(set: &SampleSet, c: &[f64], (lo, hi): (usize, usize))
 
 #[cfg(test)]
 mod tests {
-    use super::super::state::State;
-    use super::super::test_support::{VaFixture, start};
     use super::{SlopeCache, fresh_slopes};
+    use crate::planner::search::state::State;
+    use crate::planner::test_support::{VaFixture, start};
     use approx::assert_relative_eq;
 
     /// After moves of single controls and of runs of them (some before the spans they touch

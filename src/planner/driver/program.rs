@@ -1,26 +1,22 @@
 //! The whole program: sections between rest points planned independently (in parallel with
 //! rayon), holds for dwells and pauses between them, the reference beside the result.
 
-use super::api::*;
-use super::assemble::{BatchPlace, Keep, assemble};
-use super::feasibility::Checker;
-use super::joint::JointLimits;
-use super::neighbour;
-use super::section::{SectionConfig, SectionError, SectionOutcome, plan_section};
 use crate::constraints::{Constraint, axis_limits, for_stage};
 use crate::path::Toolpath;
 use crate::path::curve::Shape;
+use crate::planner::driver::assemble::{BatchPlace, Keep, ReferenceResult, assemble};
+use crate::planner::driver::neighbour;
+use crate::planner::driver::section::plan_section;
+use crate::planner::feasibility::checker::Checker;
+use crate::planner::feasibility::joint::JointLimits;
+use crate::planner::section_types::{SectionConfig, SectionError, SectionOutcome};
+use crate::planner::types::*;
 use crate::reference;
 use crate::stage::Stage;
-use crate::trajectory::Profile;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
-/// is kept only when it is the plan (`PlannerKind::Optimal`): on a 20,000-move program the
-/// profiles alone were 200 MB.
-pub(crate) type ReferenceResult = (f64, Vec<(f64, f64)>, Option<Box<dyn Profile>>);
 /// Computes the reference for (toolpath, section, constraints, grid step).
 pub(crate) type ReferenceFn =
     dyn Fn(&Toolpath, (f64, f64), &[Box<dyn Constraint>], f64) -> ReferenceResult + Send + Sync;
@@ -99,7 +95,7 @@ const MAX_CEILED_REFERENCE_INTERVALS: f64 = 2.0e6;
 /// `REFERENCE_REFINE` times, floored by the ramp length, at least
 /// `MIN_REFERENCE_INTERVALS` intervals, at most `REFERENCE_STEP_CEIL_REL` ramp lengths
 /// unless that is more than `MAX_CEILED_REFERENCE_INTERVALS` intervals.
-pub fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
+pub(crate) fn reference_step(toolpath: &Toolpath, (a, b): (f64, f64), ramp_length: f64) -> f64 {
     let fine = reference::default_grid_step(toolpath, (a, b)) / REFERENCE_REFINE;
     if !(ramp_length.is_finite() && ramp_length > 0.0) {
         return fine;
@@ -142,7 +138,9 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
     if o.max_scans == 0 {
         return bad("max_scans", "must be at least 1");
     }
-    if o.knots.is_some_and(|k| k < super::section::MIN_SPANS) {
+    if o.knots
+        .is_some_and(|k| k < crate::planner::driver::section::MIN_SPANS)
+    {
         return bad("knots", "must be at least 3");
     }
     if o.knot_spacing.is_some_and(|s| !(s > 0.0 && s.is_finite())) {
@@ -167,7 +165,7 @@ fn validate(o: &PlannerOptions) -> Result<(), PlanError> {
 /// shorter than a quarter of the stage's `ramp_length` whose optimum never reaches a plateau: one smooth
 /// hump, however many pieces it has),
 /// at most [`DEFAULT_MAX_SPANS`].
-pub fn spans_for(
+pub(crate) fn spans_for(
     toolpath: &Toolpath,
     (a, b): (f64, f64),
     o: &PlannerOptions,
@@ -178,7 +176,9 @@ pub fn spans_for(
         return k;
     }
     if let Some(h) = o.knot_spacing {
-        return ((b - a) / h).ceil().max(super::section::MIN_SPANS as f64) as usize;
+        return ((b - a) / h)
+            .ceil()
+            .max(crate::planner::driver::section::MIN_SPANS as f64) as usize;
     }
     let segs = features_between(toolpath, a, b);
     let bump = b - a < BUMP_MAX_RAMP_FRACTION * ramp_length
@@ -514,7 +514,7 @@ mod tests {
     /// keeps the default (ramp length 45 µm: floor 2.25 nm, ceiling 45 nm).
     #[test]
     fn the_reference_step_follows_the_section_and_the_ramp_length() {
-        let tp = super::super::test_support::path();
+        let tp = crate::planner::test_support::path();
         let ramp = 45.0;
         let cases = [
             // (section length, ramp length, step)

@@ -3,14 +3,19 @@
 //! into one plan ([`Plan::append`]), so that a program planned batch by batch and a program
 //! planned whole give the same record.
 
-use super::api::*;
-use super::profile::{SplineProfile, SplineSource};
-use super::run::ReferenceResult;
-use super::section::{ScanRec, SectionOutcome};
-use crate::path::builder::SAME_POINT_U;
+use crate::path::toolpath::SAME_POINT_U;
 use crate::path::{RestKind, Toolpath};
+use crate::planner::section_types::{ScanRec, SectionOutcome};
+use crate::planner::spline::profile::{SplineProfile, SplineSource};
+use crate::planner::types::*;
+use crate::trajectory::Profile;
 use crate::trajectory::Section;
 use std::sync::Arc;
+
+/// The time-optimal reference of one section: (duration, curve (u, u̇), profile). The profile
+/// is kept only when it is the plan (`PlannerKind::Optimal`): on a 20,000-move program the
+/// profiles alone were 200 MB.
+pub(crate) type ReferenceResult = (f64, Vec<(f64, f64)>, Option<Box<dyn Profile>>);
 
 /// Where a batch sits in the program: the rest points already turned into holds, the index of
 /// its first section, and whether it is the last (the holds after the last move are its).

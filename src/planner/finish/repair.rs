@@ -14,7 +14,7 @@
 //! `slow_uniformly`, which callers use where a local repair fails and the scans that follow
 //! raise the profile again.
 
-use super::state::State;
+use crate::planner::search::state::State;
 
 /// Knots on each side over which a local lowering fades out.
 pub(crate) const TAPER_KNOTS: usize = 4;
@@ -154,9 +154,9 @@ pub(crate) fn lower(st: &mut State, factor: &[f64]) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::state::State;
-    use super::super::test_support::{VaFixture, start};
     use super::*;
+    use crate::planner::search::state::State;
+    use crate::planner::test_support::{VaFixture, start};
 
     /// Control j acts on spans j − 5 … j (clipped to the section).
     #[test]

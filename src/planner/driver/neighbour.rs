@@ -16,10 +16,10 @@
 //! Chains are at most `CHAIN_MAX` sections long and start cold, so runs stay parallel and the
 //! result does not depend on the number of threads.
 
-use super::bspline::KnotVector;
-use super::repair::span_excess;
-use super::state::State;
 use crate::path::Toolpath;
+use crate::planner::finish::repair::span_excess;
+use crate::planner::search::state::State;
+use crate::planner::spline::basis::KnotVector;
 use std::ops::Range;
 
 /// What a section hands to a similar successor: its knots, its control points and, per search

@@ -9,17 +9,16 @@
 //! has stalled, not after every scan. Both kinds skip a search that failed before with every
 //! control it reads unchanged since (`State::known_stuck`): an exact shortcut.
 
-use super::search::{self, ScanParams};
-use super::section::{ScanRec, SectionConfig};
-use super::state::State;
+use crate::planner::search::knot_moves::{self, ScanParams};
+use crate::planner::search::scan_order::WINDOW_HALF_WIDTHS;
+use crate::planner::search::state::State;
+use crate::planner::section_types::{ScanRec, SectionConfig};
 
 /// A coarser level stops at this many times the tolerance: the next level starts from its
 /// profile and converges anyway (measured: 10 % fewer trials, times equal to 0.01 %).
 const COARSE_TOLERANCE_FACTOR: f64 = 10.0;
 /// Scans of a level whose time stays infinite before it gives up.
 const MAX_INFINITE_SCANS: usize = 3;
-/// Window half-widths (in knots) of the window moves, narrow to wide; search kinds 1, 2.
-pub(crate) const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 
 /// What a level's scans did.
 pub(crate) struct LevelScans {
@@ -57,7 +56,7 @@ pub(crate) fn converge(
         out.trials += if windows {
             window_pass(st, &p)
         } else {
-            search::scan(st, &p)
+            knot_moves::scan(st, &p)
         };
         let t = st.time();
         out.scans.push(ScanRec {
@@ -94,7 +93,7 @@ fn window_pass(st: &mut State, p: &ScanParams) -> usize {
     let mut trials = 0;
     for (k, half) in WINDOW_HALF_WIDTHS.into_iter().enumerate() {
         if st.controls() > 2 * half + 2 {
-            trials += search::window_scan(st, p, (k + 1, half), half.div_ceil(2));
+            trials += knot_moves::window_scan(st, p, (k + 1, half), half.div_ceil(2));
         }
     }
     trials

@@ -9,15 +9,16 @@
 //! outcomes, which are applied to the state in chunk order, so the result does not depend on
 //! the number of threads. A short section is one chunk: the paper's sequential sweep.
 
-use super::bspline::DEGREE;
-use super::level::WINDOW_HALF_WIDTHS;
-use super::rest_power::RestPower;
-use super::slope_cache::{SlopeCache, fresh_slopes};
-use super::state::State;
+use crate::planner::search::slope_cache::{SlopeCache, fresh_slopes};
+use crate::planner::search::state::State;
+use crate::planner::spline::basis::DEGREE;
+use crate::planner::spline::rest_power::RestPower;
 use rayon::prelude::*;
 
 /// Search kind of the single-knot search (window widths are kinds 1, 2, …).
 pub(crate) const SINGLE: usize = 0;
+/// Window half-widths (in knots) of the window moves, narrow to wide; search kinds 1, 2.
+pub(crate) const WINDOW_HALF_WIDTHS: [usize; 2] = [2, 6];
 /// Controls per chunk at least: more than twice the reach of the widest window plus the
 /// B-spline's support (2·6 + 10), with room.
 pub(crate) const CHUNK_CONTROLS: usize = 64;
@@ -114,7 +115,7 @@ impl<'s, 'a> Sweep<'s, 'a> {
     /// Would search `kind` at `centre` (moving lo..=hi) fail again? (See `State::known_stuck`;
     /// also false once this run changed a control it reads.)
     pub(crate) fn known_stuck(&self, kind: usize, centre: usize, (lo, hi): (usize, usize)) -> bool {
-        let reach = super::bspline::DEGREE;
+        let reach = crate::planner::spline::basis::DEGREE;
         let a = lo.saturating_sub(reach);
         let b = (hi + reach).min(self.c.len() - 1);
         self.st.known_stuck(kind, centre, (lo, hi)) && !self.touched[a..=b].iter().any(|&t| t)

@@ -1,8 +1,8 @@
 //! Feasibility of a profile on a set of samples: the stage's constraints C(u, u̇, ü, …) ≤ 0
-//! as utilisations ≤ 1, plus the sampled-joint check ([`super::joint`]) at joint pairs.
+//! as utilisations ≤ 1, plus the sampled-joint check ([`crate::planner::feasibility::joint`]) at joint pairs.
 //!
 //! The motion [u̇, ü, …] at a sample comes from g and its u-derivatives by the chain rule
-//! ([`super::motion`]); only the orders some constraint needs are computed.
+//! ([`crate::planner::spline::chain_rule`]); only the orders some constraint needs are computed.
 //!
 //! The search works with the *excess* E = max_c U_c^(1/o_c) (o_c the constraint's order)
 //! rather than the utilisation U: E ≤ 1 ⇔ every U ≤ 1, and since stretching time uniformly by
@@ -17,13 +17,13 @@
 //! those forms there instead of the axis derivatives (the same values up to rounding;
 //! measured on 2,000 G1 moves: 32 % fewer instructions, the same plans bit for bit).
 
-use super::joint::JointLimits;
-use super::motion::ChainRule;
-use super::rest_power::RestPower;
-use super::samples::SampleSet;
-use super::state::{FEASIBLE, search_margin};
 use crate::constraints::{Constraint, LineRow, PhaseRow, on_line};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};
+use crate::planner::feasibility::joint::JointLimits;
+use crate::planner::feasibility::margin::{FEASIBLE, search_margin};
+use crate::planner::feasibility::samples::SampleSet;
+use crate::planner::spline::chain_rule::ChainRule;
+use crate::planner::spline::rest_power::RestPower;
 
 /// Everything needed to judge a motion at a path sample.
 pub(crate) struct Checker<'a> {
@@ -47,7 +47,7 @@ pub(crate) struct Checker<'a> {
     speed_dependent: Vec<usize>,
     /// Some speed-dependent constraint reads the axis derivatives (computed once per sample).
     needs_axis: bool,
-    /// The search's margin below the limits ([`super::state::search_margin`]).
+    /// The search's margin below the limits ([`crate::planner::feasibility::margin::search_margin`]).
     pub(crate) margin: f64,
     /// Speed-dependent constraints of order 2 without a line weight but with line rows…
     line_rowed: Vec<usize>,
@@ -57,7 +57,7 @@ pub(crate) struct Checker<'a> {
     line_general_axis: bool,
     /// g = u̇² and every speed-dependent constraint has second-order rows
     /// ([`Constraint::phase_rows`]), no joint check: a single knot's largest feasible value
-    /// has a closed form ([`super::exact_raise`]).
+    /// has a closed form ([`crate::planner::search::exact_raise`]).
     pub(crate) phase_rowed: bool,
 }
 
@@ -409,7 +409,7 @@ fn line_probe() -> PathSample {
 mod tests {
     use super::*;
     use crate::constraints::for_stage;
-    use crate::planner::api::DEFAULT_TOLERANCE;
+    use crate::planner::types::DEFAULT_TOLERANCE;
     use crate::stage::Stage;
     use approx::assert_relative_eq;
     use nalgebra::Vector3;

@@ -13,7 +13,7 @@
 //! the Greville abscissae: Nᵢ(ξᵢ) > 0), so Gaussian elimination without pivoting is stable
 //! (de Boor, *A Practical Guide to Splines*, XIII); O(n) work.
 
-use super::bspline::{DEGREE, KnotVector, ORDER};
+use crate::planner::spline::basis::{DEGREE, KnotVector, ORDER};
 
 /// Columns stored per row of the band: i − DEGREE … i + DEGREE.
 const BAND: usize = 2 * DEGREE + 1;

@@ -1,7 +1,7 @@
 //! Planning one section (rest to rest): coarse-to-fine levels of the knot scan.
 //!
 //! Level ℓ has about S₀·2^ℓ spans (the last exactly the requested count). The knots of each
-//! level are placed where the motion spends its time (`knots::place`): the coarsest by the
+//! level are placed where the motion spends its time (`knot_placement::place`): the coarsest by the
 //! time ∫du/u̇ of the reference optimum, each finer one by the time of the coarser level's own
 //! profile, so a short move's knots crowd toward its rest ends (its jerk…crackle ramps spend
 //! most of the time on the first and last few per cent of the length). The coarsest level
@@ -10,30 +10,32 @@
 //! curve); each finer level starts from the coarser profile (exact knot insertion where the
 //! knots nest, as they do from `NEST_FROM_SPANS` spans on velocity/acceleration stages, where
 //! the finer knots split the coarser spans; else its values at the Greville abscissae). A
-//! start that violates a limit is repaired locally ([`super::repair`]). Each level scans until
-//! stalled ([`super::level`]); refining stops after a nested level that gained less than the
+//! start that violates a limit is repaired locally ([`crate::planner::finish::repair`]). Each level scans until
+//! stalled ([`crate::planner::search::level_scans`]); refining stops after a nested level that gained less than the
 //! tolerance (that level is converged at the finest tolerance instead).
 //! The finest profile is verified densely, re-searched where the check finds peaks between
-//! the search samples ([`super::relearn`]).
+//! the search samples ([`crate::planner::finish::relearn`]).
 
-use super::bspline::KnotVector;
-use super::feasibility::Checker;
-use super::knots;
-use super::level;
-use super::neighbour;
-use super::relearn::finish;
-use super::repair::{repair_local, slow_uniformly};
-use super::state::{State, violates};
-use super::verify::Violation;
 use crate::kinematics::UMotion;
 use crate::path::Toolpath;
+use crate::planner::driver::neighbour;
+use crate::planner::feasibility::checker::Checker;
+use crate::planner::feasibility::margin::violates;
+use crate::planner::finish::relearn::finish;
+use crate::planner::finish::repair::{repair_local, slow_uniformly};
+use crate::planner::finish::verify::Violation;
+use crate::planner::search::level_scans;
+use crate::planner::search::state::State;
+use crate::planner::section_types::{
+    SectionConfig, SectionError, SectionOutcome, WARM_REPAIR_ROUNDS,
+};
+use crate::planner::spline::basis::KnotVector;
+use crate::planner::spline::knot_placement;
 
 /// Spans of the coarsest level (when coarse-to-fine is on).
 pub(crate) const COARSEST_SPANS: usize = 8;
 /// Fewest spans of any section (two end spans with the singular quadrature and one between).
 pub(crate) const MIN_SPANS: usize = 3;
-/// Local repair rounds for a warm start.
-pub(super) const WARM_REPAIR_ROUNDS: usize = 8;
 /// Fraction of the reference speed used for the warm start.
 const REFERENCE_WARM_FRACTION: f64 = 0.97;
 /// Points per span of the finest level on which a coarser profile's time is tabulated for
@@ -43,7 +45,7 @@ const TIME_TABLE_PER_SPAN: usize = 32;
 /// splitting its spans.
 const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
 /// A level whose coarser level has at least this many spans splits that level's spans
-/// (`knots::split`) instead of placing its knots afresh: its start is then the coarser profile
+/// (`knot_placement::split`) instead of placing its knots afresh: its start is then the coarser profile
 /// exactly, where fresh knots carried it over by values and lost part of the coarser level's
 /// gain (measured on the Lissajous at 100k knots, tolerance 10⁻⁶: levels of 1.6k…50k spans
 /// started 1–2·10⁻⁴ above where the coarser ended; plan +3.9 → +2.6·10⁻⁵ of the optimum; 10k
@@ -58,76 +60,6 @@ const NEST_FROM_SPANS: usize = 600;
 /// `stage-va`: its 1k-span level gained 36 %, and splitting it left the 2k level 5 % slower,
 /// the plan 1.021 → 1.045 × the optimum).
 const NEST_BELOW_GAIN: f64 = 1e-3;
-
-/// Settings for one section.
-#[derive(Debug, Clone)]
-pub struct SectionConfig {
-    /// Knot spans of the finest level.
-    pub spans: usize,
-    /// Retraction ρ ∈ (0, 1]: x ← x₀ + ρ(x_max − x₀).
-    pub retract: f64,
-    /// Relative time improvement below which a level stops scanning.
-    pub tolerance: f64,
-    /// Scans per level at most.
-    pub max_scans: usize,
-    /// Converge on few knots first and double (off: a single level).
-    pub coarse_to_fine: bool,
-    /// Knots placed by time (reference, then the coarser level) or curvature (off: uniform).
-    pub graded_knots: bool,
-    /// Window (smooth bump) moves when single-knot scans stall.
-    pub window_moves: bool,
-    /// Every level up to `spans`, even after a nested level that no longer bought time.
-    pub all_levels: bool,
-    /// Start the coarsest level from the reference optimum (a single level).
-    pub warm_start: bool,
-    /// Keep every scan's knot speeds in its record.
-    pub record_scans: bool,
-    /// Servo period (s) at which the result is verified.
-    pub period_s: f64,
-    /// Highest limited derivative order k (2 … 5) of the stage.
-    pub order_k: usize,
-    /// The reference's peak u̇ on this section, when known: the scale of a cold knot's first
-    /// step (a few-nm move is thousands of times slower than the stage's velocity limit, and a
-    /// step at that scale would never find a feasible value above 0).
-    pub speed_hint: Option<f64>,
-}
-
-/// One scan's record.
-#[derive(Debug, Clone)]
-pub(crate) struct ScanRec {
-    pub(crate) spans: usize,
-    pub(crate) duration_s: f64,
-    pub(crate) knot_ud: Vec<f64>,
-}
-
-/// The planned section.
-#[derive(Debug, Clone)]
-pub(crate) struct SectionOutcome {
-    pub(crate) kv: KnotVector,
-    pub(crate) c: Vec<f64>,
-    pub(crate) duration_s: f64,
-    /// (u, u̇) of every knot, when recording (else empty: ~0.5 kB a section).
-    pub(crate) knots: Vec<(f64, f64)>,
-    pub(crate) scans: Vec<ScanRec>,
-    pub(crate) repairs: Vec<String>,
-    pub(crate) trials: usize,
-    pub(crate) peak_utilisation: f64,
-    /// Per search kind, the last raise each knot's search found (for a similar successor).
-    pub(crate) last_raise: Vec<Vec<f64>>,
-    /// Where the dense check found peaks between the search samples (fractions of the
-    /// section, at most [`MAX_LEARNED_SAMPLES`]): a similar successor searches there from the
-    /// start.
-    pub(crate) learned: Vec<f64>,
-}
-
-/// Why a section could not be planned.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum SectionError {
-    /// Even at rest a constraint fails (e.g. outside the travel).
-    AtRest(Violation),
-    /// The verified profile still violates a limit after every repair.
-    Unrepairable(Violation),
-}
 
 /// Speed scale: the u̇ at which the first-order constraints bind on a few samples.
 fn speed_scale(st: &State) -> f64 {
@@ -202,7 +134,7 @@ fn carried_onto(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Vec<f64> {
 }
 
 /// A closer start than [`carried_onto`]'s `values`: the lesser of them and the coarser
-/// profile's interpolant at the Greville abscissae of `kv` ([`super::transfer`]), never
+/// profile's interpolant at the Greville abscissae of `kv` ([`crate::planner::spline::transfer`]), never
 /// negative, ends pinned; None if the interpolation fails. Used where the values' overshoot
 /// cannot be repaired locally (measured on the Lissajous at 10k knots and tolerance 10⁻⁶: the
 /// values' start of the two finest levels was slowed uniformly and the plan ended 3.0·10⁻⁵
@@ -214,7 +146,7 @@ fn interpolated_start(
     kv: &KnotVector,
     values: &[f64],
 ) -> Option<Vec<f64>> {
-    let interpolant = super::transfer::interpolate(kv, |u| pkv.eval(pc, u, 1)[0])?;
+    let interpolant = crate::planner::spline::transfer::interpolate(kv, |u| pkv.eval(pc, u, 1)[0])?;
     let mut c: Vec<f64> = interpolant
         .into_iter()
         .zip(values)
@@ -277,24 +209,24 @@ fn level_knots(
     if !cfg.graded_knots {
         return KnotVector::uniform(a, b, spans);
     }
-    let share = knots::time_share(cfg.order_k);
+    let share = knot_placement::time_share(cfg.order_k);
     if let Some((kv, c)) = coarser.filter(|_| nested) {
-        let own = knots::profile_curve_per_span(kv, c, m, NESTED_TIME_TABLE_PER_SPAN);
-        return knots::split(toolpath, kv, spans, Some((&own, share)));
+        let own = knot_placement::profile_curve_per_span(kv, c, m, NESTED_TIME_TABLE_PER_SPAN);
+        return knot_placement::split(toolpath, kv, spans, Some((&own, share)));
     }
     let own;
     let timing = match coarser {
         Some((kv, c)) => {
-            own = knots::profile_curve(kv, c, m, TIME_TABLE_PER_SPAN * spans);
+            own = knot_placement::profile_curve(kv, c, m, TIME_TABLE_PER_SPAN * spans);
             Some(own.as_slice())
         }
         None => reference,
     };
-    knots::place(toolpath, a, b, spans, timing.map(|t| (t, share)))
+    knot_placement::place(toolpath, a, b, spans, timing.map(|t| (t, share)))
 }
 
 /// Plans the section [a, b]; `reference` is the time-optimal curve (u, u̇) when known; `seed`
-/// a similar section's profile to start from ([`super::neighbour`]), which replaces the
+/// a similar section's profile to start from ([`crate::planner::driver::neighbour`]), which replaces the
 /// coarse-to-fine levels by one refining level when it can be scaled to the limits.
 pub(crate) fn plan_section(
     toolpath: &Toolpath,
@@ -317,8 +249,8 @@ pub(crate) fn plan_section(
     let levels = level_spans(finest_spans, cfg.coarse_to_fine && warm.is_none());
     let mut st_final = None;
     let mut g_scale = 1.0;
-    let geometry: std::sync::Arc<[super::samples::GeometryPoint]> =
-        super::samples::section_geometry(toolpath, (a, b)).into();
+    let geometry: std::sync::Arc<[crate::planner::feasibility::samples::GeometryPoint]> =
+        crate::planner::feasibility::samples::section_geometry(toolpath, (a, b)).into();
     let (mut prev_time, mut prev_gain) = (f64::INFINITY, f64::INFINITY);
     for (level, &spans) in levels.iter().enumerate() {
         let nested = prev
@@ -355,7 +287,7 @@ pub(crate) fn plan_section(
         }
         let finest = level + 1 == levels.len();
         g_scale = cold_step_scale(&st, cfg);
-        let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
+        let run = level_scans::converge(&mut st, cfg, g_scale, &mut scan_no, (finest, None));
         trials += run.trials;
         scans.extend(run.scans);
         prev_gain = relative_gain(prev_time, st.time());
@@ -368,7 +300,7 @@ pub(crate) fn plan_section(
         let bought_little = (0.0..=cfg.tolerance).contains(&prev_gain);
         let stop = !finest && nested && !cfg.all_levels && bought_little;
         if stop {
-            let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
+            let run = level_scans::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
             trials += run.trials;
             scans.extend(run.scans);
         }
@@ -410,7 +342,7 @@ fn repair_start(st: &mut State, coarser: Option<&(KnotVector, Vec<f64>)>) -> Opt
     }
     Some(slow_uniformly(st).unwrap_or_else(|| {
         // No factor makes the start feasible (an unbounded excess): the level starts cold.
-        super::repair::lower(st, &vec![0.0; st.controls()]);
+        crate::planner::finish::repair::lower(st, &vec![0.0; st.controls()]);
         0.0
     }))
 }
@@ -447,7 +379,7 @@ fn refine_seeded(
 ) -> Result<SectionOutcome, SectionError> {
     let g_scale = cold_step_scale(&st, cfg);
     let mut scan_no = 0;
-    let run = level::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
+    let run = level_scans::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
     let repairs = vec![];
     finish(
         toolpath,

@@ -10,20 +10,19 @@
 //! with its basis values and derivatives precomputed, so a trial on control point i evaluates
 //! exactly the samples of spans i−5 … i.
 
-use super::bspline::{KnotVector, ORDER};
 use crate::constraints::{LineRow, PhaseRow};
 use crate::kinematics::PathSample;
 use crate::path::Toolpath;
+use crate::planner::spline::basis::{KnotVector, ORDER};
 
 mod insert;
-pub(crate) use insert::{PhaseRowsFn, SampleForms};
 
 /// Uniform constraint samples per knot span.
 pub(crate) const PER_SPAN: usize = 8;
 /// Uniform samples per span inside one straight piece (P'' ≡ 0: a derivative limit reads the
 /// profile alone, |u⁽ᵒ⁾|·wₒ, a piezo envelope a row fixed by the position, |a + b·u̇ + c·ü|; no
 /// path curvature varies across the span). The dense check finds
-/// what lies between them and adds it to the samples ([`super::relearn`]).
+/// what lies between them and adds it to the samples ([`crate::planner::finish::relearn`]).
 /// Measured against 8: `g1_2000.ngc` on the built-in stage 75.1 → 64.3·10⁹ instructions
 /// (ratio 2.32054 → 2.32095); over the 64 `programs/` plans on the four stages the ratios
 /// −3.4·10⁻⁴ on average (19 better, 8 worse, the worst +3.9·10⁻⁴), over the 16 corpus
@@ -75,7 +74,7 @@ pub(crate) struct SampleSet {
     line_rows: Vec<LineRow>,
     /// Per sample, the start of its second-order rows in `phase_rows` (one entry more than
     /// samples); empty unless the search raises knots in closed form
-    /// ([`super::exact_raise`]).
+    /// ([`crate::planner::search::exact_raise`]).
     phase_start: Vec<u32>,
     phase_rows: Vec<PhaseRow>,
 }
@@ -375,6 +374,21 @@ fn push_phase_rows(
     all.extend(scratch.iter().filter(|r| r[1] != 0.0));
 }
 
+/// A sample's line form, appending its rows ([`SampleSet::set_line_forms`]).
+pub(crate) type LineFormFn<'f> = dyn Fn(&PathSample, &mut Vec<LineRow>) -> Option<[f64; 6]> + 'f;
+/// A sample's second-order rows, appended ([`SampleSet::set_phase_rows`]).
+pub(crate) type PhaseRowsFn<'f> = dyn Fn(&PathSample, &mut Vec<PhaseRow>) + 'f;
+
+/// How a sample's data beyond its geometry is formed (the checker's, as a state sets them).
+pub(crate) struct SampleForms<'f> {
+    /// The utilisation at rest ([`SampleSet::set_rest_utilisation`]).
+    pub(crate) rest: &'f (dyn Fn(&PathSample) -> f64 + 'f),
+    /// The line form ([`SampleSet::set_line_forms`]).
+    pub(crate) line: &'f LineFormFn<'f>,
+    /// The second-order rows, where the set records them ([`SampleSet::set_phase_rows`]).
+    pub(crate) phase: Option<&'f PhaseRowsFn<'f>>,
+}
+
 /// A geometry sample point: (u, segment).
 pub(crate) type GeometryPoint = (f64, usize);
 
@@ -405,7 +419,7 @@ fn within_one_line(toolpath: &Toolpath, seg: usize, u1: f64) -> bool {
 }
 
 /// The segment that ends at or contains b from the left (for the one-sided end sample).
-pub(super) fn segment_before(toolpath: &Toolpath, b: f64) -> usize {
+pub(crate) fn segment_before(toolpath: &Toolpath, b: f64) -> usize {
     let i = toolpath.locate(b);
     if i > 0 && toolpath.segments[i].u_start >= b {
         i - 1
@@ -445,8 +459,8 @@ fn geometry_points(c: &crate::path::Curve) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::VaFixture;
     use super::*;
+    use crate::planner::test_support::VaFixture;
 
     /// Spans inside the fixture's straight piece carry `PER_SPAN_LINE` samples, spans on its
     /// curve or across the joint at least `PER_SPAN`; next to the end spans

@@ -10,8 +10,8 @@
 //! Each span's time depends on its six control points only, so `SpanNodes` precomputes the
 //! basis values at the quadrature nodes and a trial re-evaluates six spans in O(1).
 
-use super::bspline::{KnotVector, ORDER};
-use super::rest_power::RestPower;
+use crate::planner::spline::basis::{KnotVector, ORDER};
+use crate::planner::spline::rest_power::RestPower;
 use crate::quadrature::gauss_legendre_01;
 
 /// Gauss–Legendre points per span (exact for polynomials of degree 2·NODES − 1).

@@ -14,15 +14,15 @@
 //! the derivatives of the profile small where one lone knot would need a sharp one.
 //!
 //! Where every limit is second-order and g = u̇² (velocity/acceleration stages), both searches
-//! are answered in closed form instead ([`super::exact_raise`]: the largest accepted value,
+//! are answered in closed form instead ([`crate::planner::search::exact_raise`]: the largest accepted value,
 //! one pass over the same samples, no tolerance); the window's bump is then a change of g,
 //! 2·gⱼ·b(j)·δ, the first-order form of the searched one. Measured on `stage-va`: the Lissajous
 //! at 1k knots 5.8·10⁻⁴ → 3.1·10⁻⁴ from the optimum with a quarter of the trials.
 //!
-//! Both run through [`super::sweep`], which runs distant parts of a long section in parallel.
+//! Both run through [`crate::planner::search::scan_order`], which runs distant parts of a long section in parallel.
 
-use super::state::State;
-use super::sweep::{SINGLE, Sweep, sweep};
+use crate::planner::search::scan_order::{SINGLE, Sweep, sweep};
+use crate::planner::search::state::State;
 
 /// Bisection stops when the step falls below this fraction of the value.
 pub(crate) const SEARCH_REL_TOL: f64 = 2e-3;
@@ -103,7 +103,7 @@ fn largest_feasible(
 }
 
 /// Scans the interior knots once, each by the single-knot search (in chunks, see
-/// [`super::sweep`]). Returns the trials made.
+/// [`crate::planner::search::scan_order`]). Returns the trials made.
 pub(crate) fn scan(st: &mut State, p: &ScanParams) -> usize {
     let centres = p.centres(1..st.controls() - 1);
     sweep(st, &centres, |sw, i| single_knot(sw, p, i))
@@ -219,7 +219,7 @@ fn window(sw: &mut Sweep, p: &ScanParams, (kind, half): (usize, usize), i: usize
     }
 }
 
-/// Where windows are searched in closed form (g = u̇², [`super::exact_raise`]): the bump as a
+/// Where windows are searched in closed form (g = u̇², [`crate::planner::search::exact_raise`]): the bump as a
 /// change of g, δⱼ = 2·gⱼ·b(j) (g·(1 + t·b)² to first order in t, so t is the relative bump
 /// of u̇, as in the searched move); None elsewhere.
 fn exact_direction(sw: &Sweep, lo: usize, bump: &[f64]) -> Option<Vec<f64>> {

@@ -1,19 +1,21 @@
 //! The dense check's peaks learned as search samples, re-searched, verified.
 //!
-//! A finished section profile is checked densely ([`super::verify`]). Where the check finds
+//! A finished section profile is checked densely ([`crate::planner::finish::verify`]). Where the check finds
 //! peaks between the search samples, they join the samples, the profile is made feasible on
-//! them (knots lowered locally, [`super::repair`]; where no taper does it — a peak at the bottom
+//! them (knots lowered locally, [`crate::planner::finish::repair`]; where no taper does it — a peak at the bottom
 //! of a braking ramp at the acceleration limit, whose dip steepens the ramp — slowed uniformly
 //! by their excess) and the finest level scans again, near the lowered knots or, after a
 //! uniform slow-down, everywhere, so the scans raise back all the new samples allow. At most
 //! `RELEARN_ROUNDS` rounds; then the final verification repairs what is left.
 
-use super::level;
-use super::repair::{repair_local, slow_uniformly};
-use super::section::{ScanRec, SectionConfig, SectionError, SectionOutcome, WARM_REPAIR_ROUNDS};
-use super::state::State;
-use super::verify::{dirty_spans, verify_and_repair, violations_where};
 use crate::path::Toolpath;
+use crate::planner::finish::repair::{repair_local, slow_uniformly};
+use crate::planner::finish::verify::{dirty_spans, verify_and_repair, violations_where};
+use crate::planner::search::level_scans;
+use crate::planner::search::state::State;
+use crate::planner::section_types::{
+    ScanRec, SectionConfig, SectionError, SectionOutcome, WARM_REPAIR_ROUNDS,
+};
 
 /// Controls around a lowered one whose searches run again after a repair (the widest window's
 /// half-width, 6, plus the B-spline's support, 5).
@@ -106,7 +108,7 @@ fn relearned(
     let region = slowed.is_none().then(|| near_lowered(&checked, &st.c));
     let mut scan_no = 0;
     let fine = st.controls() < RELEARN_COARSE_CONTROLS;
-    let run = level::converge(st, cfg, g_scale, &mut scan_no, (fine, region.as_deref()));
+    let run = level_scans::converge(st, cfg, g_scale, &mut scan_no, (fine, region.as_deref()));
     let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
     Relearn::Improved(Box::new(Searched {
         checked,
@@ -131,7 +133,7 @@ enum Relearn {
 struct Searched {
     /// The controls the dense check read.
     checked: Vec<f64>,
-    run: level::LevelScans,
+    run: level_scans::LevelScans,
     /// The spans where the check found violations.
     bad_spans: Vec<usize>,
     /// The factor of u̇ by which the profile was slowed before the search where no local
@@ -139,7 +141,7 @@ struct Searched {
     slowed: Option<f64>,
 }
 
-/// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
+/// Controls within the reach of a window search ([`crate::planner::search::level_scans`]'s widest half-width plus
 /// the B-spline's support) of one that the repair lowered: the searches a repair can affect.
 fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
     let reach = REGION_REACH;
@@ -155,7 +157,7 @@ fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
 /// check finds peaks between the search samples, they become search samples and the finest
 /// level scans once more from the profile made feasible on them — locally repaired, or slowed
 /// uniformly where no taper does it ([`relearned`]) — before the final verification.
-pub(super) fn finish(
+pub(crate) fn finish(
     toolpath: &Toolpath,
     st: State,
     cfg: &SectionConfig,
@@ -208,7 +210,7 @@ pub(super) fn finish(
             .map_err(SectionError::Unrepairable)?;
         repairs.extend(fixes);
     }
-    let peak = super::repair::span_excess(&st)
+    let peak = crate::planner::finish::repair::span_excess(&st)
         .into_iter()
         .fold(0.0, f64::max);
     Ok(SectionOutcome {
@@ -224,7 +226,7 @@ pub(super) fn finish(
         repairs,
         trials,
         peak_utilisation: peak,
-        last_raise: (0..super::state::SEARCH_KINDS)
+        last_raise: (0..crate::planner::search::state::SEARCH_KINDS)
             .map(|k| st.last_found_all(k).to_vec())
             .collect(),
         learned: carried(&learned, (st.kv.a(), st.kv.b())),

@@ -1,13 +1,13 @@
 //! The planned feedrate of one section: g(u) = u̇^m as a clamped quintic B-spline, evaluated
-//! through the chain rule ([`super::motion`]) as a [`crate::trajectory::Profile`].
+//! through the chain rule ([`crate::planner::spline::chain_rule`]) as a [`crate::trajectory::Profile`].
 //!
 //! u̇ = g^(1/m), ü = ½ d(u̇²)/du, and each higher order is u̇·d/du of the previous one. The ends
 //! are rest points (g = 0, g' > 0), so u̇ ∝ (u − u₀)^(1/m) there and the traverse time is finite.
 
-use super::bspline::{KnotVector, ORDER};
-use super::motion::ChainRule;
-use super::rest_power::RestPower;
 use crate::kinematics::UMotion;
+use crate::planner::spline::basis::{KnotVector, ORDER};
+use crate::planner::spline::chain_rule::ChainRule;
+use crate::planner::spline::rest_power::RestPower;
 use crate::trajectory::{Profile, ProfileSource};
 
 /// A section's feedrate: a clamped quintic B-spline in g = u̇^m over u, at rest at both ends.

@@ -19,10 +19,10 @@
 //! - u⃛ = u̇³(k₁a² + k₂b), u⁗ = u̇⁴(k₃a³ + k₄ab + k₅c),
 //! - u⁽⁵⁾ = u̇⁵(k₆a⁴ + k₇a²b + k₈b² + k₉ac + k₁₀d)
 //!
-//! with the coefficients kᵢ generated once per m: one root per sample ([`super::rest_power`]),
+//! with the coefficients kᵢ generated once per m: one root per sample ([`crate::planner::spline::rest_power`]),
 //! one division and about thirty products.
 
-use super::rest_power::RestPower;
+use crate::planner::spline::rest_power::RestPower;
 
 /// Two exponents closer than this are equal (j·r − i is a rational with small denominators).
 const EXPONENT_EPS: f64 = 1e-12;

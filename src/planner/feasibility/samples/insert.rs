@@ -6,31 +6,16 @@
 //! already has is dropped; any other goes where its key sorts. A sample's span depends on its
 //! u alone (the first span whose end lies above u), so the kept samples keep theirs, and only
 //! the added points get path derivatives, basis rows, rest utilisations, line forms and
-//! second-order rows. The dense check's peaks are added this way ([`super::super::relearn`]):
+//! second-order rows. The dense check's peaks are added this way ([`crate::planner::finish::relearn`]):
 //! rebuilding a 100,000-span set each round cost its samples' derivatives again and held two
 //! sets at once.
 
 use super::{
-    LineRow, NOT_ON_LINE, PathSample, PhaseRow, REST_FLOOR_MIN, SampleSet, push_line_form,
-    push_phase_rows,
+    LineFormFn, NOT_ON_LINE, PathSample, PhaseRow, REST_FLOOR_MIN, SampleForms, SampleSet,
+    push_line_form, push_phase_rows,
 };
 use crate::path::Toolpath;
-use crate::planner::bspline::{KnotVector, ORDER};
-
-/// A sample's line form, appending its rows ([`SampleSet::set_line_forms`]).
-pub(crate) type LineFormFn<'f> = dyn Fn(&PathSample, &mut Vec<LineRow>) -> Option<[f64; 6]> + 'f;
-/// A sample's second-order rows, appended ([`SampleSet::set_phase_rows`]).
-pub(crate) type PhaseRowsFn<'f> = dyn Fn(&PathSample, &mut Vec<PhaseRow>) + 'f;
-
-/// How a sample's data beyond its geometry is formed (the checker's, as a state sets them).
-pub(crate) struct SampleForms<'f> {
-    /// The utilisation at rest ([`SampleSet::set_rest_utilisation`]).
-    pub(crate) rest: &'f (dyn Fn(&PathSample) -> f64 + 'f),
-    /// The line form ([`SampleSet::set_line_forms`]).
-    pub(crate) line: &'f LineFormFn<'f>,
-    /// The second-order rows, where the set records them ([`SampleSet::set_phase_rows`]).
-    pub(crate) phase: Option<&'f PhaseRowsFn<'f>>,
-}
+use crate::planner::spline::basis::{KnotVector, ORDER};
 
 /// Where a sample of the merged set comes from: a kept sample's index, or the index of an
 /// added point.
@@ -293,8 +278,8 @@ fn spread<T: Copy>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::test_support::VaFixture;
     use super::*;
+    use crate::planner::test_support::VaFixture;
 
     /// Points added to a set give the set built with them, field for field: new points
     /// inside spans, at a sample's u (dropped), at the joint, outside the section, repeated,
