@@ -11,7 +11,7 @@
 //! time: multiplying u̇ by λ multiplies every order-o quantity by λᵒ, so with E the worst excess
 //! (max U^(1/o)) the factor λ = (1 − 2·margin)/E puts the start just under the limits — raised
 //! when the seed was slower, lowered when faster. The finest level's scans then only
-//! refine it (measured on 2,000 G1 moves: see the README's "Planner speed").
+//! refine it (the measurements are in docs/planner.md's design log).
 //!
 //! Chains are at most `CHAIN_MAX` sections long and start cold, so runs stay parallel and the
 //! result does not depend on the number of threads.
@@ -24,8 +24,7 @@ use std::ops::Range;
 
 /// What a section hands to a similar successor: its knots, its control points and, per search
 /// kind, the last raise each knot's search found (the first step of the successor's search: a
-/// converged neighbour's raises are small, and starting there saves halvings from 5 %;
-/// measured on 200 G1 moves: 9 % fewer trials).
+/// converged neighbour's raises are small, and starting there saves halvings from 5 %).
 #[derive(Debug, Clone)]
 pub(crate) struct Seed {
     pub(crate) kv: KnotVector,

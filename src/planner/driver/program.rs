@@ -70,8 +70,7 @@ impl PlanContext {
 
 /// The reference grid is this many times finer than `reference::default_grid_step`: its time
 /// converges from above as the grid is refined (checked at grid points with the interval's
-/// ü), and on a sharp airfoil the default 4000 intervals are still 0.9 % high; 40000 are within
-/// 0.01 % (about 30 ms for a 160 µm section).
+/// ü), and on a sharp airfoil the default grid is still visibly high (history: docs/planner.md, design log).
 const REFERENCE_REFINE: f64 = 10.0;
 
 /// The reference grid step never falls below this fraction of the stage's ramp length
@@ -209,8 +208,7 @@ fn features_between(toolpath: &Toolpath, a: f64, b: f64) -> usize {
 }
 
 /// Only sections shorter than this fraction of the ramp length can be single bumps (longer
-/// ones, e.g. a 40 µm side on the built-in stage, keep the plateau count: measured 5·10⁻⁴
-/// slower with 64 spans on stage-full).
+/// ones keep the plateau count, which plans them faster) (history: docs/planner.md, design log).
 const BUMP_MAX_RAMP_FRACTION: f64 = 0.25;
 /// A reference whose speed is within this fraction of its peak is on its plateau…
 const PLATEAU_SPEED_REL: f64 = 0.995;

@@ -47,18 +47,12 @@ const NESTED_TIME_TABLE_PER_SPAN: usize = 8;
 /// A level whose coarser level has at least this many spans splits that level's spans
 /// (`knot_placement::split`) instead of placing its knots afresh: its start is then the coarser profile
 /// exactly, where fresh knots carried it over by values and lost part of the coarser level's
-/// gain (measured on the Lissajous at 100k knots, tolerance 10⁻⁶: levels of 1.6k…50k spans
-/// started 1–2·10⁻⁴ above where the coarser ended; plan +3.9 → +2.6·10⁻⁵ of the optimum; 10k
-/// knots +2.1 → +1.4·10⁻⁴ at the default tolerance). Below it fresh placement by the finer
-/// profile's time still pays (1k knots, nested from 500 spans: +3.1 → +4.0·10⁻⁴). Only on
-/// velocity/acceleration stages: with jerk limits the `programs/` plans it changes moved both
-/// ways (the spiral 4·10⁻⁵ faster, the G1 circle on the built-in stage 1.8·10⁻⁴ slower).
+/// gain; below it fresh placement by the finer profile's time still pays. Only on
+/// velocity/acceleration stages (history: docs/planner.md, design log).
 const NEST_FROM_SPANS: usize = 600;
 /// …and only once the coarser level gained (or lost) less than this (relative) on its own
 /// predecessor: until then the time distribution that placed the coarser knots was still
-/// moving, and fresh knots follow the better profile (a 400-line program with many corners, one section on
-/// `stage-va`: its 1k-span level gained 36 %, and splitting it left the 2k level 5 % slower,
-/// the plan 1.021 → 1.045 × the optimum).
+/// moving, and fresh knots follow the better profile (history: docs/planner.md, design log).
 const NEST_BELOW_GAIN: f64 = 1e-3;
 
 /// Speed scale: the u̇ at which the first-order constraints bind on a few samples.
@@ -136,11 +130,8 @@ fn carried_onto(pkv: &KnotVector, pc: &[f64], kv: &KnotVector) -> Vec<f64> {
 /// A closer start than [`carried_onto`]'s `values`: the lesser of them and the coarser
 /// profile's interpolant at the Greville abscissae of `kv` ([`crate::planner::spline::transfer`]), never
 /// negative, ends pinned; None if the interpolation fails. Used where the values' overshoot
-/// cannot be repaired locally (measured on the Lissajous at 10k knots and tolerance 10⁻⁶: the
-/// values' start of the two finest levels was slowed uniformly and the plan ended 3.0·10⁻⁵
-/// from the optimum, with this start 1.4·10⁻⁵). Not the first choice: starting every knot at
-/// its limit lets the scans stall earlier (as the first choice on every `programs/` file × 4
-/// stages: 32 plans faster, 31 slower; the Lissajous at 1k knots +3.1 → +3.9·10⁻⁴).
+/// cannot be repaired locally; not the first choice, since starting every knot at its limit
+/// lets the scans stall earlier (history: docs/planner.md, design log).
 fn interpolated_start(
     (pkv, pc): (&KnotVector, &[f64]),
     kv: &KnotVector,

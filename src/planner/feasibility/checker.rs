@@ -14,8 +14,8 @@
 //! per-axis limit's utilisation is |u⁽ᵒ⁾|·w and the piezo envelope's is |a + b·u̇ + c·ü| per
 //! axis, with w, a, b, c fixed by the sample ([`Constraint::line_weight`],
 //! [`Constraint::line_rows`]). The sample set keeps them, and the search's trials evaluate
-//! those forms there instead of the axis derivatives (the same values up to rounding;
-//! measured on 2,000 G1 moves: 32 % fewer instructions, the same plans bit for bit).
+//! those forms there instead of the axis derivatives (the same values up to rounding, far
+//! cheaper; the measurement is in docs/planner.md's design log).
 
 use crate::constraints::{Constraint, LineRow, PhaseRow, on_line};
 use crate::kinematics::{PathSample, UMotion, axis_derivatives};

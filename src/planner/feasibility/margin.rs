@@ -16,21 +16,16 @@ pub(crate) fn violates(x: f64) -> bool {
 pub(crate) const SEARCH_MARGIN: f64 = 2e-4;
 /// …while velocity, feed and acceleration utilisations are smooth between samples and scale
 /// exactly with time, so the repairs' factors (1 − 2·margin)/E land: with only such limits the
-/// search keeps this (measured: every `programs/` file on `stage-va` verifies without a repair
-/// at it, 15 of 16 plans 1–2·10⁻⁴ faster, the Lissajous at 1k knots 2.5·10⁻⁴ from the optimum
-/// instead of 4.3·10⁻⁴). A piezo envelope has a static part that time does not scale, and at
-/// this margin a one-shot repair can stop 1e-4 short (a v/a stage with piezos failed a line
-/// that plans at 2·10⁻⁴). See [`search_margin`].
+/// search keeps this. A piezo envelope has a static part that time does not scale, so it keeps
+/// the wide margin. See [`search_margin`] (history: docs/planner.md, design log).
 pub(crate) const SEARCH_MARGIN_VA: f64 = 2e-5;
 
 /// With only such limits the margin is also at most this many times the search's tolerance
 /// (a plan asked to converge to 10⁻⁶ should not stop 2·10⁻⁵ below its limits; the default
 /// tolerance, 10⁻⁴, keeps [`SEARCH_MARGIN_VA`])…
 pub(crate) const MARGIN_PER_TOLERANCE_VA: f64 = 5.0;
-/// …but never less than this: the dense check finds the profile a few 10⁻⁵ over between the
-/// search samples below it, and level starts no longer repair locally (measured on the
-/// Lissajous at 10k knots: margin 5·10⁻⁶, 1.4·10⁻⁵ from the optimum, no repair; 5·10⁻⁷,
-/// uniform slow-downs and 2.1–3.2·10⁻⁵).
+/// …but never less than this: below it the dense check finds the profile over between the
+/// search samples and level starts no longer repair locally (history: docs/planner.md, design log).
 pub(crate) const SEARCH_MARGIN_VA_MIN: f64 = 5e-6;
 
 /// The search margin for limits whose highest order is `max_order`, `homogeneous` when every

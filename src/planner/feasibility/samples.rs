@@ -22,11 +22,8 @@ pub(crate) const PER_SPAN: usize = 8;
 /// Uniform samples per span inside one straight piece (P'' ≡ 0: a derivative limit reads the
 /// profile alone, |u⁽ᵒ⁾|·wₒ, a piezo envelope a row fixed by the position, |a + b·u̇ + c·ü|; no
 /// path curvature varies across the span). The dense check finds
-/// what lies between them and adds it to the samples ([`crate::planner::finish::relearn`]).
-/// Measured against 8: `g1_2000.ngc` on the built-in stage 75.1 → 64.3·10⁹ instructions
-/// (ratio 2.32054 → 2.32095); over the 64 `programs/` plans on the four stages the ratios
-/// −3.4·10⁻⁴ on average (19 better, 8 worse, the worst +3.9·10⁻⁴), over the 16 corpus
-/// programs on the built-in stage −1.9·10⁻³ (11 better, 5 worse by at most +1.9·10⁻³).
+/// what lies between them and adds it to the samples (`finish::relearn`); half of
+/// [`PER_SPAN`] costs less and plans as fast (history: docs/planner.md, design log).
 pub(crate) const PER_SPAN_LINE: usize = 4;
 /// Extra samples in each end span, graded toward the rest point (u − a ∝ τ²): there u̇ ∝
 /// (u − a)^(1/m) changes fastest and the limited order-k quantity varies most.
@@ -37,10 +34,7 @@ pub(crate) const END_SPAN_SAMPLES: usize = 16;
 /// check found crackle 4–9 % over the limit between them on short G1 moves.
 pub(crate) const PER_SPAN_NEAR_END: usize = 32;
 /// [`PER_SPAN_NEAR_END`] inside one straight piece (as [`PER_SPAN_LINE`] halves
-/// [`PER_SPAN`]): `g1_2000.ngc` 64.2 → 57.0·10⁹ instructions, ratio 2.32095 → 2.32031; over the
-/// `programs/` plans +1.2·10⁻⁴ on average (the rounding-sensitive G64 square +0.3 %, the rest
-/// ±2·10⁻⁴), over the corpus on the built-in stage +2.3·10⁻⁴ (`dxf2gcode_join` +0.6 %,
-/// `star_trek` −0.2 %).
+/// [`PER_SPAN`]): a line's profile-only rows vary less between samples (history: docs/planner.md, design log).
 pub(crate) const PER_SPAN_NEAR_END_LINE: usize = 16;
 /// Spans at each end (after the end span) sampled at [`PER_SPAN_NEAR_END`].
 pub(crate) const NEAR_END_SPANS: usize = 2;

@@ -20,25 +20,17 @@ use crate::planner::section_types::{
 /// Controls around a lowered one whose searches run again after a repair (the widest window's
 /// half-width, 6, plus the B-spline's support, 5).
 const REGION_REACH: usize = 11;
-/// Sections with at least this many controls re-search at the coarse levels' tolerance
-/// (measured on the 400-line corpus program, 4,101 controls: 14 % less CPU for 0.04 % more
-/// time, still 1.3 % faster than no re-search); smaller ones at the finest (the G64 square on
-/// stage-jerk: 0.7 % faster than at the coarse tolerance).
+/// Sections with at least this many controls re-search at the coarse levels' tolerance (much
+/// cheaper there for a negligible loss); smaller ones at the finest (history: docs/planner.md, design log).
 const RELEARN_COARSE_CONTROLS: usize = 1024;
-/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere).
-/// Measured on `stage-va`: at 3, two corpus programs (`multivibrator_back`, `fusion360`) still
-/// ended with a section whose peaks no taper repaired, slowed uniformly by the final
-/// verification, and which of them did moved with rounding-level changes elsewhere; at 6
-/// none does and every corpus plan is as fast as at 3 or faster (`fusion360` 1.0090 → 1.0078×,
-/// `star_trek` 1.02096 → 1.02047×), for 0.1–0.3 s more on the programs that use them.
+/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere):
+/// enough that no section is left for the final verification to slow uniformly (history: docs/planner.md, design log).
 const RELEARN_ROUNDS: usize = 6;
 /// Dense-check peaks added to the search samples at most (the worst of each span first)…
 const MAX_LEARNED_SAMPLES: usize = 64;
 /// …per round, or one per this many controls on a longer section: its peaks grow with its
-/// length, and at a fixed 64 a section of 100,000 controls (a Lissajous traced 100 times)
-/// spent its rounds re-searching everything for a few peaks each (instructions ×15.3 from 10
-/// laps, ×11.3 with this). One per 16 also changed the corpus' 4,101-control sections, all
-/// but one slower (`star_trek` on the built-in stage 1.7762 → 1.7784×); at 64 they keep 64.
+/// length, and a fixed number makes a very long section re-search everything for a few peaks
+/// each round (history: docs/planner.md, design log).
 const CONTROLS_PER_LEARNED_SAMPLE: usize = 64;
 
 /// How many of the dense check's peaks one round adds to the samples of a section with
@@ -51,8 +43,7 @@ fn learned_per_round(controls: usize) -> usize {
 /// to which this round's are added) among its samples, unless the dense check finds nothing
 /// or adds no sample (the final verification then repairs as before). A repair alone lowers
 /// a taper of knots around a peak by its whole excess; the scans that follow raise what the
-/// new samples allow back (measured: the G64 square on stage-jerk 0.8 % faster than repairing
-/// alone).
+/// new samples allow back, faster than repairing alone (history: docs/planner.md, design log).
 fn relearned(
     toolpath: &Toolpath,
     st: &mut State,

@@ -16,8 +16,8 @@
 //! Where every limit is second-order and g = u̇² (velocity/acceleration stages), both searches
 //! are answered in closed form instead ([`crate::planner::search::exact_raise`]: the largest accepted value,
 //! one pass over the same samples, no tolerance); the window's bump is then a change of g,
-//! 2·gⱼ·b(j)·δ, the first-order form of the searched one. Measured on `stage-va`: the Lissajous
-//! at 1k knots 5.8·10⁻⁴ → 3.1·10⁻⁴ from the optimum with a quarter of the trials.
+//! 2·gⱼ·b(j)·δ, the first-order form of the searched one (closer to the optimum with fewer
+//! trials; the measurement is in docs/planner.md's design log).
 //!
 //! Both run through [`crate::planner::search::scan_order`], which runs distant parts of a long section in parallel.
 

@@ -15,7 +15,7 @@ use crate::planner::search::state::State;
 use crate::planner::section_types::{ScanRec, SectionConfig};
 
 /// A coarser level stops at this many times the tolerance: the next level starts from its
-/// profile and converges anyway (measured: 10 % fewer trials, times equal to 0.01 %).
+/// profile and converges anyway (history: docs/planner.md, design log).
 const COARSE_TOLERANCE_FACTOR: f64 = 10.0;
 /// Scans of a level whose time stays infinite before it gives up.
 const MAX_INFINITE_SCANS: usize = 3;

@@ -4,8 +4,7 @@
 //! optimum for the coarsest level, the coarser level's own profile after. A move spends its
 //! time where it is slow: near its rest ends (a jerk…crackle-limited start covers only a few
 //! per cent of a short move's length in half its time) and in the bends, so that is where a
-//! knot buys the most. Measured on a 6.2 µm G1 move, built-in stage: 32 spans by time plan
-//! it 9 % faster than 64 uniform spans did, with a third of the trials.
+//! knot buys the most (design log in docs/planner.md).
 //!
 //! By curvature (no profile known): density ρ(u) = 1 + min(κ(u)/κ̄, `MAX_DENSITY` − 1), κ the
 //! curvature |P'×P''|/|P'|³ and κ̄ its mean over the section: straight lines and circles stay
@@ -28,9 +27,7 @@ const GRID_PER_SPAN: usize = 4;
 const MIN_GRID: usize = 64;
 
 /// Share of the placement weight given to time when a profile is known, for stages limiting
-/// jerk or higher; the rest is the curvature weight, which keeps knots at blends (measured on
-/// the `programs/` set: 0.9 is never slower than the old curvature placement, 1.0 was 1 %
-/// slower on the G64 square with a jerk limit)…
+/// jerk or higher; the rest is the curvature weight, which keeps knots at blends (history: docs/planner.md, design log)…
 pub(crate) const TIME_SHARE: f64 = 0.9;
 /// …and for velocity/acceleration-only stages, whose rest ends are no slow ramps but whose
 /// speed dips at blends are narrow: G64 square on stage-va 1.0150 × the optimum with 0.9,
