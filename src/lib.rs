@@ -1,7 +1,8 @@
 //! nanofeed: CAM output → time-stamped setpoints for piezo nanopositioning stages.
 //!
 //! Pipeline (one module each, narrow interfaces between them): [`program`] (the G-code and
-//! spline-path parsers) → [`path`] (parametric cubic toolpath) → [`planner`] (heuristic smooth
+//! spline-path parsers) → [`path`] (parametric toolpath:
+//! polynomial pieces up to degree 9 and exact arcs) → [`planner`] (heuristic smooth
 //! feedrate, checked by [`constraints`] built from a [`stage`]; [`reference`](mod@reference) is the
 //! time-optimal bound) → [`trajectory`] (time integration) → servo-rate check → [`emit`]
 //! (setpoint files) and [`check`] (independent verifier of emitted files).
@@ -20,8 +21,8 @@
 //! - [`program`]: [`program::parse_program`] with [`program::ParseOptions`] →
 //!   [`program::ParsedProgram`]; the parsers [`program::gcode::parse`] and
 //!   [`program::splinepath::parse`].
-//! - [`path`]: [`Toolpath`], [`path::ToolpathBuilder`], [`path::Cubic`], segment metadata,
-//!   [`path::spline`] (C2 cubic interpolation).
+//! - [`path`]: [`Toolpath`], [`path::ToolpathBuilder`], the piece types ([`path::Curve`],
+//!   [`path::Cubic`]), segment metadata, [`path::spline`] (C2 cubic interpolation of points).
 //! - [`stage`]: [`Stage`] (TOML, located errors), its axes and piezo model.
 //! - [`planner`]: [`planner::plan`], [`planner::PlannerOptions`], [`planner::Plan`],
 //!   [`planner::PlanError`]; [`reference::optimal`] is the time-optimal bound.
@@ -31,6 +32,8 @@
 //! - [`constraints`]: the [`constraints::Constraint`] trait, [`constraints::for_stage`] and the
 //!   travel check; [`kinematics`] (path samples and u-motion), [`diag`] (located diagnostics),
 //!   [`units`].
+//!
+//! The full table of public items is `docs/api.md` (a test keeps it equal to the code).
 //!
 //! ```
 //! use nanofeed::{JobOptions, Stage, plan_program};

@@ -12,10 +12,10 @@
 //! Absent axes: the constraints limit only the stage's present axes; a toolpath that moves
 //! along an absent axis is rejected before planning by [`travel::check_travel`].
 
-pub mod acceleration;
-pub mod feed;
+pub(crate) mod acceleration;
+pub(crate) mod feed;
 pub mod higher_order;
-pub mod piezo;
+pub(crate) mod piezo;
 pub mod travel;
 pub(crate) mod velocity;
 

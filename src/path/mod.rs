@@ -24,9 +24,9 @@ pub(crate) mod toolpath;
 pub use blend::BLEND_DEGREE;
 pub use builder::{CORNER_ANGLE_RAD, ToolpathBuilder};
 pub use cubic::Cubic;
+pub use curve::{Curve, Shape};
 pub use exact_arc::ArcShape;
 pub use poly::Poly;
-pub use curve::{Curve, Shape};
 pub use toolpath::{
     BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, ToolSwitches,
     Toolpath,

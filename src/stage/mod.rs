@@ -10,7 +10,7 @@
 //! (`constraints::travel::check_travel`) rejects a toolpath that moves along it; programs that
 //! move along it are read with the stage's `extra_axes` rule (or `--extra-axes`).
 
-pub mod control;
+mod control;
 mod default;
 mod homes;
 pub(crate) mod piezo;
