@@ -4,6 +4,7 @@
 mod planner_support;
 mod util;
 
+mod api_table;
 mod check_faults;
 mod check_matrix;
 mod cli_help;
@@ -23,6 +24,7 @@ mod gcode_language;
 mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_props;
+mod module_cycles;
 mod output_faults;
 mod output_safety;
 mod pipeline_cli;

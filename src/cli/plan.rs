@@ -157,7 +157,7 @@ pub(crate) struct Args {
     /// Sections planned together. A program of more than one batch written into a file (not
     /// stdout, not with --rerun) is planned, verified and written batch by batch, holding
     /// one batch's sections in memory; batches are separated by 6 rest samples.
-    #[arg(long, help_heading = "Planner tuning", value_name = "N", default_value_t = nanofeed::planner::api::DEFAULT_BATCH_SECTIONS)]
+    #[arg(long, help_heading = "Planner tuning", value_name = "N", default_value_t = nanofeed::planner::DEFAULT_BATCH_SECTIONS)]
     pub batch_sections: usize,
     /// `heuristic` (the jerk-limited plan) or `optimal` (emit the time-optimal reference: its
     /// jerk is unbounded, so only velocity/acceleration-type limits are verified for it).

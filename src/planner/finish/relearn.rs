@@ -1,42 +1,36 @@
 //! The dense check's peaks learned as search samples, re-searched, verified.
 //!
-//! A finished section profile is checked densely ([`super::verify`]). Where the check finds
+//! A finished section profile is checked densely ([`crate::planner::finish::verify`]). Where the check finds
 //! peaks between the search samples, they join the samples, the profile is made feasible on
-//! them (knots lowered locally, [`super::repair`]; where no taper does it — a peak at the bottom
+//! them (knots lowered locally, [`crate::planner::finish::repair`]; where no taper does it — a peak at the bottom
 //! of a braking ramp at the acceleration limit, whose dip steepens the ramp — slowed uniformly
 //! by their excess) and the finest level scans again, near the lowered knots or, after a
 //! uniform slow-down, everywhere, so the scans raise back all the new samples allow. At most
 //! `RELEARN_ROUNDS` rounds; then the final verification repairs what is left.
 
-use super::level;
-use super::repair::{repair_local, slow_uniformly};
-use super::section::{ScanRec, SectionConfig, SectionError, SectionOutcome, WARM_REPAIR_ROUNDS};
-use super::state::State;
-use super::verify::{dirty_spans, verify_and_repair, violations_where};
 use crate::path::Toolpath;
+use crate::planner::finish::repair::{repair_local, slow_uniformly};
+use crate::planner::finish::verify::{dirty_spans, verify_and_repair, violations_where};
+use crate::planner::search::level_scans;
+use crate::planner::search::state::State;
+use crate::planner::section_types::{
+    ScanRec, SectionConfig, SectionError, SectionOutcome, WARM_REPAIR_ROUNDS,
+};
 
 /// Controls around a lowered one whose searches run again after a repair (the widest window's
 /// half-width, 6, plus the B-spline's support, 5).
 const REGION_REACH: usize = 11;
-/// Sections with at least this many controls re-search at the coarse levels' tolerance
-/// (measured on the 400-line corpus program, 4,101 controls: 14 % less CPU for 0.04 % more
-/// time, still 1.3 % faster than no re-search); smaller ones at the finest (the G64 square on
-/// stage-jerk: 0.7 % faster than at the coarse tolerance).
+/// Sections with at least this many controls re-search at the coarse levels' tolerance (much
+/// cheaper there for a negligible loss); smaller ones at the finest (history: docs/planner.md, design log).
 const RELEARN_COARSE_CONTROLS: usize = 1024;
-/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere).
-/// Measured on `stage-va`: at 3, two corpus programs (`multivibrator_back`, `fusion360`) still
-/// ended with a section whose peaks no taper repaired, slowed uniformly by the final
-/// verification, and which of them did moved with rounding-level changes elsewhere; at 6
-/// none does and every corpus plan is as fast as at 3 or faster (`fusion360` 1.0090 → 1.0078×,
-/// `star_trek` 1.02096 → 1.02047×), for 0.1–0.3 s more on the programs that use them.
+/// Rounds of re-searching with the dense check's peaks (each may find new peaks elsewhere):
+/// enough that no section is left for the final verification to slow uniformly (history: docs/planner.md, design log).
 const RELEARN_ROUNDS: usize = 6;
 /// Dense-check peaks added to the search samples at most (the worst of each span first)…
 const MAX_LEARNED_SAMPLES: usize = 64;
 /// …per round, or one per this many controls on a longer section: its peaks grow with its
-/// length, and at a fixed 64 a section of 100,000 controls (a Lissajous traced 100 times)
-/// spent its rounds re-searching everything for a few peaks each (instructions ×15.3 from 10
-/// laps, ×11.3 with this). One per 16 also changed the corpus' 4,101-control sections, all
-/// but one slower (`star_trek` on the built-in stage 1.7762 → 1.7784×); at 64 they keep 64.
+/// length, and a fixed number makes a very long section re-search everything for a few peaks
+/// each round (history: docs/planner.md, design log).
 const CONTROLS_PER_LEARNED_SAMPLE: usize = 64;
 
 /// How many of the dense check's peaks one round adds to the samples of a section with
@@ -49,8 +43,7 @@ fn learned_per_round(controls: usize) -> usize {
 /// to which this round's are added) among its samples, unless the dense check finds nothing
 /// or adds no sample (the final verification then repairs as before). A repair alone lowers
 /// a taper of knots around a peak by its whole excess; the scans that follow raise what the
-/// new samples allow back (measured: the G64 square on stage-jerk 0.8 % faster than repairing
-/// alone).
+/// new samples allow back, faster than repairing alone (history: docs/planner.md, design log).
 fn relearned(
     toolpath: &Toolpath,
     st: &mut State,
@@ -106,7 +99,7 @@ fn relearned(
     let region = slowed.is_none().then(|| near_lowered(&checked, &st.c));
     let mut scan_no = 0;
     let fine = st.controls() < RELEARN_COARSE_CONTROLS;
-    let run = level::converge(st, cfg, g_scale, &mut scan_no, (fine, region.as_deref()));
+    let run = level_scans::converge(st, cfg, g_scale, &mut scan_no, (fine, region.as_deref()));
     let bad_spans = found.iter().map(|v| st.kv.span_of(v.u)).collect();
     Relearn::Improved(Box::new(Searched {
         checked,
@@ -131,7 +124,7 @@ enum Relearn {
 struct Searched {
     /// The controls the dense check read.
     checked: Vec<f64>,
-    run: level::LevelScans,
+    run: level_scans::LevelScans,
     /// The spans where the check found violations.
     bad_spans: Vec<usize>,
     /// The factor of u̇ by which the profile was slowed before the search where no local
@@ -139,7 +132,7 @@ struct Searched {
     slowed: Option<f64>,
 }
 
-/// Controls within the reach of a window search ([`super::level`]'s widest half-width plus
+/// Controls within the reach of a window search ([`crate::planner::search::level_scans`]'s widest half-width plus
 /// the B-spline's support) of one that the repair lowered: the searches a repair can affect.
 fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
     let reach = REGION_REACH;
@@ -155,7 +148,7 @@ fn near_lowered(before: &[f64], after: &[f64]) -> Vec<bool> {
 /// check finds peaks between the search samples, they become search samples and the finest
 /// level scans once more from the profile made feasible on them — locally repaired, or slowed
 /// uniformly where no taper does it ([`relearned`]) — before the final verification.
-pub(super) fn finish(
+pub(crate) fn finish(
     toolpath: &Toolpath,
     st: State,
     cfg: &SectionConfig,
@@ -208,7 +201,7 @@ pub(super) fn finish(
             .map_err(SectionError::Unrepairable)?;
         repairs.extend(fixes);
     }
-    let peak = super::repair::span_excess(&st)
+    let peak = crate::planner::finish::repair::span_excess(&st)
         .into_iter()
         .fold(0.0, f64::max);
     Ok(SectionOutcome {
@@ -224,7 +217,7 @@ pub(super) fn finish(
         repairs,
         trials,
         peak_utilisation: peak,
-        last_raise: (0..super::state::SEARCH_KINDS)
+        last_raise: (0..crate::planner::search::state::SEARCH_KINDS)
             .map(|k| st.last_found_all(k).to_vec())
             .collect(),
         learned: carried(&learned, (st.kv.a(), st.kv.b())),
