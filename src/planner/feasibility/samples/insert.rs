@@ -279,6 +279,7 @@ fn spread<T: Copy>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constraints::LineRow;
     use crate::planner::test_support::VaFixture;
 
     /// Points added to a set give the set built with them, field for field: new points
