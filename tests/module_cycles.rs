@@ -177,10 +177,11 @@ fn resolve(
     for len in (1..=segments.len()).rev() {
         let prefix = segments[..len].join("::");
         if nodes.contains(&prefix) {
-            if let Some(next) = segments.get(len) {
-                if let Some(target) = reexports.get(&format!("{prefix}::{next}")) {
-                    return resolve(target, nodes, &BTreeMap::new());
-                }
+            if let Some(target) = segments
+                .get(len)
+                .and_then(|next| reexports.get(&format!("{prefix}::{next}")))
+            {
+                return resolve(target, nodes, &BTreeMap::new());
             }
             return Some(prefix);
         }
@@ -188,10 +189,13 @@ fn resolve(
     None
 }
 
+/// A file's `use` paths, its other paths, and the child modules it declares.
+type Parsed = (Vec<String>, Vec<String>, BTreeSet<String>);
+
 /// The file-level graph of `sources` (module path → source text).
 fn graph_of(sources: &BTreeMap<String, String>) -> Graph {
     let nodes: BTreeSet<String> = sources.keys().cloned().collect();
-    let parsed: BTreeMap<&String, (Vec<String>, Vec<String>, BTreeSet<String>)> = sources
+    let parsed: BTreeMap<&String, Parsed> = sources
         .iter()
         .map(|(module, source)| {
             let code = code_of(source);
@@ -245,10 +249,10 @@ fn graph_of(sources: &BTreeMap<String, String>) -> Graph {
             let Some(abs) = absolute(module, p, children) else {
                 continue;
             };
-            if let Some(target) = resolve(&abs, &nodes, &reexports) {
-                if &target != *module {
-                    entry.insert(target);
-                }
+            if let Some(target) = resolve(&abs, &nodes, &reexports)
+                && &target != *module
+            {
+                entry.insert(target);
             }
         }
     }

@@ -2,8 +2,8 @@
 //! sample. A constraint knows nothing about the search that uses it; adding one touches no
 //! planner code (see [`for_stage`]).
 //!
-//! One file per constraint: [`travel`] (order 0), `velocity`, [`feed`] (order 1),
-//! [`acceleration`], [`piezo`] (order 2), [`higher_order`] (jerk, jounce, crackle: orders 3–5,
+//! One file per constraint: [`travel`] (order 0), `velocity`, `feed` (order 1),
+//! `acceleration`, `piezo` (order 2), [`higher_order`] (jerk, jounce, crackle: orders 3–5,
 //! one parameterised constraint per order).
 //! Axis derivatives come from the chain rule (`kinematics::axis_derivatives`); the order ≤ 2
 //! constraints use its first terms directly, v = P'u̇ and a = P''u̇² + P'ü (see

@@ -48,7 +48,7 @@ impl ToolpathBuilder {
         }
     }
 
-    /// Blends joints of G64 pieces ([`super::blend`]) on [`finish`](Self::finish), with
+    /// Blends joints of G64 pieces (`path::blend`) on [`finish`](Self::finish), with
     /// `default_tolerance` where G64 gave no P. Without this call nothing is blended.
     pub fn with_blending(mut self, default_tolerance: f64) -> Self {
         self.blend_default = Some(default_tolerance);

@@ -20,7 +20,7 @@ pub(crate) const MAX_DEGREE: usize = 9;
 pub struct Poly {
     /// a₀ … a_d (entries beyond the degree are zero).
     pub a: [V3; MAX_DEGREE + 1],
-    /// Degree d (≤ [`MAX_DEGREE`]).
+    /// Degree d (≤ `MAX_DEGREE`).
     pub degree: usize,
 }
 

@@ -20,7 +20,7 @@
 //!
 //! Every piece is exactly the cubic Bézier b₀ = pᵢ, b₁ = pᵢ + hᵢS'(tᵢ⁺)/3,
 //! b₂ = pᵢ₊₁ − hᵢS'(tᵢ₊₁⁻)/3, b₃ = pᵢ₊₁ (`@degree 3`; the default is the C4 quintic of
-//! [`crate::path::quintic`]). The builder ([`ToolpathBuilder`]) gives each piece a parameter
+//! `path::quintic`). The builder ([`ToolpathBuilder`](crate::path::ToolpathBuilder)) gives each piece a parameter
 //! length proportional to its knot interval at smooth joints (so |dP/du| is continuous and the
 //! pieces, C2 in t, stay C2 in u) and then scales each smooth run as a whole so that its
 //! parameter length equals its arc length: u is the knot parameter t of the run, rescaled, and

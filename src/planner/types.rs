@@ -78,7 +78,7 @@ pub struct PlannerOptions {
     /// ([`crate::trajectory::Section::Compact`], ~0.7 kB instead of ~3.5 kB a section) and
     /// rebuild its evaluation form and time table whenever it is sampled (twice more: the
     /// servo check and the emitter; the same samples, bit for bit). Default
-    /// [`DEFAULT_COMPACT_ABOVE_SECTIONS`].
+    /// `DEFAULT_COMPACT_ABOVE_SECTIONS` (4096).
     pub compact_above_sections: usize,
     /// Sections planned together ([`crate::planner::plan_batched`]): their references first,
     /// then their chains; whole chains, so a batch can hold more. A streamed plan verifies

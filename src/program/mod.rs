@@ -15,7 +15,7 @@ pub struct ParseOptions {
     /// Read coordinates as stage units directly, ignoring G20/G21 and unit directives.
     pub program_in_stage_units: bool,
     /// Largest allowed distance of an arc's cubic approximation from the true arc, in stage
-    /// units. Arcs are exact pieces ([`crate::path::exact_arc`]); the value is checked but
+    /// units. Arcs are exact pieces ([`crate::path::ArcShape`]); the value is checked but
     /// only `crate::program::gcode::arc::Arc::pieces` uses it.
     pub arc_tolerance: f64,
     /// What to do with program axes the stage lacks (`--extra-axes`).
