@@ -7,8 +7,7 @@
 //! When each of those has a second-order form (`Constraint::phase_rows`: no piezo), their
 //! rows are tabulated once per point and the interval, the MVC and the backward pass's
 //! controllable bound are closed forms (`rows`); otherwise the root finder searches them
-//! (measured on the Lissajous, 40,000 intervals: the reference 2.2× faster, its time equal to
-//! 3·10⁻⁸). The caps and rows are then all the scan reads, so they are tabulated as the grid
+//! (faster, the same time to rounding; design log in docs/planner.md). The caps and rows are then all the scan reads, so they are tabulated as the grid
 //! makes its points ([`Bounds::along`]) and the path samples are not kept.
 //!
 //! The searches assume the admissible x at a point form an interval [0, x_max]: true for
@@ -233,7 +232,7 @@ impl<'a> Tabulator<'a> {
 /// After each Illinois step a probe half a tolerance beyond it, toward the other end, closes
 /// the bracket when the step landed within tolerance of the root: on the (nearly) linear f of
 /// straight moves the step is exact and the bracket's other end would otherwise creep in for
-/// dozens of steps (measured: 36 evaluations per search on 2,000 G1 moves, now 4).
+/// dozens of steps (history: docs/planner.md, design log).
 pub(crate) fn largest_root(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     let f_lo = f(lo);
     // NaN counts as infeasible.

@@ -31,8 +31,7 @@ pub(crate) const KEYWORDS: [&str; 8] = [
 
 /// The spline's degree without `@degree`: the C4 quintic, whose first discontinuous derivative
 /// (the fifth) no stage limits, so jounce- and crackle-limited stages need not slow down at
-/// knots (measured in the README, "Spline paths": NACA 2412 on the built-in stage 1.43 → 1.0x of the
-/// optimum; ringing between points below 1 nm on the example programs).
+/// knots (history: docs/planner.md, design log).
 pub(crate) const DEFAULT_DEGREE: SplineDegree = SplineDegree::Quintic;
 
 /// Which interpolating spline the points make.
