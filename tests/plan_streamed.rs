@@ -269,3 +269,94 @@ fn sigint_while_a_later_batch_is_planned_leaves_no_file() {
         "no output, no temporary file"
     );
 }
+
+/// A run with the signal test hook (`NANOFEED_TEST_RAISE=POINT[:N]`: SIGINT raised N times at
+/// the named moment; debug builds only) on a streamed plan of `zigzag(60)` into `out.csv`;
+/// `ignore_sigint` starts it with SIGINT ignored (as `nohup` or a background job would).
+#[cfg(unix)]
+fn raised_at(point: &str, ignore_sigint: bool) -> (tempfile::TempDir, Output) {
+    use std::os::unix::process::CommandExt;
+    let (dir, program) = zigzag_in_temp_dir(60);
+    let mut command = Command::new(BIN);
+    command
+        .args(["plan", program.to_str().unwrap(), "-q", "-o"])
+        .arg(dir.path().join("out.csv"))
+        .args(["--batch-sections", "2"])
+        .env(nanofeed::emit::interrupt::TEST_RAISE_VAR, point);
+    if ignore_sigint {
+        // SAFETY: signal is async-signal-safe, as pre_exec requires.
+        unsafe {
+            command.pre_exec(|| {
+                libc::signal(libc::SIGINT, libc::SIG_IGN);
+                Ok(())
+            });
+        }
+    }
+    let out = command.output().unwrap();
+    (dir, out)
+}
+
+/// Issue 34 item 5: a second signal (the one that ends the process at once, for a write that
+/// blocks) while the streamed plan's temporary file exists. It exited 130 and left
+/// `.out.csv.nanofeed-<pid>-*.tmp`; the handler now removes the temporary files before it
+/// takes the default action.
+#[cfg(unix)]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "the signal test hook is in debug builds only"
+)]
+#[test]
+fn a_second_signal_while_streaming_ends_at_once_and_leaves_no_file() {
+    use std::os::unix::process::ExitStatusExt;
+    let (dir, out) = raised_at("stream-open:2", false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.signal(), Some(libc::SIGINT), "{err}");
+    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
+}
+
+/// One signal at the same moment: exit 2, the error, nothing on disk.
+#[cfg(unix)]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "the signal test hook is in debug builds only"
+)]
+#[test]
+fn one_signal_once_the_stream_opened_its_file_is_an_error_and_leaves_no_file() {
+    let (dir, out) = raised_at("stream-open", false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("interrupted by a signal"), "{err}");
+    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
+}
+
+/// A signal while the directory probe's temporary file exists (before planning, before the
+/// output phase): the process ends at once, as during planning, without leaving the probe's
+/// file (it left it: no handler was installed yet).
+#[cfg(unix)]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "the signal test hook is in debug builds only"
+)]
+#[test]
+fn a_signal_during_the_output_probe_leaves_no_file() {
+    use std::os::unix::process::ExitStatusExt;
+    let (dir, out) = raised_at("probe", false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.signal(), Some(libc::SIGINT), "{err}");
+    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
+}
+
+/// A signal the parent ignores (`nohup`, a background job of a script) stays ignored: the run
+/// completes.
+#[cfg(unix)]
+#[cfg_attr(
+    not(debug_assertions),
+    ignore = "the signal test hook is in debug builds only"
+)]
+#[test]
+fn an_ignored_sigint_stays_ignored() {
+    let (dir, out) = raised_at("stream-open:2", true);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert_eq!(crate::util::entries(dir.path()), ["out.csv", "zigzag.ngc"]);
+}

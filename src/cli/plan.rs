@@ -352,9 +352,11 @@ impl OutputPlan {
                 .with_context(|| format!("{flag} {}: cannot write there", path.display()))?;
             if let OutputKind::Replace(resolved) = &kind {
                 // Fails early (missing or read-only directory) rather than after planning.
-                drop(AtomicFile::create(resolved).with_context(|| {
+                let probe = AtomicFile::create(resolved).with_context(|| {
                     format!("{flag} {}: cannot create a file there", path.display())
-                })?);
+                })?;
+                emit::interrupt::test_point("probe");
+                drop(probe);
             }
             outputs.push((flag, path, kind));
         }
@@ -639,7 +641,7 @@ fn write_setpoints(
     let cancel = emit::interrupt::install().context("cannot install the signal handlers")?;
     let mut emit_into = |out: &mut dyn Write| {
         let mut sink = emit::sink(format, out);
-        emit::emit(verified, columns, &mut *sink, &cancel, &mut progress).map_err(emit_error)
+        emit::emit(verified, columns, &mut *sink, cancel, &mut progress).map_err(emit_error)
     };
     let summary = match out {
         None => emit_into(&mut std::io::stdout().lock())?,

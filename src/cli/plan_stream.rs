@@ -39,6 +39,7 @@ impl Streamed<'_> {
         let cancel = emit::interrupt::install().context("cannot install the signal handlers")?;
         let path = setpoints.context("a streamed plan needs an output file")?;
         let (path, mut out) = open_output(path, "output")?;
+        emit::interrupt::test_point("stream-open");
         let bar = progress_bar(0, args.quiet);
         let mut progress = |done: u64, _total: u64| bar.set_position(done);
         let (streamed, summary) = {
@@ -48,7 +49,7 @@ impl Streamed<'_> {
                 self.stage,
                 (&self.options.planner, self.options.max_samples, warnings),
                 (self.columns, &mut *sink),
-                (&cancel, &mut progress),
+                (cancel, &mut progress),
             )
             .map_err(|e| match e {
                 StreamError::Job(e) => job_error(&args.program, e),

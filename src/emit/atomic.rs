@@ -167,13 +167,19 @@ impl Output {
 /// A temporary file beside its target, renamed onto it by [`AtomicFile::commit`].
 pub struct AtomicFile {
     target: PathBuf,
+    /// Declared before `registered`: dropped (the file removed) before the name is
+    /// unregistered.
     temp: tempfile::NamedTempFile,
+    registered: super::interrupt::Registered,
 }
 
 impl AtomicFile {
     /// Creates `.<name>.nanofeed-<pid>-XXXXXX.tmp` beside `target` (after removing stale ones
     /// of dead processes). Fails, before anything is written, when the directory is missing or
     /// not writable.
+    ///
+    /// Installs the signal handlers first ([`super::interrupt::install_cleanup`]) and registers
+    /// the name before the file exists, so a signal at any moment removes it.
     pub fn create(target: &Path) -> io::Result<AtomicFile> {
         let dir = directory_of(target);
         let name = target
@@ -184,13 +190,21 @@ impl AtomicFile {
             .to_string_lossy()
             .into_owned();
         remove_stale_temporaries(dir, &name);
+        super::interrupt::install_cleanup()?;
+        let mut registered = None;
         let temp = tempfile::Builder::new()
             .prefix(&format!(".{name}{TEMP_MARKER}{}-", std::process::id()))
             .suffix(TEMP_SUFFIX)
-            .tempfile_in(dir)?;
+            .make_in(dir, |path| {
+                let guard = super::interrupt::Registered::new(path);
+                let file = create_new_private(path)?;
+                registered = Some(guard);
+                Ok(file)
+            })?;
         Ok(AtomicFile {
             target: target.to_path_buf(),
             temp,
+            registered: registered.expect("make_in returns the file its closure created"),
         })
     }
 
@@ -220,9 +234,29 @@ impl AtomicFile {
     /// Flushes to disk and renames onto the target.
     pub fn commit(mut self) -> io::Result<()> {
         self.sync()?;
-        self.temp.persist(&self.target).map_err(|e| e.error)?;
+        let AtomicFile {
+            target,
+            temp,
+            registered,
+        } = self;
+        temp.persist(&target).map_err(|e| e.error)?;
+        // Renamed: a signal from now on has nothing to remove.
+        drop(registered);
         Ok(())
     }
+}
+
+/// Creates `path` (which must not exist) for reading and writing, owner-only, as `tempfile`
+/// creates its files.
+fn create_new_private(path: &Path) -> io::Result<File> {
+    let mut options = OpenOptions::new();
+    options.read(true).write(true).create_new(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.mode(0o600);
+    }
+    options.open(path)
 }
 
 fn directory_of(target: &Path) -> &Path {
