@@ -4,6 +4,7 @@
 mod planner_support;
 mod util;
 
+mod check_deviation;
 mod check_faults;
 mod check_matrix;
 mod constraints_table;

@@ -98,6 +98,17 @@ impl<'a> PathDistance<'a> {
         best.0
     }
 
+    /// The toolpath distances are measured to.
+    pub fn toolpath(&self) -> &'a Toolpath {
+        self.toolpath
+    }
+
+    /// The piece index and its parameter of the nearest point found by the last
+    /// [`Self::distance`] (`None` on an empty path).
+    pub fn nearest(&self) -> Option<(usize, f64)> {
+        (!self.toolpath.segments.is_empty()).then_some((self.piece, self.s))
+    }
+
     /// Newton from the previous nearest point; a minimum clamped at a piece end moves on to
     /// the neighbouring piece. Returns the point reached (piece, parameter) and its distance;
     /// the caller accepts it when within `accept` (an interior minimum or one at the path's

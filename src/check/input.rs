@@ -26,6 +26,10 @@ pub trait RowSource {
     }
     /// Format name for reports: `"csv"` or `"bin"`.
     fn format(&self) -> &'static str;
+    /// The 1-based line of the file that held the last row read (text formats only).
+    fn line(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Opens `input` (named `name` in errors) as CSV or binary.
@@ -234,5 +238,8 @@ impl RowSource for CsvSource<'_> {
     }
     fn format(&self) -> &'static str {
         "csv"
+    }
+    fn line(&self) -> Option<usize> {
+        Some(self.line_no)
     }
 }

@@ -7,7 +7,7 @@
 //! moved to the stream's clock), the start at rest of the first batch and the end at rest of
 //! the last.
 
-use super::report::{CheckReport, LimitRow, Quantity};
+use super::report::{CheckReport, LimitRow, PathDeviation, Quantity};
 
 impl CheckReport {
     /// Joins the report of the piece that follows, whose clock starts at `offset_s` on this
@@ -28,7 +28,19 @@ impl CheckReport {
                 Some(mine) => join_row(mine, moved),
             }
         }
-        self.ok = self.rows.iter().all(LimitRow::holds);
+        if let Some(d) = &later.path_deviation
+            && self
+                .path_deviation
+                .as_ref()
+                .is_none_or(|mine| d.distance > mine.distance)
+        {
+            self.path_deviation = Some(PathDeviation {
+                at_s: d.at_s + offset_s,
+                sample: d.sample + self.samples,
+                ..d.clone()
+            });
+        }
+        self.ok = self.holds();
         self.samples += samples;
         self.duration_s = offset_s + later.duration_s;
         if let (Some(d), Some(at)) = (later.max_path_deviation, later.max_path_deviation_at_s)
@@ -82,6 +94,7 @@ mod tests {
             duration_s,
             max_path_deviation: None,
             max_path_deviation_at_s: None,
+            path_deviation: None,
             rows,
         }
     }

@@ -14,8 +14,9 @@
 //!   a = (x_{k+1} − 2x_k + x_{k−1})/T² at x_k, inside [0, F_b(1 − δ/δ_f)] (see
 //!   `crate::stage::piezo`); utilisation F/F_max, or 1 + |F|/F_max when F < 0;
 //! - `feed`: the tangential speed |Δx|/T against `stage.feed`;
-//! - with a program, the largest distance of a sample from the programmed path (reported, not
-//!   a limit).
+//! - with a program, the largest distance of a sample from the programmed path, where it is
+//!   (the setpoint row, the nearest program point and its source line), and against a limit
+//!   when one is given ([`CheckReport::limit_path_deviation`]).
 //!
 //! A limit holds when peak ≤ limit·(1 + [`LIMIT_REL_TOL`]) + the rounding slack of the
 //! difference (2ⁿ·ε·|x|max/Tⁿ). Where that slack exceeds [`UNVERIFIABLE_SLACK_SHARE`] of the
@@ -38,7 +39,7 @@ use crate::stage::Stage;
 use differences::{History, rounding_slack};
 use input::{Row, RowSource};
 use nalgebra::Vector3;
-pub use report::{CheckReport, LimitRow, Quantity};
+pub use report::{CheckReport, LimitRow, PathDeviation, Quantity};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
 pub const LIMIT_REL_TOL: f64 = 1e-6;
@@ -131,6 +132,9 @@ struct Verifier<'a> {
     end_speed: [f64; 3],
     path: Option<deviation::PathDistance<'a>>,
     deviation: Peak,
+    /// Where the largest deviation is: (row index, the row's line in the file, nearest
+    /// program piece and parameter).
+    deviation_at: Option<(u64, Option<usize>, (usize, f64))>,
 }
 
 impl<'a> Verifier<'a> {
@@ -152,10 +156,12 @@ impl<'a> Verifier<'a> {
             end_speed: [0.0; 3],
             path: program.map(deviation::PathDistance::new),
             deviation: Peak::new(),
+            deviation_at: None,
         }
     }
 
-    fn add(&mut self, row: Row) {
+    /// Adds the next row; `line` is where the file holds it (text formats).
+    fn add(&mut self, row: Row, line: Option<usize>) {
         if self.k == 0 {
             self.t0 = row.t;
             self.hist = row.x.map(History::held);
@@ -182,7 +188,13 @@ impl<'a> Verifier<'a> {
         }
         if let Some(path) = &mut self.path {
             let d = path.distance(Vector3::from(row.x));
-            self.deviation.add(d, row.t);
+            if self.deviation_at.is_none() || d > self.deviation.value || d.is_nan() {
+                self.deviation = Peak {
+                    value: d,
+                    at_s: row.t,
+                };
+                self.deviation_at = path.nearest().map(|nearest| (self.k, line, nearest));
+            }
         }
         self.prev_x = row.x;
         self.step(row.x, row.t);
@@ -228,7 +240,28 @@ impl<'a> Verifier<'a> {
         })
     }
 
-    fn finish(mut self, format: &str, announced_period_s: Option<f64>) -> CheckReport {
+    /// The largest deviation and where it is (`name`: the setpoint file's).
+    fn path_deviation(&self, name: &str) -> Option<PathDeviation> {
+        let path = self.path.as_ref()?;
+        let (sample, line, (piece, s)) = self.deviation_at?;
+        let segment = &path.toolpath().segments[piece];
+        Some(PathDeviation {
+            distance: self.deviation.value,
+            at_s: self.deviation.at_s,
+            sample,
+            setpoints: match line {
+                Some(line) => format!("{name}:{line}"),
+                None => format!("{name}: frame {sample}"),
+            },
+            program_line: segment.meta.line,
+            program: None,
+            nearest: segment.curve.position(s).into(),
+            limit: None,
+            ok: true,
+        })
+    }
+
+    fn finish(mut self, name: &str, format: &str, announced_period_s: Option<f64>) -> CheckReport {
         let last = self.last.expect("at least one row");
         for i in 1..=PADDING {
             self.step(last.x, last.t + i as f64 * self.period_s);
@@ -265,11 +298,7 @@ impl<'a> Verifier<'a> {
             self.feed.at_s,
             rounding_slack(1, x_max, self.period_s),
         );
-        let deviation = self
-            .path
-            .is_some()
-            .then_some((self.deviation.value, self.deviation.at_s));
-        b.finish(format, self.k, duration_s, deviation)
+        b.finish(format, self.k, duration_s, self.path_deviation(name))
     }
 }
 
@@ -283,12 +312,12 @@ pub(crate) fn check(
 ) -> Result<CheckReport, CheckError> {
     let mut v = Verifier::new(stage, program);
     while let Some(row) = source.next_row()? {
-        v.add(row);
+        v.add(row, source.line());
     }
     if v.k == 0 {
         return Err(CheckError::Empty(name.to_string()));
     }
-    Ok(v.finish(source.format(), source.announced_period_s()))
+    Ok(v.finish(name, source.format(), source.announced_period_s()))
 }
 
 /// Opens and checks a stream (CSV or binary, auto-detected).

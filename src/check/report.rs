@@ -2,7 +2,9 @@
 //!
 //! JSON (stable): `{"ok": bool, "format": "csv"|"bin", "samples": N, "period_s": T,
 //! "duration_s": D, "max_path_deviation": d|null, "max_path_deviation_at_s": t|null,
-//! "rows": [{"axis": "x"|"y"|"z"|"path"|"time", "quantity": …, "peak": …, "limit": …|null,
+//! "path_deviation": {"distance": d, "at_s": t, "sample": k, "setpoints": "FILE:LINE" (binary:
+//! "FILE: frame K"), "program": "PROGRAM:LINE", "program_line": L, "nearest": [x, y, z],
+//! "limit": D|null, "ok": bool}|null, "rows": [{"axis": "x"|"y"|"z"|"path"|"time", "quantity": …, "peak": …, "limit": …|null,
 //! "utilisation": …|null, "at_s": …, "ok": bool, "verifiable": bool}, …]}`. `ok` of a row: no
 //! excess found; `verifiable`: the rounding slack of the samples is small enough to find one
 //! (see [`super::UNVERIFIABLE_SLACK_SHARE`]); the report's `ok` needs both on every row. Quantities: `period` (peak = largest
@@ -158,8 +160,53 @@ pub struct CheckReport {
     pub max_path_deviation: Option<f64>,
     /// Time of that largest deviation (s).
     pub max_path_deviation_at_s: Option<f64>,
+    /// The largest deviation, where it is and its limit, when a program was given.
+    pub path_deviation: Option<PathDeviation>,
     /// The checks, in table order.
     pub rows: Vec<LimitRow>,
+}
+
+/// The largest distance of a sample from the programmed path, and where it is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PathDeviation {
+    /// The distance (stage units).
+    pub distance: f64,
+    /// Time of the sample (s).
+    pub at_s: f64,
+    /// 0-based index of the sample.
+    pub sample: u64,
+    /// The setpoint row: `FILE:LINE` (text), `FILE: frame K` (binary).
+    pub setpoints: String,
+    /// The program's source line of the nearest programmed piece, as `PROGRAM:LINE` (set by
+    /// [`CheckReport::limit_path_deviation`]).
+    pub program: Option<String>,
+    /// 1-based source line of the nearest programmed piece.
+    pub program_line: usize,
+    /// The nearest point of the programmed path (stage coordinates).
+    pub nearest: [f64; 3],
+    /// The largest distance allowed (stage units), when checked against one.
+    pub limit: Option<f64>,
+    /// Within the limit (true without one).
+    pub ok: bool,
+}
+
+impl CheckReport {
+    /// Checks the largest deviation against `limit` (stage units): the report fails above
+    /// it. `program` names the program in the deviation's location.
+    pub fn limit_path_deviation(&mut self, limit: f64, program: &str) {
+        if let Some(d) = &mut self.path_deviation {
+            d.limit = Some(limit);
+            // A NaN distance (a non-finite sample cannot be read, but be safe) fails.
+            d.ok = d.distance <= limit;
+            d.program = Some(format!("{program}:{}", d.program_line));
+        }
+        self.ok = self.holds();
+    }
+
+    /// Every row holds and the deviation is within its limit.
+    pub(crate) fn holds(&self) -> bool {
+        self.rows.iter().all(LimitRow::holds) && self.path_deviation.as_ref().is_none_or(|d| d.ok)
+    }
 }
 
 pub(super) struct Builder<'a> {
@@ -334,7 +381,7 @@ impl<'a> Builder<'a> {
         format: &str,
         samples: u64,
         duration_s: f64,
-        deviation: Option<(f64, f64)>,
+        deviation: Option<PathDeviation>,
     ) -> CheckReport {
         CheckReport {
             ok: self.rows.iter().all(LimitRow::holds),
@@ -342,8 +389,9 @@ impl<'a> Builder<'a> {
             samples,
             period_s: self.period_s,
             duration_s,
-            max_path_deviation: deviation.map(|d| d.0),
-            max_path_deviation_at_s: deviation.map(|d| d.1),
+            max_path_deviation: deviation.as_ref().map(|d| d.distance),
+            max_path_deviation_at_s: deviation.as_ref().map(|d| d.at_s),
+            path_deviation: deviation,
             rows: self.rows,
         }
     }
@@ -399,21 +447,39 @@ impl CheckReport {
                 100.0 * UNVERIFIABLE_SLACK_SHARE
             );
         }
-        if let Some(d) = self.max_path_deviation {
+        if let Some(d) = &self.path_deviation {
+            let [x, y, z] = d.nearest;
             let _ = writeln!(
                 s,
-                "largest distance from the programmed path: {d:.3e} {unit}"
+                "largest distance from the programmed path: {:.3e} {unit} at {:.6} s ({}; \
+                 nearest programmed point ({x:.6}, {y:.6}, {z:.6}) {unit}, {})",
+                d.distance,
+                d.at_s,
+                d.setpoints,
+                d.program
+                    .clone()
+                    .unwrap_or_else(|| format!("program line {}", d.program_line))
             );
+            if let Some(limit) = d.limit {
+                let _ = writeln!(
+                    s,
+                    "path deviation limit {limit:.3e} {unit}: {}",
+                    if d.ok { "ok" } else { "EXCEEDED" }
+                );
+            }
         }
+        let rows_hold = self.rows.iter().all(LimitRow::holds);
         let _ = writeln!(
             s,
             "{}",
             if self.ok {
                 "all limits hold"
-            } else if self.rows.iter().all(|r| r.ok) {
+            } else if !self.rows.iter().all(|r| r.ok) {
+                "LIMITS EXCEEDED"
+            } else if !rows_hold {
                 "LIMITS NOT VERIFIED"
             } else {
-                "LIMITS EXCEEDED"
+                "PATH DEVIATION EXCEEDED"
             }
         );
         s

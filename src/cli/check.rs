@@ -4,6 +4,9 @@ use super::Outcome;
 use super::plan::{ProgramArgs, load_stage, parse_options, read_program, scaling};
 use anyhow::{Context, Result};
 use nanofeed::check::{CheckError, check_stream};
+use nanofeed::path::Toolpath;
+use nanofeed::pipeline::JobOptions;
+use nanofeed::program::ParseOptions;
 use std::io::BufRead;
 use std::path::PathBuf;
 
@@ -14,10 +17,18 @@ pub(crate) struct Args {
     /// Stage description (TOML); the built-in stage when absent.
     #[arg(long)]
     pub stage: Option<PathBuf>,
-    /// Also report the largest distance of any sample from this program's path as programmed
-    /// (the polyline and arcs as written: blends and smoothing are not applied to it).
+    /// Also check the largest distance of any sample from this program's path as programmed
+    /// (the polyline and arcs as written: blends and smoothing are not applied to it) against
+    /// --max-deviation.
     #[arg(long)]
     pub program: Option<String>,
+    /// With --program: the largest distance (stage units) a sample may have from the
+    /// programmed path; exit 1 above it. Default: the plan's own tolerance, the blend
+    /// tolerance (--blend-tolerance, else the stage file's, else 100 nm) plus the largest
+    /// deviation the program's blends and smoothed runs have when planned (G64 P/Q).
+    #[arg(long, value_name = "D", value_parser = parse_max_deviation, requires = "program",
+        allow_negative_numbers = true)]
+    pub max_deviation: Option<f64>,
     #[command(flatten)]
     pub program_args: ProgramArgs,
     /// Print the report as JSON instead of a table.
@@ -25,27 +36,55 @@ pub(crate) struct Args {
     pub json: bool,
 }
 
+/// `--max-deviation`: a finite distance ≥ 0.
+fn parse_max_deviation(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(d) if d.is_finite() && d >= 0.0 => Ok(d),
+        Ok(d) => Err(format!(
+            "{d} is not a distance: expected a finite number ≥ 0 (stage units)"
+        )),
+        Err(e) => Err(format!("{e}: expected a finite number ≥ 0 (stage units)")),
+    }
+}
+
+/// The programmed path (as written: no blends, no smoothing) and the deviation limit:
+/// `--max-deviation`, else the plan's own tolerance (see [`Args::max_deviation`]).
+fn program_geometry(
+    name: &str,
+    args: &Args,
+    stage: &nanofeed::stage::Stage,
+) -> Result<(Toolpath, f64)> {
+    let parse = parse_options(stage, &args.program_args);
+    let job = |parse| JobOptions {
+        parse,
+        scaling: scaling(&args.program_args),
+        ..Default::default()
+    };
+    let source = read_program(name)?;
+    let toolpath_of = |parse| {
+        nanofeed::pipeline::program_toolpath(name, &source, stage, &job(parse))
+            .map(|(toolpath, _warnings)| toolpath)
+            .map_err(|e| super::plan::job_error(name, e))
+    };
+    let programmed = toolpath_of(ParseOptions {
+        exact: true,
+        ..parse
+    })?;
+    let limit = match args.max_deviation {
+        Some(d) => d,
+        // The toolpath as `plan` builds it: its blends and smoothed runs, measured.
+        None => parse.blend_tolerance_stage() + toolpath_of(parse)?.max_deviation(),
+    };
+    Ok((programmed, limit))
+}
+
 pub(crate) fn run(args: Args) -> Result<Outcome> {
     let stage = load_stage(args.stage.as_deref())?;
-    let toolpath = match &args.program {
-        Some(p) => {
-            let options = nanofeed::pipeline::JobOptions {
-                // The programmed geometry as written: no blends, no smoothing.
-                parse: nanofeed::program::ParseOptions {
-                    exact: true,
-                    ..parse_options(&stage, &args.program_args)
-                },
-                scaling: scaling(&args.program_args),
-                ..Default::default()
-            };
-            let source = read_program(p)?;
-            let (toolpath, _warnings) =
-                nanofeed::pipeline::program_toolpath(p, &source, &stage, &options)
-                    .map_err(|e| super::plan::job_error(p, e))?;
-            Some(toolpath)
-        }
-        None => None,
-    };
+    let program = args
+        .program
+        .as_deref()
+        .map(|name| program_geometry(name, &args, &stage).map(|g| (name, g)))
+        .transpose()?;
     let input: Box<dyn BufRead> = if args.setpoints == "-" {
         Box::new(std::io::stdin().lock())
     } else {
@@ -53,11 +92,15 @@ pub(crate) fn run(args: Args) -> Result<Outcome> {
             .with_context(|| format!("cannot open {}", args.setpoints))?;
         Box::new(std::io::BufReader::with_capacity(1 << 16, file))
     };
-    let report =
-        check_stream(&args.setpoints, input, &stage, toolpath.as_ref()).map_err(|e| match e {
+    let toolpath = program.as_ref().map(|(_, (toolpath, _))| toolpath);
+    let mut report =
+        check_stream(&args.setpoints, input, &stage, toolpath).map_err(|e| match e {
             CheckError::Malformed(d) => anyhow::Error::new(*d),
             other => anyhow::Error::new(other),
         })?;
+    if let Some((name, (_, limit))) = &program {
+        report.limit_path_deviation(*limit, name);
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -208,9 +208,20 @@ impl PlanReport {
             (Some(o), Some(r)) => format!(", optimal bound {o:.6} s (ratio {r:.4})"),
             _ => String::new(),
         };
+        let deviation = match self
+            .deviations
+            .iter()
+            .max_by(|a, b| a.deviation.total_cmp(&b.deviation))
+        {
+            Some(worst) => format!(
+                "largest deviation from the programmed path {:.6} {} (line {})",
+                self.max_path_deviation, self.units, worst.line
+            ),
+            None => "exact path (no deviation from the programmed path)".to_string(),
+        };
         format!(
             "duration {:.6} s{vs_optimal}; {} samples at {} Hz; peak feed {:.6} {}/s; \
-             peak utilisation {:.1} %; planned in {:.3} s",
+             peak utilisation {:.1} %; {deviation}; planned in {:.3} s",
             self.duration_s,
             self.samples,
             1.0 / self.period_s,
