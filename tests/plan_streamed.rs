@@ -296,6 +296,29 @@ fn raised_at(point: &str, ignore_sigint: bool) -> (tempfile::TempDir, Output) {
     (dir, out)
 }
 
+/// How a run with the test hook ends: killed by SIGINT, or with an exit code.
+#[cfg(unix)]
+#[derive(Debug, PartialEq)]
+enum End {
+    KilledBySigint,
+    Exit(i32),
+}
+
+/// Runs [`raised_at`] and asserts how it ends and what its directory holds afterwards.
+#[cfg(unix)]
+fn assert_run(point: &str, ignore_sigint: bool, want: End, want_entries: &[&str]) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    let (dir, out) = raised_at(point, ignore_sigint);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let end = match out.status.signal() {
+        Some(libc::SIGINT) => End::KilledBySigint,
+        _ => End::Exit(out.status.code().unwrap_or(-1)),
+    };
+    assert_eq!(end, want, "{point}: {err}");
+    assert_eq!(crate::util::entries(dir.path()), want_entries, "{point}");
+    err
+}
+
 /// Issue 34 item 5: a second signal (the one that ends the process at once, for a write that
 /// blocks) while the streamed plan's temporary file exists. It exited 130 and left
 /// `.out.csv.nanofeed-<pid>-*.tmp`; the handler now removes the temporary files before it
@@ -307,11 +330,7 @@ fn raised_at(point: &str, ignore_sigint: bool) -> (tempfile::TempDir, Output) {
 )]
 #[test]
 fn a_second_signal_while_streaming_ends_at_once_and_leaves_no_file() {
-    use std::os::unix::process::ExitStatusExt;
-    let (dir, out) = raised_at("stream-open:2", false);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.signal(), Some(libc::SIGINT), "{err}");
-    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
+    assert_run("stream-open:2", false, End::KilledBySigint, &["zigzag.ngc"]);
 }
 
 /// One signal at the same moment: exit 2, the error, nothing on disk.
@@ -322,11 +341,8 @@ fn a_second_signal_while_streaming_ends_at_once_and_leaves_no_file() {
 )]
 #[test]
 fn one_signal_once_the_stream_opened_its_file_is_an_error_and_leaves_no_file() {
-    let (dir, out) = raised_at("stream-open", false);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let err = assert_run("stream-open", false, End::Exit(2), &["zigzag.ngc"]);
     assert!(err.contains("interrupted by a signal"), "{err}");
-    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
 }
 
 /// A signal while the directory probe's temporary file exists (before planning, before the
@@ -339,11 +355,7 @@ fn one_signal_once_the_stream_opened_its_file_is_an_error_and_leaves_no_file() {
 )]
 #[test]
 fn a_signal_during_the_output_probe_leaves_no_file() {
-    use std::os::unix::process::ExitStatusExt;
-    let (dir, out) = raised_at("probe", false);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.signal(), Some(libc::SIGINT), "{err}");
-    assert_eq!(crate::util::entries(dir.path()), ["zigzag.ngc"]);
+    assert_run("probe", false, End::KilledBySigint, &["zigzag.ngc"]);
 }
 
 /// A signal the parent ignores (`nohup`, a background job of a script) stays ignored: the run
@@ -355,8 +367,10 @@ fn a_signal_during_the_output_probe_leaves_no_file() {
 )]
 #[test]
 fn an_ignored_sigint_stays_ignored() {
-    let (dir, out) = raised_at("stream-open:2", true);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    assert_eq!(crate::util::entries(dir.path()), ["out.csv", "zigzag.ngc"]);
+    assert_run(
+        "stream-open:2",
+        true,
+        End::Exit(0),
+        &["out.csv", "zigzag.ngc"],
+    );
 }
