@@ -5,6 +5,7 @@ mod planner_support;
 mod util;
 
 mod api_table;
+mod check_deviation;
 mod check_faults;
 mod check_matrix;
 mod cli_help;
