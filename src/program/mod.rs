@@ -41,15 +41,8 @@ pub struct ParseOptions {
 }
 
 /// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
-<<<<<<< HEAD
-/// of a piezo stage at mm/s. Measured (docs/benchmarks.md, "Toolpaths"): tighter blends of a 90° corner are
-/// so sharp that passing them is slower than stopping (a 60 µm square at 3.5 mm/s: exact stops
-/// 0.196 s; blended within 10 nm 0.255 s, 30 nm 0.206 s, 100 nm 0.180 s, 1 µm 0.148 s), while
-/// gentle corners (dense G1 curves) gain at any tolerance.
-=======
 /// of a piezo stage at mm/s: much tighter blends of a 90° corner are so sharp that passing them
 /// is slower than stopping, while gentle corners gain at any tolerance (history: docs/planner.md, design log).
->>>>>>> h32-planner
 pub const DEFAULT_BLEND_TOLERANCE_NM: f64 = 100.0;
 
 impl ParseOptions {
