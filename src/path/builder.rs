@@ -103,11 +103,13 @@ impl ToolpathBuilder {
 
     /// Appends the straight line p0 → p1 (a zero-length line adds nothing).
     pub fn push_line(&mut self, p0: Vector3<f64>, p1: Vector3<f64>, meta: SegmentMeta) {
+        debug_assert_finite(&[p0, p1], meta.line);
         self.push(Curve::line(p0, p1), meta);
     }
 
     /// Appends the cubic Bézier with these control points, arc-length parametrised (a degenerate one adds nothing).
     pub fn push_bezier(&mut self, control: [Vector3<f64>; 4], meta: SegmentMeta) {
+        debug_assert_finite(&control, meta.line);
         self.push(Curve::bezier(control), meta);
     }
 
@@ -134,6 +136,11 @@ impl ToolpathBuilder {
 
     /// An exact arc (one piece however many turns it sweeps).
     pub fn push_arc(&mut self, shape: ArcShape, meta: SegmentMeta) {
+        debug_assert!(
+            shape.length().is_finite(),
+            "line {}: an arc of non-finite length",
+            meta.line
+        );
         self.push(Curve::arc(shape), meta);
     }
 
@@ -362,6 +369,16 @@ impl ToolpathBuilder {
 
 /// `piece` reparametrised so that its start speed equals `incoming_speed` (`None` where either
 /// speed vanishes: a cusp, where no scaling can match).
+/// The pieces' constructors return `None` for a non-finite piece as for a zero-length one, so
+/// one reaching the builder would vanish, and with it every later piece that starts from its
+/// end: a non-finite point is the caller's error to report, before it gets here.
+fn debug_assert_finite(points: &[Vector3<f64>], line: usize) {
+    debug_assert!(
+        points.iter().all(|p| p.iter().all(|c| c.is_finite())),
+        "line {line}: a non-finite point reached the toolpath builder: {points:?}"
+    );
+}
+
 fn speed_matched(piece: Curve, incoming_speed: f64) -> Option<Curve> {
     let start_speed = piece.speed(0.0);
     (incoming_speed > 0.0 && start_speed > 0.0)

@@ -26,8 +26,22 @@ impl Interp<'_> {
         p
     }
 
-    /// With `--extra-axes error`, a block moving along an axis the stage lacks is an error.
+    /// A block's end point must be finite (a finite word can still overflow once converted to
+    /// stage units and offset: `G20 X[10**306]`); with `--extra-axes error`, a block moving
+    /// along an axis the stage lacks is an error.
     pub(super) fn check_axes(&self, b: &Block, end: &Vector3<f64>, at: &Word) -> Res {
+        if let Some(k) = (0..3).find(|&k| !end[k].is_finite()) {
+            let letter = ['X', 'Y', 'Z'][k];
+            let w = b.word(letter).unwrap_or(*at);
+            return Err(self.error(
+                &w,
+                format!(
+                    "the end point's {letter} is {} in stage units: the coordinate is too large",
+                    end[k]
+                ),
+                "expected a coordinate that stays finite",
+            ));
+        }
         if self.opts.extra_axes != ExtraAxes::Error {
             return Ok(());
         }

@@ -7,6 +7,8 @@
 //!   the others exactly. `AND OR XOR` treat any non-zero value as true.
 //! - Trigonometry in degrees; `ATAN[y]/[x]` = atan2(y, x); `FIX` floors, `FUP` ceils, `ROUND`
 //!   rounds half away from zero.
+//! - A result that is not finite (an overflow: `0**-1`, `EXP[1000]`, `[10**400]`) is an error
+//!   at the operation, so every value that reaches a word, a parameter or a setting is finite.
 //! - Parameter numbers must be integers within 1e-4 and in 1…5602.
 
 use super::interp::Interp;
@@ -38,23 +40,29 @@ impl Interp<'_> {
         )
     }
 
-    /// The value of `e` with the parameters as they are now.
+    /// The value of `e` with the parameters as they are now. Every value is finite: numbers
+    /// and parameters are, and an operation whose result is not (`0**-1`, `EXP[1000]`,
+    /// `10**400`) is an error at that operation, as LinuxCNC's "Calculation resulted in
+    /// 'infinity'" is.
     pub(crate) fn eval(&self, e: &Expr) -> Value {
-        match &e.kind {
-            ExprKind::Number(v) => Ok(*v),
-            ExprKind::Param(p) => self.read_param(p, e.text),
-            ExprKind::Neg(v) => Ok(-self.eval(v)?),
+        let v = match &e.kind {
+            ExprKind::Number(v) => return Ok(*v),
+            ExprKind::Param(p) => return self.read_param(p, e.text),
+            ExprKind::Exists(name) => {
+                return Ok(f64::from(u8::from(self.named_value(name).is_some())));
+            }
+            ExprKind::Neg(v) => -self.eval(v)?,
             ExprKind::Unary(f, arg) => {
                 let x = self.eval(arg)?;
-                unary(*f, x).map_err(|m| self.error_at(e.text, m, "this function"))
+                unary(*f, x).map_err(|m| self.error_at(e.text, m, "this function"))?
             }
-            ExprKind::Atan(y, x) => Ok(self.eval(y)?.atan2(self.eval(x)?).to_degrees()),
-            ExprKind::Exists(name) => Ok(f64::from(u8::from(self.named_value(name).is_some()))),
+            ExprKind::Atan(y, x) => self.eval(y)?.atan2(self.eval(x)?).to_degrees(),
             ExprKind::Binary(op, l, r) => {
                 let (a, b) = (self.eval(l)?, self.eval(r)?);
-                binary(*op, a, b).map_err(|m| self.error_at(e.text, m, "this operation"))
+                binary(*op, a, b).map_err(|m| self.error_at(e.text, m, "this operation"))?
             }
-        }
+        };
+        finite(v).map_err(|m| self.error_at(e.text, m, "this calculation"))
     }
 
     /// A parameter number: an integer in 1…5602.
@@ -99,6 +107,18 @@ impl Interp<'_> {
     /// A named parameter's value: set by the program, or predefined.
     pub(super) fn named_value(&self, name: &str) -> Option<f64> {
         self.params.named(name).or_else(|| self.system_named(name))
+    }
+}
+
+/// `v` if it is finite; otherwise what it is, for an error message.
+pub(super) fn finite(v: f64) -> Result<f64, String> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!(
+            "calculation resulted in {}: a value must be a finite number",
+            if v.is_nan() { "NaN" } else { "infinity" }
+        ))
     }
 }
 
@@ -212,6 +232,15 @@ impl Interp<'_> {
         match t {
             Target::Numbered(n) => {
                 if self.system_numbered(*n).is_some() {
+                    if !(v * self.factor()).is_finite() {
+                        return Err(self.error_at(
+                            text,
+                            format!(
+                                "parameter #{n} = {v:e} is not finite in stage units: too large"
+                            ),
+                            "expected a position that stays finite",
+                        ));
+                    }
                     if self.set_system_numbered(*n, v) {
                         return Ok(());
                     }

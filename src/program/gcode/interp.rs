@@ -541,6 +541,14 @@ impl<'s> Interp<'s> {
             Motion::Cubic | Motion::Quadratic => {
                 self.check_axes(b, &end, at)?;
                 let control = self.spline(b, m, end, at)?;
+                if !control.iter().all(|c| c.iter().all(|x| x.is_finite())) {
+                    return Err(self.error(
+                        at,
+                        "a control point of this curve is not finite in stage units: \
+                         a coordinate is too large",
+                        "expected a curve of finite size",
+                    ));
+                }
                 let control = control.map(|c| self.project(c));
                 self.builder.push_bezier(control, meta);
             }

@@ -192,13 +192,22 @@ impl Interp<'_> {
         let turns = self.turns(b)?;
         let theta = |p: [f64; 2]| (p[1] - center[1]).atan2(p[0] - center[0]);
         let sweep = arc::sweep(theta(s), theta(e), if cw { -turns } else { turns });
-        Ok(Arc {
+        let arc = Arc {
             start: self.pos,
             end,
             center,
             axes,
             sweep,
-        })
+        };
+        if !(center.iter().all(|c| c.is_finite()) && arc.shape().length().is_finite()) {
+            let w = b.word('R').or(w1).or(w2).unwrap_or(*at);
+            return Err(self.error(
+                &w,
+                "the arc's centre or length is not finite in stage units: the arc is too large",
+                "expected an arc of finite size",
+            ));
+        }
+        Ok(arc)
     }
 
     fn turns(&self, b: &Block) -> Result<i64, Diagnostic> {

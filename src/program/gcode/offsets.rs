@@ -165,6 +165,7 @@ impl Interp<'_> {
                             g92[k] = base[k] - v;
                         }
                     }
+                    self.finite_offset(g92, b, &w)?;
                     self.offsets.g92 = g92;
                     self.offsets.g92_stored = g92;
                     self.offsets.g92_active = true;
@@ -186,6 +187,20 @@ impl Interp<'_> {
             }
         }
         Ok(())
+    }
+
+    /// An offset must stay finite in stage units (a finite word can overflow once converted
+    /// and subtracted): the error names the block's first axis word.
+    fn finite_offset(&self, offset: Vector3<f64>, b: &Block, code: &Word) -> Res {
+        if offset.iter().all(|c| c.is_finite()) {
+            return Ok(());
+        }
+        let w = b.axis_word().unwrap_or(*code);
+        Err(self.error(
+            &w,
+            "this offset is not finite in stage units: the coordinate is too large",
+            "expected a coordinate that stays finite",
+        ))
     }
 
     fn g10(&mut self, b: &Block, g10: &Word) -> Res {
@@ -253,6 +268,7 @@ impl Interp<'_> {
                 };
             }
         }
+        self.finite_offset(self.offsets.g5x[cs], b, g10)?;
         if cs == self.offsets.cs {
             self.offsets.active = self.offsets.g5x[cs];
         }
