@@ -603,7 +603,12 @@ fn our_errors_are_linuxcnc_errors() {
         let ours = parse_program("b.ngc", &text, &ParseOptions::default()).expect_err("bad file");
         // Features LinuxCNC has and we reject deliberately, and one check of LinuxCNC's
         // documentation that its interpreter (2.9) does not make.
-        if ours.message.contains("not supported") || ours.message.contains("first G5 of a series") {
+        // And values that overflow only once converted to the stage's µm (LinuxCNC computes
+        // in mm or inches, where 10**306 is still finite).
+        if ours.message.contains("not supported")
+            || ours.message.contains("first G5 of a series")
+            || ours.message.contains("in stage units")
+        {
             continue;
         }
         // Give LinuxCNC a feed so that its "zero feed" rule does not hide the real check.

@@ -20,6 +20,7 @@ mod gcode_extra_axes;
 mod gcode_language;
 mod gcode_linuxcnc;
 mod gcode_modes;
+mod gcode_nesting;
 mod gcode_props;
 mod output_faults;
 mod output_safety;

@@ -11,6 +11,7 @@
 //!   at the operation, so every value that reaches a word, a parameter or a setting is finite.
 //! - Parameter numbers must be integers within 1e-4 and in 1…5602.
 
+use super::grammar_expr::span;
 use super::interp::Interp;
 use super::params::MAX_PARAMETER;
 use super::syntax::{BinOp, Expr, ExprKind, ParamRef, UnaryFn};
@@ -57,12 +58,27 @@ impl Interp<'_> {
                 unary(*f, x).map_err(|m| self.error_at(e.text, m, "this function"))?
             }
             ExprKind::Atan(y, x) => self.eval(y)?.atan2(self.eval(x)?).to_degrees(),
-            ExprKind::Binary(op, l, r) => {
-                let (a, b) = (self.eval(l)?, self.eval(r)?);
-                binary(*op, a, b).map_err(|m| self.error_at(e.text, m, "this operation"))?
-            }
+            ExprKind::Chain(first, links) => return self.eval_chain(e, first, links),
         };
         finite(v).map_err(|m| self.error_at(e.text, m, "this calculation"))
+    }
+
+    /// `first op₁ b op₂ c …` left to right; an error at link i is located on the text from
+    /// `first` through its operand (the whole node's text, brackets included, at the last).
+    fn eval_chain(&self, e: &Expr, first: &Expr, links: &[(BinOp, Expr)]) -> Value {
+        let mut acc = self.eval(first)?;
+        for (i, (op, operand)) in links.iter().enumerate() {
+            let b = self.eval(operand)?;
+            let text = if i + 1 == links.len() {
+                e.text
+            } else {
+                span(e.text, first.text, operand.text)
+            };
+            acc = binary(*op, acc, b)
+                .and_then(finite)
+                .map_err(|m| self.error_at(text, m, "this operation"))?;
+        }
+        Ok(acc)
     }
 
     /// A parameter number: an integer in 1…5602.

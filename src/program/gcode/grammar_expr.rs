@@ -24,6 +24,13 @@ fn expr<'a>(kind: ExprKind<'a>, start: &'a str, rest: &'a str) -> Expr<'a> {
 /// followed by a digit or `.` belongs to the number.
 pub(crate) fn value(input: &str) -> PResult<'_, Expr<'_>> {
     let (start, _) = blanks(input)?;
+    let Some(_depth) = Nesting::enter() else {
+        return fail(SyntaxError::new(
+            start,
+            format!("{NESTED_TOO_DEEPLY} ({MAX_NESTING} levels at most)"),
+            "too deeply nested (brackets, functions, signs and `#` each add a level)",
+        ));
+    };
     let Some(c) = start.chars().next() else {
         return Err(nom::Err::Error(SyntaxError::new(
             start,
@@ -51,6 +58,41 @@ pub(crate) fn value(input: &str) -> PResult<'_, Expr<'_>> {
             let (rest, v) = real_value(start)?;
             Ok((rest, expr(ExprKind::Number(v), start, rest)))
         }
+    }
+}
+
+/// The deepest nesting of values in one another that [`value`] reads: brackets, function
+/// calls, signs and `#` each add a level, a chain of operators does not. Reading, evaluating
+/// and dropping an expression recurse once per level, so this bounds their stack use.
+/// LinuxCNC bounds it by its line length (255 characters, "Command too long"): at most
+/// 127 levels of `[`, about 250 of signs; every program it reads is within this cap.
+pub(crate) const MAX_NESTING: usize = 256;
+
+const NESTED_TOO_DEEPLY: &str = "expression nested too deeply";
+
+thread_local! {
+    /// The levels of [`value`] being read on this thread.
+    static NESTING: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// One level of [`value`] being read; leaving it (however the rule returns) frees the level.
+struct Nesting;
+
+impl Nesting {
+    fn enter() -> Option<Nesting> {
+        NESTING.with(|n| {
+            // MAX_NESTING levels around the innermost value.
+            (n.get() <= MAX_NESTING).then(|| {
+                n.set(n.get() + 1);
+                Nesting
+            })
+        })
+    }
+}
+
+impl Drop for Nesting {
+    fn drop(&mut self) {
+        NESTING.with(|n| n.set(n.get() - 1));
     }
 }
 
@@ -139,18 +181,36 @@ fn to_failure(e: nom::Err<SyntaxError<'_>>) -> nom::Err<SyntaxError<'_>> {
     }
 }
 
-/// Combines the last two values with the top operator; the node's text spans both.
+/// Combines the last two values with the top operator; the node's text spans both. A left
+/// value that is a chain of the operator's level grows by one link (`a - b - c` is one
+/// [`ExprKind::Chain`], not a tree as deep as it is long).
 fn reduce_top<'a>(values: &mut Vec<Expr<'a>>, operators: &mut Vec<BinOp>, open: &'a str) {
     let right = values.pop().expect("two values per operator");
     let left = values.pop().expect("two values per operator");
     let op = operators.pop().expect("an operator");
-    let base = open.as_ptr() as usize;
-    let lo = left.text.as_ptr() as usize - base;
-    let hi = right.text.as_ptr() as usize + right.text.len() - base;
-    values.push(Expr {
-        text: &open[lo..hi],
-        kind: ExprKind::Binary(op, Box::new(left), Box::new(right)),
-    });
+    let text = span(open, left.text, right.text);
+    let kind = match left.kind {
+        ExprKind::Chain(first, mut links) if links[0].0.precedence() == op.precedence() => {
+            links.push((op, right));
+            ExprKind::Chain(first, links)
+        }
+        kind => {
+            let left = Expr {
+                kind,
+                text: left.text,
+            };
+            ExprKind::Chain(Box::new(left), vec![(op, right)])
+        }
+    };
+    values.push(Expr { text, kind });
+}
+
+/// The text of `base` from the start of `from` to the end of `to` (both inside `base`).
+pub(crate) fn span<'a>(base: &'a str, from: &str, to: &str) -> &'a str {
+    let origin = base.as_ptr() as usize;
+    let lo = from.as_ptr() as usize - origin;
+    let hi = to.as_ptr() as usize + to.len() - origin;
+    &base[lo..hi]
 }
 
 /// `binary_operator = "**" | "*" | "/" | "MOD" | "+" | "-" | "EQ" | "NE" | "GT" | "GE" | "LT"
@@ -196,6 +256,9 @@ pub(crate) fn parameter(input: &str) -> PResult<'_, ParamRef<'_>> {
     }
     match value(rest) {
         Ok((r, index)) => Ok((r, ParamRef::Numbered(index))),
+        Err(nom::Err::Failure(e)) if e.message.starts_with(NESTED_TOO_DEEPLY) => {
+            Err(nom::Err::Failure(e))
+        }
         Err(_) => fail(SyntaxError::new(
             rest,
             "expected a parameter number or `<name>` after `#`",
@@ -339,7 +402,9 @@ mod tests {
             ExprKind::Unary(f, a) => format!("{f:?}({})", show(a)),
             ExprKind::Atan(y, x) => format!("atan({},{})", show(y), show(x)),
             ExprKind::Exists(n) => format!("exists({n})"),
-            ExprKind::Binary(op, l, r) => format!("({} {op:?} {})", show(l), show(r)),
+            ExprKind::Chain(first, links) => links.iter().fold(show(first), |acc, (op, r)| {
+                format!("({acc} {op:?} {})", show(r))
+            }),
         }
     }
 
@@ -369,9 +434,10 @@ mod tests {
     #[test]
     fn node_text_spans_its_operands() {
         let (_, e) = expression("[ 1 / [2 - 2] ]").unwrap();
-        let ExprKind::Binary(BinOp::Div, _, r) = &e.kind else {
+        let ExprKind::Chain(_, links) = &e.kind else {
             panic!()
         };
-        assert_eq!(r.text, "[2 - 2]");
+        assert_eq!(links[0].0, BinOp::Div);
+        assert_eq!(links[0].1.text, "[2 - 2]");
     }
 }

@@ -45,7 +45,10 @@ pub(crate) enum ExprKind<'s> {
     Atan(Box<Expr<'s>>, Box<Expr<'s>>),
     /// `EXISTS[#<name>]` (the name normalised).
     Exists(String),
-    Binary(BinOp, Box<Expr<'s>>, Box<Expr<'s>>),
+    /// `a op₁ b op₂ c …` with every operator of one precedence level, grouped left to right:
+    /// `((a op₁ b) op₂ c) …`. A flat list, not a tree, so that a 30,000-term sum is no
+    /// 30,000-deep recursion to evaluate or to drop.
+    Chain(Box<Expr<'s>>, Vec<(BinOp, Expr<'s>)>),
 }
 
 /// A parameter: `#5`, `#[expr]`, `##1` (numbered) or `#<name>` (named; lower case, blanks
