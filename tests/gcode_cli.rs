@@ -148,3 +148,49 @@ fn help_explains_every_option() {
         assert!(help.contains(opt), "{opt} missing in:\n{help}");
     }
 }
+
+#[test]
+fn tool_height_must_be_finite_and_in_range() {
+    let src = "G21 G90 F600\nG1 X0.01 Y0.01 Z-1\nG1 X0.02 Z1\nM2\n";
+    let path = std::env::temp_dir().join(format!("nanofeed-toolz-{}.ngc", std::process::id()));
+    std::fs::write(&path, src).unwrap();
+    let file = path.to_str().unwrap();
+    for z in ["NaN", "-inf", "inf", "-1e300", "1000001"] {
+        let flag = format!("--tool-z={z}");
+        let out = nanofeed(
+            &["plan", file, "--extra-axes", "tool", &flag, "-o", "-"],
+            "",
+        );
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{z}: {stderr}");
+        assert!(stderr.contains("--tool-z"), "{z}: {stderr}");
+        assert!(stderr.contains("must be a finite number"), "{z}: {stderr}");
+        assert!(out.stdout.is_empty(), "{z}: nothing is planned");
+    }
+    // The edge of the range is accepted.
+    let args = [
+        "plan",
+        file,
+        "--extra-axes",
+        "tool",
+        "--tool-z=-1e6",
+        "-o",
+        "-",
+    ];
+    let out = nanofeed(&args, "");
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let csv = String::from_utf8(out.stdout).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",tool"), "{csv:.80}");
+    assert!(
+        csv.lines().skip(1).all(|l| l.ends_with(",0.0")),
+        "Z ≤ -1e6 never: never on"
+    );
+    std::fs::remove_file(&path).unwrap();
+    // The library refuses it too, before reading the program.
+    let opts = nanofeed::program::ParseOptions {
+        tool_z: f64::NAN,
+        ..Default::default()
+    };
+    let d = nanofeed::program::parse_program("p.ngc", src, &opts).unwrap_err();
+    assert!(d.message.contains("tool height"), "{}", d.message);
+}

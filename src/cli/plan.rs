@@ -62,14 +62,23 @@ pub(crate) struct ProgramArgs {
     /// the `tool` column and every switch is a rest point).
     #[arg(long, value_enum, value_name = "MODE")]
     pub extra_axes: Option<ExtraAxesArg>,
-    /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units).
+    /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units; a finite
+    /// number within ±10⁶).
     #[arg(
         long,
         value_name = "Z",
         default_value_t = 0.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = tool_height
     )]
     pub tool_z: f64,
+}
+
+/// `--tool-z`: a finite height within [`MAX_TOOL_Z`] (NaN, ±inf or −1e300 would leave the
+/// tool off, or on, for the whole program without a word).
+fn tool_height(text: &str) -> Result<f64, String> {
+    let z: f64 = text.trim().parse().map_err(|e| format!("{e}"))?;
+    nanofeed::program::check_tool_z(z)
 }
 
 /// `--extra-axes` (see [`ExtraAxes`]).

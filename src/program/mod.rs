@@ -137,6 +137,22 @@ pub fn detect_kind(name: &str, source: &str) -> ProgramKind {
     }
 }
 
+/// The largest |tool height| ([`ParseOptions::tool_z`]), in program units: 10⁶ (a kilometre
+/// in mm) is far beyond any stage's travel, so a larger value can only be a mistake.
+pub const MAX_TOOL_Z: f64 = 1e6;
+
+/// `z` if it is a usable tool height (finite, |z| ≤ [`MAX_TOOL_Z`]), else why not.
+pub fn check_tool_z(z: f64) -> Result<f64, String> {
+    if z.is_finite() && z.abs() <= MAX_TOOL_Z {
+        Ok(z)
+    } else {
+        Err(format!(
+            "the tool height must be a finite number from -{MAX_TOOL_Z:e} to {MAX_TOOL_Z:e} \
+             (program units), not {z}"
+        ))
+    }
+}
+
 /// Parses `source` (named `name` in diagnostics) as the kind its name or content says.
 pub fn parse_program(
     name: &str,
@@ -152,6 +168,16 @@ pub fn parse_program(
             0,
             0,
             format!("the blend tolerance must be a number ≥ 0, not {t}"),
+            "before the program",
+        ));
+    }
+    if let Err(message) = check_tool_z(options.tool_z) {
+        return Err(Diagnostic::at_offset(
+            name,
+            source,
+            0,
+            0,
+            message,
             "before the program",
         ));
     }
