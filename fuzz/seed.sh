@@ -17,6 +17,24 @@ seed() { # seed TARGET FILE...
     done
 }
 seed gcode "$root"/programs/*.ngc "$root"/tests/bad/*.ngc
+# Expressions: values that overflow (issue #34 item 1) and nesting around the cap of 256
+# levels (item 3), as programs for `gcode` and as bare expressions for `gcode_expr`.
+mkdir -p "$corpus/gcode_expr"
+repeat() { # repeat TEXT N
+    awk -v t="$1" -v n="$2" 'BEGIN { for (i = 0; i < n; i++) printf "%s", t }'
+}
+i=0
+for e in '0**-1' 'EXP[1000]' '10**400' '10**200*10**200' '10**306' '0-EXP[1000]' '1/0'     'SQRT[-1]' 'ATAN[1]/[0]' '-[10**308]*10' "$(repeat '1+' 1000)1" "$(repeat '2**' 300)1"     "$(repeat '[' 260)1$(repeat ']' 260)" "$(repeat '[' 255)1$(repeat ']' 255)"     "$(repeat 'SIN[' 260)1$(repeat ']' 260)" "$(repeat 'ATAN[' 260)1$(repeat ']/[1]' 260)"     "$(repeat '-' 300)1" "$(repeat '#' 300)1" "$(repeat '[' 300)"; do
+    i=$((i + 1))
+    printf '%s' "$e" | head -c 65536 > "$corpus/gcode_expr/seed$i"
+    printf 'G21 G90 F600
+G1 X0.01 Y0.01
+G1 X[%s]
+G1 Y0.02
+M2
+' "$e" | head -c 65536 \
+        > "$corpus/gcode/expr$i.ngc"
+done
 seed plan_small "$root"/programs/*.ngc "$root"/tests/bad/*.ngc
 seed splinepath "$root"/programs/*.txt "$root"/programs/*.csv
 seed stage_toml "$root"/programs/*.toml

@@ -94,14 +94,50 @@ G1 X#2 Y#1
     assert_eq!(end(src), [12.0, 0.0, 0.0]);
 }
 
+/// An iteration is one run of the body, for every loop kind: a loop whose body runs 5 times
+/// passes a cap of 5 and fails one of 4, whether it is a `repeat`, a `while` or a `do`.
+/// (On main a `repeat [N]` counted N − 1: `repeat [10000001]` ran under a cap of 10⁷.)
 #[test]
-fn the_iteration_cap_is_exact() {
-    // A repeat of 5 runs 4 more times after its first pass.
-    let src = "o1 repeat [5]\nG91 G1 X1 F1\no1 endrepeat\n";
-    assert!(parse_program("t.ngc", src, &capped(4)).is_ok());
-    let d = parse_program("t.ngc", src, &capped(3)).unwrap_err();
-    assert_eq!((d.location.line, d.location.col), (1, 1), "{d}");
-    assert!(d.message.contains("more than 3 iterations"), "{d}");
+fn the_iteration_cap_is_exact_and_the_same_for_every_loop_kind() {
+    let body = "G91 G1 X1 F1\n#1=[#1+1]\n";
+    let loops = [
+        format!("#1=0\no1 repeat [5]\n{body}o1 endrepeat\n"),
+        format!("#1=0\no1 while [#1 LT 5]\n{body}o1 endwhile\n"),
+        format!("#1=0\no1 do\n{body}o1 while [#1 LT 5]\n"),
+    ];
+    let unrolled = format!("#1=0\n{}", body.repeat(5));
+    let want = parse_program("t.ngc", &unrolled, &capped(0))
+        .unwrap()
+        .toolpath
+        .length();
+    for src in &loops {
+        let p = parse_program("t.ngc", src, &capped(5)).unwrap_or_else(|d| panic!("{src}{d}"));
+        assert_eq!(p.toolpath.length(), want, "{src}");
+        let d = parse_program("t.ngc", src, &capped(4)).unwrap_err();
+        assert_eq!((d.location.line, d.location.col), (2, 1), "{src}{d}");
+        assert!(
+            d.message.contains("loop ran more than 4 iterations"),
+            "{src}{d}"
+        );
+    }
+}
+
+/// Loops one after the other count against the cap together, and the message says so (on
+/// main it blamed nested loops that multiply).
+#[test]
+fn the_total_cap_says_what_ran() {
+    let src = "o1 repeat [7]\no1 endrepeat\no2 repeat [3]\no2 endrepeat\n";
+    assert!(parse_program("t.ngc", src, &capped(10)).is_ok());
+    let d = parse_program("t.ngc", src, &capped(9)).unwrap_err();
+    assert_eq!(d.location.line, 3, "{d}");
+    assert!(
+        d.message.contains(
+            "ran more than 9 iterations in all (the cap bounds all loops together): 3 in this \
+             run of this loop, 0 in loops around it, 7 in loops that ran before"
+        ),
+        "{d}"
+    );
+    assert!(!d.message.contains("multiply"), "{d}");
 }
 
 #[test]

@@ -5,9 +5,11 @@
 //! Each O-line maps to the next line to run. Forward searches for a matching line (the end of
 //! a loop, the next branch, a subroutine defined later) are cached per (line, target kinds), so
 //! a loop costs O(1) per iteration after its first and interpreting is linear in the executed
-//! blocks. A loop that runs more than `max_loop_iterations` times, loops that run more than
-//! that many in all (nested loops multiply: 10⁴ × 10⁴ is no endless loop but as good as one),
-//! and a call deeper than [`MAX_CALL_DEPTH`], are errors located at the loop's O-word.
+//! blocks. An iteration is one run of a loop's body, counted as it starts, the same way for
+//! `while`, `do` and `repeat`. A loop that runs more than `max_loop_iterations` times, loops
+//! that run more than that many in all (nested or one after another: 10⁴ × 10⁴ is no endless
+//! loop but as good as one), and a call deeper than [`MAX_CALL_DEPTH`], are errors located at
+//! the loop's O-word.
 
 use super::interp::Interp;
 use super::lines::Lines;
@@ -119,9 +121,19 @@ impl Flow {
         }
     }
 
+    /// Counts one run of the innermost loop's body (every loop kind counts here, as its body
+    /// starts): more than the cap in this loop, or in all loops of the program, is an error.
     fn count_iteration(&mut self, lines: &mut Lines, interp: &Interp) -> Result<(), Diagnostic> {
         let cap = interp.opts.max_loop_iterations;
         self.total_iterations += 1;
+        let around: u64 = self.frames[..self.frames.len().saturating_sub(1)]
+            .iter()
+            .map(|f| match f {
+                Frame::Loop { iterations, .. } => *iterations,
+                Frame::Call { .. } => 0,
+            })
+            .sum();
+        let total = self.total_iterations;
         if let Some(Frame::Loop {
             iterations, start, ..
         }) = self.frames.last_mut()
@@ -129,10 +141,13 @@ impl Flow {
             *iterations += 1;
             let message = if *iterations > cap {
                 format!("loop ran more than {cap} iterations (an endless loop?)")
-            } else if self.total_iterations > cap {
+            } else if total > cap {
                 format!(
-                    "the program's loops ran more than {cap} iterations in all (nested loops \
-                     multiply: the cap bounds them together)"
+                    "the program's loops ran more than {cap} iterations in all (the cap bounds \
+                     all loops together): {} in this run of this loop, {around} in loops around \
+                     it, {} in loops that ran before",
+                    *iterations,
+                    total - *iterations - around
                 )
             } else {
                 return Ok(());
@@ -207,6 +222,7 @@ impl Flow {
                     iterations: 0,
                     remaining: 0,
                 });
+                self.count_iteration(lines, interp)?;
                 Ok(pc + 1)
             }
             While => self.while_line(o, pc, lines, interp),
@@ -235,6 +251,7 @@ impl Flow {
                     iterations: 0,
                     remaining: n.min(i64::MAX as f64) as i64,
                 });
+                self.count_iteration(lines, interp)?;
                 Ok(pc + 1)
             }
             EndRepeat => {
@@ -323,9 +340,7 @@ impl Flow {
             }
             top => {
                 let again = matches!(top, Some(Frame::Loop { kind: LoopKind::While, start, .. }) if *start == pc);
-                if again {
-                    self.count_iteration(lines, interp)?;
-                } else {
+                if !again {
                     self.frames.push(Frame::Loop {
                         name: o.name.clone(),
                         kind: LoopKind::While,
@@ -335,6 +350,7 @@ impl Flow {
                     });
                 }
                 if cond {
+                    self.count_iteration(lines, interp)?;
                     Ok(pc + 1)
                 } else {
                     let end = self.require(lines, pc, o, &[OKind::EndWhile], interp)?;
