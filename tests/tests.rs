@@ -13,6 +13,7 @@ mod emit_line;
 mod extremes;
 mod gcode_arc_props;
 mod gcode_bad;
+mod gcode_blocks_props;
 mod gcode_cli;
 mod gcode_corpus;
 mod gcode_exact;
