@@ -61,13 +61,15 @@ pub(crate) struct ProgramArgs {
         value_name = "MODE"
     )]
     pub extra_axes: Option<ExtraAxesArg>,
-    /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units).
+    /// With `--extra-axes tool`: the tool is on while Z ≤ this (program units; a finite
+    /// number within ±10⁶).
     #[arg(
         long,
         help_heading = "Input and scaling",
         value_name = "Z",
         default_value_t = 0.0,
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = tool_height
     )]
     pub tool_z: f64,
     /// Exact path: no corner blending or smoothing anywhere (every corner stops).
@@ -77,6 +79,13 @@ pub(crate) struct ProgramArgs {
     /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
     #[arg(long, help_heading = "Toolpath")]
     pub blend_tolerance: Option<f64>,
+}
+
+/// `--tool-z`: a finite height within [`MAX_TOOL_Z`] (NaN, ±inf or −1e300 would leave the
+/// tool off, or on, for the whole program without a word).
+fn tool_height(text: &str) -> Result<f64, String> {
+    let z: f64 = text.trim().parse().map_err(|e| format!("{e}"))?;
+    nanofeed::program::check_tool_z(z)
 }
 
 /// `--extra-axes` (see [`ExtraAxes`]).
