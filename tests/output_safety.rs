@@ -270,3 +270,172 @@ fn stale_temporary_files_of_killed_runs_are_cleaned() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert_eq!(entries(dir.path()), ["dwell.ngc", "out.csv"]);
 }
+
+/// Every subcommand that writes files: its input roles (the positional one first) and its
+/// output flags. A new subcommand with file outputs gets a row here.
+const WRITERS: &[(&str, &[&str], &[&str])] = &[
+    (
+        "plan",
+        &["program", "--stage"],
+        &["-o", "--report", "--rerun"],
+    ),
+    (
+        "simulate",
+        &["setpoints", "--stage", "--program"],
+        &["--trace", "--report", "--rerun"],
+    ),
+];
+
+/// A path spelled so that it is the same file as `target` without being the same string.
+#[derive(Debug, Clone, Copy)]
+enum Spelling {
+    Plain,
+    DotDir,
+    UpAndBack,
+    Symlink,
+    HardLink,
+}
+
+/// A second name for `target` in `dir` (creating the link or the subdirectory it needs).
+fn spell(dir: &Path, target: &Path, how: Spelling) -> PathBuf {
+    let name = target.file_name().unwrap().to_str().unwrap();
+    match how {
+        Spelling::Plain => target.to_path_buf(),
+        Spelling::DotDir => dir.join(".").join(name),
+        Spelling::UpAndBack => {
+            std::fs::create_dir_all(dir.join("sub")).unwrap();
+            dir.join("sub").join("..").join(name)
+        }
+        Spelling::Symlink => {
+            let link = dir.join(format!("link-{name}"));
+            #[cfg(unix)]
+            std::os::unix::fs::symlink(target, &link).unwrap();
+            link
+        }
+        Spelling::HardLink => {
+            let link = dir.join(format!("hard-{name}"));
+            if target.exists() {
+                std::fs::hard_link(target, &link).unwrap();
+                link
+            } else {
+                target.to_path_buf()
+            }
+        }
+    }
+}
+
+/// The inputs of one subcommand, written into `dir`: role → file.
+fn write_inputs(dir: &Path) -> Vec<(&'static str, PathBuf, Vec<u8>)> {
+    let stage = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/programs/stage-servo.toml"
+    ))
+    .unwrap();
+    // Two samples at the stage's 20 kHz: a setpoint file `simulate` runs.
+    let setpoints = b"t,x,y,z\n0,10,10,0\n0.00005,10,10,0\n".to_vec();
+    let files = [
+        ("program", "line.ngc", LINE.as_bytes().to_vec()),
+        ("--program", "prog.ngc", LINE.as_bytes().to_vec()),
+        ("--stage", "stage.toml", stage),
+        ("setpoints", "sp.csv", setpoints),
+    ];
+    files
+        .into_iter()
+        .map(|(role, name, bytes)| {
+            let path = dir.join(name);
+            std::fs::write(&path, &bytes).unwrap();
+            (role, path, bytes)
+        })
+        .collect()
+}
+
+proptest::proptest! {
+    #![proptest_config(crate::util::proptest_config(24))]
+
+    /// For any output flag of any subcommand, an output that is one of the inputs or another
+    /// output (however spelled) is refused before any work: exit 2, the inputs unchanged,
+    /// nothing created.
+    #[test]
+    fn an_output_colliding_with_an_input_or_an_output_is_refused(
+        writer in 0..WRITERS.len(),
+        flag in 0usize..3,
+        victim in 0usize..6,
+        how in proptest::sample::select(vec![
+            Spelling::Plain, Spelling::DotDir, Spelling::UpAndBack, Spelling::Symlink,
+            Spelling::HardLink,
+        ]),
+    ) {
+        let (command, input_roles, output_flags) = WRITERS[writer];
+        // Without the feature --rerun is refused before anything else: nothing to test.
+        let flags: Vec<&str> = output_flags
+            .iter()
+            .copied()
+            .filter(|f| cfg!(feature = "rerun") || *f != "--rerun")
+            .collect();
+        let flag = flags[flag % flags.len()];
+        let dir = tempfile::tempdir().unwrap();
+        let inputs = write_inputs(dir.path());
+        let role_file = |role: &str| inputs.iter().find(|(r, ..)| *r == role).unwrap().1.clone();
+        let mut args: Vec<String> = vec![command.into()];
+        for role in input_roles.iter() {
+            if !role.starts_with('-') {
+                args.push(s(&role_file(role)).into());
+            } else {
+                args.extend([role.to_string(), s(&role_file(role)).into()]);
+            }
+        }
+        // The victim: one of the inputs, or another output flag writing a fresh file.
+        let others: Vec<&str> = flags.iter().copied().filter(|f| *f != flag).collect();
+        let victims = input_roles.len() + others.len();
+        let victim = victim % victims;
+        let (target, expected) = if victim < input_roles.len() {
+            (role_file(input_roles[victim]), "refusing to overwrite")
+        } else {
+            let other = others[victim - input_roles.len()];
+            let fresh = dir.path().join("out.dat");
+            args.extend([other.to_string(), s(&fresh).into()]);
+            (fresh, "name the same file")
+        };
+        let spelled = spell(dir.path(), &target, how);
+        args.extend([flag.to_string(), s(&spelled).into()]);
+        let before = entries(dir.path());
+        let out = Command::new(BIN).args(&args).stdin(Stdio::null()).output().unwrap();
+        proptest::prop_assert_eq!(out.status.code(), Some(2), "{:?}: {}", args, stderr(&out));
+        proptest::prop_assert!(stderr(&out).contains(expected), "{:?}: {}", args, stderr(&out));
+        for (_, path, bytes) in &inputs {
+            proptest::prop_assert_eq!(&std::fs::read(path).unwrap(), bytes, "{:?}", args);
+        }
+        proptest::prop_assert_eq!(entries(dir.path()), before, "{:?}", args);
+    }
+}
+
+#[test]
+fn simulate_refuses_a_directory_output_before_simulating() {
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = write_inputs(dir.path());
+    let setpoints = s(&inputs[3].1).to_string();
+    let missing = format!("{}/nowhere/", s(dir.path()));
+    let file_as_dir = format!("{setpoints}/");
+    for target in [s(dir.path()), missing.as_str(), file_as_dir.as_str()] {
+        let out = Command::new(BIN)
+            .args(["simulate", &setpoints, "--trace", target])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{target}");
+        assert!(
+            stderr(&out).contains("--trace"),
+            "{target}: {}",
+            stderr(&out)
+        );
+        // Refused before the simulation: no summary was printed.
+        assert!(
+            !stderr(&out).contains("samples,"),
+            "{target}: {}",
+            stderr(&out)
+        );
+    }
+    assert_eq!(
+        entries(dir.path()),
+        ["line.ngc", "prog.ngc", "sp.csv", "stage.toml"]
+    );
+}

@@ -1,6 +1,7 @@
 //! Subcommands, one file each. `anyhow` lives here at the edge; the library's errors are typed.
 
 mod check;
+mod outputs;
 mod parse;
 mod plan;
 mod plan_stream;

@@ -3,7 +3,7 @@
 
 use super::Outcome;
 use anyhow::{Context, Result, bail};
-use nanofeed::emit::atomic::{AtomicFile, Output, OutputKind, same_file};
+use nanofeed::emit::atomic::{Output, OutputKind};
 use nanofeed::emit::report::PlanReport;
 use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{RestKind, Toolpath};
@@ -175,7 +175,13 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     check_rerun(args.rerun.as_deref())?;
     let format: Format = args.format.into();
     let target = output_target(args.output.as_deref(), &args.program, format);
-    let outputs = OutputPlan::new(&args, target.as_deref())?;
+    super::outputs::Files::new()
+        .input("the input program", super::outputs::named(&args.program))
+        .input("the stage file", args.stage.as_deref())
+        .output("-o", target.as_deref())
+        .output("--report", args.report.as_deref())
+        .output("--rerun", args.rerun.as_deref())
+        .check()?;
     let source = read_program(&args.program)?;
     let parse = parse_options(&stage, &args.program_args);
     if parse.extra_axes == ExtraAxes::Tool && !columns.contains(&Column::Tool) {
@@ -202,12 +208,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
             );
         }
     }
-    if streams(
-        &args,
-        outputs.setpoints.as_deref(),
-        &toolpath,
-        &options.planner,
-    ) {
+    if streams(&args, target.as_deref(), &toolpath, &options.planner) {
         let streamed = super::plan_stream::Streamed {
             args: &args,
             stage: &stage,
@@ -217,7 +218,8 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         };
         // The toolpath is all the batches need (a 10⁶-line program's text is 30 MB).
         drop(source);
-        return streamed.run(&toolpath, warnings, outputs.setpoints.as_deref(), target);
+        let setpoints = target.clone();
+        return streamed.run(&toolpath, warnings, setpoints.as_deref(), target);
     }
     drop(toolpath);
     let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
@@ -239,9 +241,8 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     // together at the end, or not at all.
     emit::interrupt::install().context("cannot install the signal handlers")?;
     let mut pending = Vec::new();
-    let setpoints = outputs
-        .setpoints
-        .as_ref()
+    let setpoints = target
+        .as_deref()
         .map(|p| open_output(p, "output"))
         .transpose()?;
     let summary = match setpoints {
@@ -328,69 +329,6 @@ pub(super) fn print_warnings(verified: &dyn PlanRecord, stage: &Stage) {
              own constraints hold it, `nanofeed check` will report it unverifiable",
             row.quantity, row.axis, stage.sample_rate_hz
         );
-    }
-}
-
-/// The output paths of one run, classified and checked against each other and the inputs
-/// before any work.
-struct OutputPlan {
-    /// `None` = stdout.
-    setpoints: Option<PathBuf>,
-}
-
-impl OutputPlan {
-    fn new(args: &Args, setpoints: Option<&Path>) -> Result<OutputPlan> {
-        let mut outputs: Vec<(&str, &Path, OutputKind)> = Vec::new();
-        let named = [
-            ("-o", setpoints),
-            ("--report", args.report.as_deref()),
-            ("--rerun", args.rerun.as_deref()),
-        ];
-        for (flag, path) in named {
-            let Some(path) = path else { continue };
-            let kind = OutputKind::of(path)
-                .with_context(|| format!("{flag} {}: cannot write there", path.display()))?;
-            if let OutputKind::Replace(resolved) = &kind {
-                // Fails early (missing or read-only directory) rather than after planning.
-                drop(AtomicFile::create(resolved).with_context(|| {
-                    format!("{flag} {}: cannot create a file there", path.display())
-                })?);
-            }
-            outputs.push((flag, path, kind));
-        }
-        let inputs = [
-            (
-                "the input program",
-                (args.program != "-").then(|| Path::new(&args.program)),
-            ),
-            ("the stage file", args.stage.as_deref()),
-        ];
-        for (i, (flag, path, kind)) in outputs.iter().enumerate() {
-            if !kind.is_replaced() {
-                continue;
-            }
-            for (what, input) in inputs {
-                if input.is_some_and(|input| same_file(path, input)) {
-                    bail!(
-                        "{flag} {} is {what}: refusing to overwrite it",
-                        path.display()
-                    );
-                }
-            }
-            for (other_flag, other, _) in outputs.iter().take(i) {
-                if same_file(path, other) {
-                    bail!(
-                        "{other_flag} {} and {flag} {} name the same file: each output needs \
-                         its own",
-                        other.display(),
-                        path.display()
-                    );
-                }
-            }
-        }
-        Ok(OutputPlan {
-            setpoints: setpoints.map(Path::to_path_buf),
-        })
     }
 }
 

@@ -67,6 +67,17 @@ pub(crate) struct Args {
 }
 
 pub(super) fn run(args: Args) -> Result<Outcome> {
+    super::outputs::Files::new()
+        .input("the setpoint file", super::outputs::named(&args.setpoints))
+        .input("the stage file", args.stage.as_deref())
+        .input(
+            "the program",
+            args.program.as_deref().and_then(super::outputs::named),
+        )
+        .output("--trace", args.trace.as_deref())
+        .output("--report", args.report.as_deref())
+        .output("--rerun", args.rerun.as_deref())
+        .check()?;
     if let Some(path) = &args.rerun
         && !cfg!(feature = "rerun")
     {
