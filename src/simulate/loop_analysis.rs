@@ -115,8 +115,19 @@ pub fn sum_of_modes(modes: &[(Vec<f64>, Vec<f64>)]) -> (Vec<f64>, Vec<f64>) {
     acc
 }
 
-/// Largest |root| of a polynomial (ascending coefficients), from its companion matrix.
-fn spectral_radius(p: &[f64]) -> f64 {
+/// Iteration cap of the Schur decomposition behind the closed-loop poles. Its QR sweeps
+/// converge in a few per eigenvalue on a well-scaled matrix (the loops here are of degree
+/// ≤ 10); nalgebra's own `complex_eigenvalues` has no cap, and a companion matrix of
+/// non-finite or wildly scaled coefficients never converges, so it would spin forever.
+const MAX_SCHUR_ITERATIONS: usize = 10_000;
+
+/// Largest |root| of a polynomial (ascending coefficients), from its companion matrix;
+/// infinite (the loop is not known to be stable) when the coefficients are not finite or the
+/// decomposition does not converge within [`MAX_SCHUR_ITERATIONS`].
+pub fn spectral_radius(p: &[f64]) -> f64 {
+    if p.iter().any(|c| !c.is_finite()) {
+        return f64::INFINITY;
+    }
     let degree = p.iter().rposition(|&c| c != 0.0).unwrap_or(0);
     if degree == 0 {
         return 0.0;
@@ -129,9 +140,38 @@ fn spectral_radius(p: &[f64]) -> f64 {
     for i in 0..degree {
         companion[(i, degree - 1)] = -p[i] / lead;
     }
-    companion
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    match nalgebra::linalg::Schur::try_new(companion, f64::EPSILON, MAX_SCHUR_ITERATIONS) {
+        Some(schur) => schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max),
+        None => f64::INFINITY,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn spectral_radius_of_known_roots() {
+        // (z − 0.5)(z + 0.25) = z² − 0.25z − 0.125; z² + 1 (roots ±j); 2z − 1.
+        let table: [(&[f64], f64); 3] = [
+            (&[-0.125, -0.25, 1.0], 0.5),
+            (&[1.0, 0.0, 1.0], 1.0),
+            (&[-1.0, 2.0], 0.5),
+        ];
+        for (p, radius) in table {
+            assert_relative_eq!(spectral_radius(p), radius, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn non_finite_coefficients_have_no_known_poles() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(spectral_radius(&[1.0, bad, 1.0]), f64::INFINITY);
+        }
+    }
 }

@@ -92,6 +92,9 @@ pub enum SimError {
     )]
     /// An axis without a `[axes.*.piezo]` table (its name).
     NoPlant(String),
+    #[error("{0}")]
+    /// An option outside its range (message).
+    Options(String),
     #[error("writing the samples failed: {0}")]
     /// Writing the per-sample trace failed.
     Io(#[from] std::io::Error),

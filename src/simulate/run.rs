@@ -33,6 +33,9 @@ const MIN_WINDOW: usize = 64;
 const MAX_WINDOW: usize = 8192;
 /// The half-window covers this many time constants of the slowest closed-loop pole.
 const WINDOW_TIME_CONSTANTS: f64 = 8.0;
+/// Most periods simulated after the last setpoint (`settle_s` / period): 10⁸ is 83 min at
+/// 20 kHz; the settling loop's count comes from an option, so it is bounded.
+const MAX_SETTLE_PERIODS: f64 = 1e8;
 /// Phase margin below which the report warns.
 const LOW_PHASE_MARGIN_DEG: f64 = 30.0;
 
@@ -73,6 +76,14 @@ pub fn simulate(
     observer: &mut dyn FnMut(&SampleRecord) -> std::io::Result<()>,
 ) -> Result<SimReport, SimError> {
     let period_s = stage.period_s();
+    let settle_periods = options.settle_s / period_s;
+    if !(settle_periods <= MAX_SETTLE_PERIODS) {
+        return Err(SimError::Options(format!(
+            "--settle-time {} s is {settle_periods:.3e} servo periods, more than \
+             {MAX_SETTLE_PERIODS:e}",
+            options.settle_s
+        )));
+    }
     if let Some(p) = source.announced_period_s()
         && ((p - period_s) / period_s).abs() > PERIOD_REL_TOL
     {

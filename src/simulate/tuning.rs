@@ -152,3 +152,40 @@ fn pid_shape(fc: f64, rate_hz: f64) -> Gains {
         notch: None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stage::Stage;
+
+    /// The loop analysis ends on any bandwidth (the stage file refuses these; the analysis
+    /// must not depend on that): a loop of 1e-300 Hz made non-finite gains whose closed-loop
+    /// poles the uncapped eigenvalue iteration never found. It is reported not stable.
+    #[test]
+    fn a_degenerate_bandwidth_ends_and_is_not_stable() {
+        let stage = Stage::builtin_default();
+        let piezo = stage.axes[0].as_ref().unwrap().piezo.as_ref().unwrap();
+        let plant = Plant::from_piezo(piezo);
+        for bandwidth_hz in [1e-300, 1e-200, 1e-310, 1e300, f64::NAN] {
+            let control = Control {
+                bandwidth_hz: Some(bandwidth_hz),
+                ..Control::default_for_plant()
+            };
+            let tuned = tune(&plant, &control, stage.period_s());
+            assert!(!tuned.margins.stable, "{bandwidth_hz}: {tuned:?}");
+        }
+    }
+
+    #[test]
+    fn the_default_tuning_is_stable() {
+        let stage = Stage::builtin_default();
+        let piezo = stage.axes[0].as_ref().unwrap().piezo.as_ref().unwrap();
+        let tuned = tune(
+            &Plant::from_piezo(piezo),
+            &Control::default(),
+            stage.period_s(),
+        );
+        assert!(tuned.margins.stable, "{tuned:?}");
+        assert!(tuned.margins.spectral_radius < 1.0);
+    }
+}

@@ -107,33 +107,59 @@ pub(super) struct RawControl {
     noise_seed: Option<toml::Spanned<i64>>,
 }
 
-/// Validates `[axes.<axis>.control]`; every error names and locates its key.
+/// Lowest frequency of a control key (Hz): the lowest frequency the loop analysis grids (a
+/// loop slower than this takes longer than seconds to settle on a nanopositioner).
+pub const MIN_CONTROL_HZ: f64 = 0.1;
+/// Largest proportional gain (N/m): 1 kN, a large stack's blocked force, per nanometre of
+/// error (10⁴ times the stiffest flexure).
+pub const MAX_KP_N_PER_M: f64 = 1e12;
+/// Largest integral gain (N/(m·s)): 1 kN per nanometre of error after a microsecond.
+pub const MAX_KI_N_PER_M_S: f64 = 1e18;
+/// Largest derivative gain (N·s/m): 1 kN per 10 µm/s of velocity error.
+pub const MAX_KD_N_S_PER_M: f64 = 1e8;
+/// Range of the notch's pole damping ratio.
+pub const NOTCH_DAMPING_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=10.0;
+/// Largest feedforward gain (a model ten times off is not a model).
+pub const MAX_FEEDFORWARD_GAIN: f64 = 10.0;
+
+/// What the control section is checked against: the servo rate (frequencies below Nyquist)
+/// and the axis's travel span (the sensor noise below it).
+pub(super) struct ControlBounds {
+    /// The stage's servo rate (Hz).
+    pub(super) sample_rate_hz: f64,
+    /// The axis's travel span (stage units).
+    pub(super) travel_span: f64,
+}
+
+/// Validates `[axes.<axis>.control]`; every error names and locates its key. Every value must
+/// lie in a physical range: a loop whose numbers overflow or underflow the loop analysis
+/// (`bandwidth_hz = 1e-300`) is refused here, not simulated.
 pub(super) fn parse_control(
     ctx: &super::toml::Ctx,
     axis: &str,
     r: &RawControl,
+    bounds: &ControlBounds,
 ) -> Result<Control, super::StageError> {
     let key = |k: &str| format!("axes.{axis}.control.{k}");
-    let kind = match &r.kind {
-        None => ControlKind::Pid,
-        Some(k) => match k.get_ref().as_str() {
-            "pid" => ControlKind::Pid,
-            "pi_notch" => ControlKind::PiNotch,
-            other => {
-                return Err(ctx.error(
-                    &key("kind"),
-                    k.span(),
-                    format!(
-                        "{} must be \"pid\" or \"pi_notch\", got \"{other}\"",
-                        key("kind")
-                    ),
-                    "unknown controller",
-                ));
-            }
-        },
+    let kind = parse_kind(ctx, &key("kind"), r.kind.as_ref())?;
+    let nyquist_hz = bounds.sample_rate_hz / 2.0;
+    let hz = |k: &str, v: &Option<toml::Spanned<f64>>| {
+        ctx.optional_in_range(
+            &key(k),
+            v,
+            MIN_CONTROL_HZ..nyquist_hz,
+            "below the Nyquist frequency",
+        )
     };
-    let gain = |k: &str, v: &Option<toml::Spanned<f64>>| {
-        v.as_ref().map(|_| ctx.non_negative(&key(k), v)).transpose()
+    let gain = |k: &str, v: &Option<toml::Spanned<f64>>, max: f64| {
+        ctx.optional_in_range(&key(k), v, 0.0..max, "")
+    };
+    if kind == ControlKind::Pid {
+        refuse_notch_keys(ctx, &key, r)?;
+    }
+    let notch_damping_ratio = match &r.notch_damping_ratio {
+        None => None,
+        Some(v) => Some(ctx.in_range(&key("notch_damping_ratio"), v, NOTCH_DAMPING_RANGE, "")?),
     };
     let noise_seed = match &r.noise_seed {
         None => 1,
@@ -148,21 +174,69 @@ pub(super) fn parse_control(
     };
     Ok(Control {
         kind,
-        bandwidth_hz: ctx.optional_positive(&key("bandwidth_hz"), &r.bandwidth_hz)?,
-        kp_n_per_m: gain("kp_n_per_m", &r.kp_n_per_m)?,
-        ki_n_per_m_s: gain("ki_n_per_m_s", &r.ki_n_per_m_s)?,
-        kd_n_s_per_m: gain("kd_n_s_per_m", &r.kd_n_s_per_m)?,
-        derivative_filter_hz: ctx
-            .optional_positive(&key("derivative_filter_hz"), &r.derivative_filter_hz)?,
-        notch_hz: ctx.optional_positive(&key("notch_hz"), &r.notch_hz)?,
-        notch_damping_ratio: ctx
-            .optional_positive(&key("notch_damping_ratio"), &r.notch_damping_ratio)?,
+        bandwidth_hz: hz("bandwidth_hz", &r.bandwidth_hz)?,
+        kp_n_per_m: gain("kp_n_per_m", &r.kp_n_per_m, MAX_KP_N_PER_M)?,
+        ki_n_per_m_s: gain("ki_n_per_m_s", &r.ki_n_per_m_s, MAX_KI_N_PER_M_S)?,
+        kd_n_s_per_m: gain("kd_n_s_per_m", &r.kd_n_s_per_m, MAX_KD_N_S_PER_M)?,
+        derivative_filter_hz: hz("derivative_filter_hz", &r.derivative_filter_hz)?,
+        notch_hz: hz("notch_hz", &r.notch_hz)?,
+        notch_damping_ratio,
         feedforward: r.feedforward.unwrap_or(false),
-        feedforward_gain: match &r.feedforward_gain {
-            None => 1.0,
-            Some(_) => ctx.non_negative(&key("feedforward_gain"), &r.feedforward_gain)?,
-        },
-        noise_rms: ctx.non_negative(&key("noise_rms"), &r.noise_rms)?,
+        feedforward_gain: gain(
+            "feedforward_gain",
+            &r.feedforward_gain,
+            MAX_FEEDFORWARD_GAIN,
+        )?
+        .unwrap_or(1.0),
+        noise_rms: gain("noise_rms", &r.noise_rms, bounds.travel_span)?.unwrap_or(0.0),
         noise_seed,
     })
+}
+
+fn parse_kind(
+    ctx: &super::toml::Ctx,
+    key: &str,
+    kind: Option<&toml::Spanned<String>>,
+) -> Result<ControlKind, super::StageError> {
+    let Some(k) = kind else {
+        return Ok(ControlKind::Pid);
+    };
+    match k.get_ref().as_str() {
+        "pid" => Ok(ControlKind::Pid),
+        "pi_notch" => Ok(ControlKind::PiNotch),
+        other => Err(ctx.error(
+            key,
+            k.span(),
+            format!("{key} must be \"pid\" or \"pi_notch\", got \"{other}\""),
+            "unknown controller",
+        )),
+    }
+}
+
+/// A PID has no notch: a notch key there would be silently ignored, and the simulation would
+/// not be the loop the user described, so it is refused.
+fn refuse_notch_keys(
+    ctx: &super::toml::Ctx,
+    key: &dyn Fn(&str) -> String,
+    r: &RawControl,
+) -> Result<(), super::StageError> {
+    for (name, v) in [
+        ("notch_hz", &r.notch_hz),
+        ("notch_damping_ratio", &r.notch_damping_ratio),
+    ] {
+        if let Some(v) = v {
+            return Err(ctx.error(
+                &key(name),
+                v.span(),
+                format!(
+                    "{} applies to kind = \"pi_notch\" only; this axis's controller is \"pid\" \
+                     (the default), which has no notch: set {} = \"pi_notch\" or remove {name}",
+                    key(name),
+                    key("kind")
+                ),
+                "a notch key on a PID controller",
+            ));
+        }
+    }
+    Ok(())
 }

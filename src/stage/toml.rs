@@ -234,6 +234,52 @@ impl Ctx<'_> {
             .transpose()
     }
 
+    /// A value inside `range` (finite; the lower end inclusive, the upper end exclusive),
+    /// `what` saying why the upper end.
+    pub(super) fn in_range(
+        &self,
+        key: &str,
+        v: &Spanned<f64>,
+        range: impl std::ops::RangeBounds<f64> + fmt::Debug,
+        why: &str,
+    ) -> Result<f64, StageError> {
+        let x = *v.get_ref();
+        if x.is_finite() && range.contains(&x) {
+            return Ok(x);
+        }
+        let bound = |b: std::ops::Bound<&f64>, open: &str, closed: &str| match b {
+            std::ops::Bound::Included(b) => format!("{closed} {}", readable(*b)),
+            std::ops::Bound::Excluded(b) => format!("{open} {}", readable(*b)),
+            std::ops::Bound::Unbounded => String::new(),
+        };
+        let lo = bound(range.start_bound(), ">", "≥");
+        let hi = bound(range.end_bound(), "<", "≤");
+        let why = if why.is_empty() {
+            String::new()
+        } else {
+            format!(", {why}")
+        };
+        Err(self.error(
+            key,
+            v.span(),
+            format!("{key} must be {lo} and {hi}{why}, got {}", readable(x)),
+            "outside the physical range",
+        ))
+    }
+
+    /// [`Ctx::in_range`] of an optional key.
+    pub(super) fn optional_in_range(
+        &self,
+        key: &str,
+        v: &Option<Spanned<f64>>,
+        range: impl std::ops::RangeBounds<f64> + fmt::Debug + Clone,
+        why: &str,
+    ) -> Result<Option<f64>, StageError> {
+        v.as_ref()
+            .map(|v| self.in_range(key, v, range.clone(), why))
+            .transpose()
+    }
+
     pub(super) fn optional_positive(
         &self,
         key: &str,
@@ -255,6 +301,15 @@ impl Ctx<'_> {
             format!("{key} = {x:e} is outside {MIN_SAMPLE_RATE_HZ:e} … {MAX_SAMPLE_RATE_HZ:e} Hz"),
             "not a servo rate",
         ))
+    }
+}
+
+/// `x` plainly when it reads well so (0, 0.5, 20000), else in exponent form (1e-300, 1e12).
+fn readable(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -294,7 +349,13 @@ impl Stage {
         let mut axes = [None, None, None];
         for (k, raw_axis) in [raw_axes.x, raw_axes.y, raw_axes.z].into_iter().enumerate() {
             if let Some(raw_axis) = raw_axis {
-                axes[k] = Some(parse_axis(&ctx, AXIS_NAMES[k], &raw_axis, units)?);
+                axes[k] = Some(parse_axis(
+                    &ctx,
+                    AXIS_NAMES[k],
+                    &raw_axis,
+                    units,
+                    sample_rate_hz,
+                )?);
             }
         }
         let largest_span = axes.iter().flatten().map(|a| a.travel[1] - a.travel[0]);
@@ -368,6 +429,7 @@ fn parse_axis(
     axis: &str,
     raw: &Spanned<RawAxis>,
     units: LengthUnit,
+    sample_rate_hz: f64,
 ) -> Result<Axis, StageError> {
     let r = raw.get_ref();
     let key = |k: &str| format!("axes.{axis}.{k}");
@@ -408,7 +470,13 @@ fn parse_axis(
     let control = r
         .control
         .as_ref()
-        .map(|c| super::control::parse_control(ctx, axis, c.get_ref()))
+        .map(|c| {
+            let bounds = super::control::ControlBounds {
+                sample_rate_hz,
+                travel_span: span,
+            };
+            super::control::parse_control(ctx, axis, c.get_ref(), &bounds)
+        })
         .transpose()?;
     Ok(Axis {
         travel: [lo, hi],
