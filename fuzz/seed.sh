@@ -6,7 +6,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 corpus="$root/fuzz/corpus"
 shared="$root/../shared/corpus"
 mkdir -p "$corpus/gcode" "$corpus/splinepath" "$corpus/stage_toml" "$corpus/check_csv" \
-    "$corpus/check_bin" "$corpus/plan_small"
+    "$corpus/check_bin" "$corpus/plan_small" "$corpus/simulate"
 seed() { # seed TARGET FILE...
     target=$1
     shift
@@ -37,4 +37,44 @@ if [ -x "$bin" ]; then
     rm "$corpus/check_bin/square.bin.full"
     head -c 65536 "$corpus/check_csv/square.csv" > "$corpus/check_csv/square" && \
         rm "$corpus/check_csv/square.csv"
+fi
+# simulate: a control section, a NUL, a setpoint file at the target's 1 kHz.
+sim() { # sim NAME CONTROL SETPOINTS
+    printf '%s\000%s' "$2" "$3" > "$corpus/simulate/$1"
+}
+rows='t,x,y,z
+0,10,10,0
+0.001,10.1,10,0
+0.002,10.3,10.1,0
+0.003,10.6,10.3,0
+0.004,10.8,10.6,0
+0.005,10.9,10.8,0
+'
+sim pid 'kind = "pid"
+feedforward = true
+feedforward_gain = 0.9' "$rows"
+sim pi_notch 'kind = "pi_notch"
+bandwidth_hz = 40.0
+notch_hz = 411.0
+notch_damping_ratio = 0.5' "$rows"
+sim gains 'kp_n_per_m = 2.0e6
+ki_n_per_m_s = 1.0e9
+kd_n_s_per_m = 800.0
+derivative_filter_hz = 400.0
+noise_rms = 0.001
+noise_seed = 7' "$rows"
+sim tiny_bandwidth 'bandwidth_hz = 1e-300' "$rows"
+sim out_of_travel '' 't,x,y,z
+0,10,10,0
+0.001,1e300,10,0
+'
+if [ -x "$bin" ]; then
+    # A binary seed at the target's 1 kHz (the stage of fuzz_targets/simulate.rs, no control).
+    stage=$(mktemp)
+    sed -n '/^const BASE/,/^\[axes.x.control\]/p' "$root/fuzz/fuzz_targets/simulate.rs" \
+        | sed -e '1s/.*/units = "um"/' -e '/^\[axes.x.control\]/d' > "$stage"
+    printf 'G21 G90\nG0 X0.010 Y0.010\nG1 X0.011 Y0.0105 F60\nM2\n' > "$stage.ngc"
+    "$bin" plan "$stage.ngc" --stage "$stage" -q --format bin -o "$stage.bin"
+    { printf 'kind = "pid"\000'; head -c 4000 "$stage.bin"; } > "$corpus/simulate/bin"
+    rm -f "$stage" "$stage.ngc" "$stage.bin"
 fi

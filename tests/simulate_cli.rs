@@ -211,16 +211,39 @@ fn bad_input_exits_2_and_leaves_no_file() {
     // (file contents or None for `good`, extra args, expected message)
     let bad_row = "t,x,y,z\n0,20,50,0\n0.00005,2O,50,0\n";
     let bad_period = "t,x,y,z\n0,20,50,0\n0.0001,20,50,0\n";
-    let cases: [(Option<&str>, &[&str], &str); 4] = [
+    let huge = "t,x,y,z\n0,20,50,0\n0.00005,1e300,50,0\n";
+    let outside = "t,x,y,z\n0,20,50,0\n0.00005,20,50,0\n0.0001,20,-0.5,0\n";
+    let cases: [(Option<&str>, &[&str], &str); 7] = [
         (
             Some(bad_row),
             &[],
             "bad.csv:3:9: error: `2O` is not a finite number",
         ),
+        // A time error names file:line:col and shows the line.
         (
             Some(bad_period),
             &[],
-            "sample 1 is at t = 0.0001 s, expected 0.00005 s",
+            "bad.csv:3:1: error: sample 1: t = 0.0001 s, expected 0.00005 s (the stage's servo \
+             period is 0.00005 s)\n  |\n3 | 0.0001,20,50,0\n  | ^^^^^^ not on the servo \
+             period's grid",
+        ),
+        // Setpoints outside the travel are refused where they are (1e300 reported `rms inf`).
+        (
+            Some(huge),
+            &[],
+            "bad.csv:3:9: error: sample 1: x = 1e300 is outside the stage's travel [0, 100] of \
+             axis x",
+        ),
+        (
+            Some(outside),
+            &[],
+            "bad.csv:4:11: error: sample 2: y = -0.5 is outside the stage's travel [0, 100] of \
+             axis y",
+        ),
+        (
+            None,
+            &["--settle-time", "1e300"],
+            "--settle-time 1e300 s is 2.000e304 servo periods, more than 1e8",
         ),
         (
             None,
@@ -342,4 +365,142 @@ fn recording_of_a_simulation_is_written() {
     assert!(o.status.success(), "{}", stderr(&o));
     let bytes = std::fs::read(&rrd).unwrap();
     assert_eq!(&bytes[..3], b"RRF", "Rerun's file magic");
+}
+
+/// `--near` where no sample passes says so (it reported "peak 0.000000 um at 0.000000 s"),
+/// in the summary, the warnings and the JSON (peak null, samples 0, the closest distance).
+#[test]
+fn near_a_point_no_sample_passes_says_nothing_is_near() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = csv(dir.path(), "good.csv", 50, |_| 20.0);
+    let o = run(&["simulate", s(&good), "--near", "80,50", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains(
+            "contour error within 1 um of (80, 50, 0): no sample is near (the closest \
+             setpoint or simulated position is 60.000000 um away)"
+        ),
+        "{err}"
+    );
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let near = &r["contour"]["near"];
+    assert_eq!(near["samples"], 0);
+    assert!(
+        near["peak"].is_null() && near["peak_at_s"].is_null(),
+        "{near}"
+    );
+    assert_eq!(near["closest"].as_f64(), Some(60.0));
+    assert!(
+        r["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("no setpoint or simulated position")
+    );
+    // Near the line: measured, over the periods that pass.
+    let o = run(&["simulate", s(&good), "--near", "20,50", "--json", "--quiet"]);
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let near = &r["contour"]["near"];
+    assert!(near["samples"].as_u64().unwrap() >= 50, "{near}");
+    assert!(near["peak"].as_f64().is_some(), "{near}");
+}
+
+/// A binary file's bad sample is named with its index and byte offset; nonzero header
+/// padding is refused with its offset.
+#[test]
+fn binary_errors_name_the_sample_and_the_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = plan(dir.path(), "programs/circle_g2.ngc", None, "c.bin");
+    let bytes = std::fs::read(&good).unwrap();
+    let names_len = u32::from_le_bytes(bytes[32..36].try_into().unwrap()) as usize;
+    let columns = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let header = (36 + names_len).next_multiple_of(8);
+    assert!(header > 36 + names_len, "the test needs a padded header");
+    let value_at = |frame: usize, column: usize| header + 8 * (frame * columns + column);
+    let cases: [(usize, [u8; 8], String); 3] = [
+        (
+            36 + names_len,
+            [1, 0, 0, 0, 0, 0, 0, 0],
+            format!(
+                "header: padding byte at offset {} is 0x01, expected 0",
+                36 + names_len
+            ),
+        ),
+        (
+            value_at(5, 1),
+            1e300f64.to_le_bytes(),
+            format!(
+                "sample 5 (its value at byte offset {}): x = 1e300 is outside the stage's \
+                 travel",
+                value_at(5, 1)
+            ),
+        ),
+        (
+            value_at(7, 0),
+            0.5f64.to_le_bytes(),
+            format!(
+                "sample 7 (its value at byte offset {}): t = 0.5 s",
+                value_at(7, 0)
+            ),
+        ),
+    ];
+    for (offset, patch, message) in cases {
+        let mut bad = bytes.clone();
+        let end = (offset + 8).min(bad.len());
+        let n = end - offset;
+        bad[offset..end].copy_from_slice(&patch[..n]);
+        let path = dir.path().join("bad.bin");
+        std::fs::write(&path, &bad).unwrap();
+        let o = run(&["simulate", s(&path)]);
+        assert_eq!(o.status.code(), Some(2), "{message}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&message), "{message}: {}", stderr(&o));
+    }
+}
+
+/// `--program` with a contour budget: the summary states the measured peak and where, and a
+/// budget below it exits 1 with EXCEEDED and the peak; one above it exits 0.
+#[test]
+fn a_contour_budget_fails_above_the_measured_peak() {
+    let dir = tempfile::tempdir().unwrap();
+    let setpoints = plan(dir.path(), "programs/square_g1.ngc", None, "sq.bin");
+    let report = dir.path().join("r.json");
+    let o = run(&[
+        "simulate",
+        s(&setpoints),
+        "--program",
+        "programs/square_g1.ngc",
+        "--report",
+        s(&report),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let r = json(&report);
+    let peak = r["contour"]["peak"].as_f64().unwrap();
+    let at = r["contour"]["peak_at_s"].as_f64().unwrap();
+    assert!(peak > 0.0);
+    assert!(
+        stderr(&o).contains(&format!(
+            "contour error (from the program) peak {peak:.6} um at {at:.6} s"
+        )),
+        "{}",
+        stderr(&o)
+    );
+    for (budget, code, verdict) in [(peak * 0.99, 1, "EXCEEDED"), (peak * 1.01, 0, "ok")] {
+        let budget = format!("{budget}");
+        let o = run(&[
+            "simulate",
+            s(&setpoints),
+            "--program",
+            "programs/square_g1.ngc",
+            "--max-contour-error",
+            &budget,
+        ]);
+        assert_eq!(o.status.code(), Some(code), "{budget}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!(
+                "max contour error {budget} um: {verdict} (peak {peak:.6} um at {at:.6} s)"
+            )),
+            "{}",
+            stderr(&o)
+        );
+    }
 }

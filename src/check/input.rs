@@ -26,6 +26,37 @@ pub trait RowSource {
     }
     /// Format name for reports: `"csv"` or `"bin"`.
     fn format(&self) -> &'static str;
+    /// An error about `column` of the row [`RowSource::next_row`] returned last, the
+    /// `sample`-th (from 0), located as the format allows: file:line:col with the source line
+    /// for CSV, the sample and the value's byte offset for binary.
+    fn row_error(&self, sample: u64, column: Column, message: String, label: &str) -> CheckError {
+        let _ = (column, label);
+        CheckError::AtSample {
+            name: self.format().to_string(),
+            sample,
+            byte_offset: None,
+            message,
+        }
+    }
+}
+
+/// A column the readers use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Column {
+    /// Time.
+    T,
+    /// A position axis (0 = x, 1 = y, 2 = z).
+    Axis(usize),
+}
+
+impl Column {
+    /// Index into the `[t, x, y, z]` order of the readers.
+    fn slot(self) -> usize {
+        match self {
+            Column::T => 0,
+            Column::Axis(k) => 1 + k,
+        }
+    }
 }
 
 /// Opens `input` (named `name` in errors) as CSV or binary.
@@ -109,6 +140,18 @@ impl RowSource for BinSource<'_> {
     }
     fn format(&self) -> &'static str {
         "bin"
+    }
+    fn row_error(&self, sample: u64, column: Column, message: String, _label: &str) -> CheckError {
+        let columns = &self.reader.header.columns;
+        let names_len = columns.iter().map(String::len).sum::<usize>() + columns.len() - 1;
+        let header = (bin::FIXED_HEADER_BYTES + names_len).next_multiple_of(8) as u64;
+        let frame = 8 * columns.len() as u64;
+        CheckError::AtSample {
+            name: self.name.clone(),
+            sample,
+            byte_offset: Some(header + sample * frame + 8 * self.index[column.slot()] as u64),
+            message,
+        }
     }
 }
 
@@ -234,5 +277,19 @@ impl RowSource for CsvSource<'_> {
     }
     fn format(&self) -> &'static str {
         "csv"
+    }
+    fn row_error(&self, sample: u64, column: Column, message: String, label: &str) -> CheckError {
+        let message = format!("sample {sample}: {message}");
+        let text = self.line.trim_end_matches(['\n', '\r']);
+        let wanted = self.index[column.slot()];
+        let mut offset = 0;
+        for (i, field) in text.split(',').enumerate() {
+            if i == wanted {
+                let lead = field.len() - field.trim_start().len();
+                return self.error(offset + lead, field.trim().len(), message, label);
+            }
+            offset += field.len() + 1;
+        }
+        self.error(0, text.len(), message, label)
     }
 }

@@ -81,6 +81,19 @@ pub enum CheckError {
         /// The value read.
         value: f64,
     },
+    /// A sample's value is refused where no source line shows it (a binary frame, generated
+    /// rows).
+    #[error("{name}: sample {sample}{}: {message}", byte_offset.map_or(String::new(), |b| format!(" (its value at byte offset {b})")))]
+    AtSample {
+        /// The file's name.
+        name: String,
+        /// 0-based sample (frame) index.
+        sample: u64,
+        /// Byte offset of the offending value in the file, when it is a file.
+        byte_offset: Option<u64>,
+        /// What is wrong.
+        message: String,
+    },
     /// The binary header's sample period is not a finite positive number.
     #[error("{name}: the header's sample period is {period_s} s (expected a finite number > 0)")]
     BadPeriod {

@@ -25,6 +25,8 @@ pub const MAGIC: [u8; 8] = *b"NFSETPT\0";
 pub const VERSION: u32 = 1;
 /// Bytes collected before one write to the underlying writer.
 const FLUSH_BYTES: usize = 1 << 16;
+/// Bytes of the header before the column names.
+pub const FIXED_HEADER_BYTES: usize = 36;
 /// Column names longer than this are not a setpoint header (guards against garbage).
 const MAX_NAMES_BYTES: u32 = 1 << 16;
 
@@ -162,7 +164,7 @@ pub struct BinReader<R: Read> {
 
 /// Opens a binary setpoint stream and decodes its header.
 pub fn read<R: Read>(mut input: R) -> Result<BinReader<R>, BinError> {
-    let mut fixed = [0u8; 36];
+    let mut fixed = [0u8; FIXED_HEADER_BYTES];
     read_header_part(&mut input, &mut fixed)?;
     if fixed[..8] != MAGIC {
         return Err(BinError::BadMagic);
@@ -181,9 +183,19 @@ pub fn read<R: Read>(mut input: R) -> Result<BinReader<R>, BinError> {
             "column names of {names_len} bytes"
         )));
     }
-    let padded = (36 + names_len as usize).next_multiple_of(8) - 36;
+    let padded = (FIXED_HEADER_BYTES + names_len as usize).next_multiple_of(8) - FIXED_HEADER_BYTES;
     let mut names = vec![0u8; padded];
     read_header_part(&mut input, &mut names)?;
+    // The padding is zero: anything else is not a file this format wrote (a wrong name
+    // length, a corrupted header).
+    if let Some(k) = names[names_len as usize..].iter().position(|&b| b != 0) {
+        let at = FIXED_HEADER_BYTES + names_len as usize + k;
+        return Err(BinError::Header(format!(
+            "padding byte at offset {at} is {:#04x}, expected 0 (the {padded}-byte names \
+             field holds {names_len} bytes of names, then zeros)",
+            names[names_len as usize + k]
+        )));
+    }
     let text = std::str::from_utf8(&names[..names_len as usize])
         .map_err(|_| BinError::Header("column names are not UTF-8".into()))?;
     let columns: Vec<String> = text.split(',').map(str::to_string).collect();

@@ -39,7 +39,8 @@
 //!   peak_force_n {value, at_s}, peak_force_utilisation {value, at_s}, saturated_samples
 //! contour: reference ("program" | "setpoints"), peak, peak_at_s, peak_commanded [x, y, z],
 //!          peak_simulated [x, y, z], rms                          (stage units)
-//!          near: null | {point [x, y, z], radius, peak, peak_at_s}  (`--near`)
+//!          near: null | {point [x, y, z], radius, samples, peak|null, peak_at_s|null,
+//!                 closest}  (`--near`; samples 0 = nothing within the radius)
 //! residual: window_s, band, peak, settle_time_s|null
 //! max_contour_error|null, ok, warnings[]
 //! ```

@@ -204,20 +204,60 @@ pub struct NearReport {
     pub point: [f64; 3],
     /// Radius of the region (stage units).
     pub radius: f64,
+    /// Periods whose setpoint or simulated position is within the region (0: nothing near,
+    /// `peak` and `peak_at_s` are then null).
+    pub samples: u64,
     /// Peak contour error within the region (stage units).
-    pub peak: f64,
+    pub peak: Option<f64>,
     /// Time of that peak (s).
-    pub peak_at_s: f64,
+    pub peak_at_s: Option<f64>,
+    /// Smallest distance of a setpoint or simulated position from `point` (stage units).
+    pub closest: f64,
 }
 
 impl NearReport {
+    /// The region around `point`, nothing seen yet.
+    pub(crate) fn new(point: [f64; 3], radius: f64) -> NearReport {
+        NearReport {
+            point,
+            radius,
+            samples: 0,
+            peak: None,
+            peak_at_s: None,
+            closest: f64::INFINITY,
+        }
+    }
+
     /// Takes one period's contour error (stage units) at `t_s` (s) if a position is near `point`.
     pub(crate) fn add(&mut self, commanded: [f64; 3], simulated: [f64; 3], contour: f64, t_s: f64) {
         let p = nalgebra::Vector3::from(self.point);
-        let close = |x: [f64; 3]| (nalgebra::Vector3::from(x) - p).norm() <= self.radius;
-        if (close(commanded) || close(simulated)) && contour > self.peak {
-            self.peak = contour;
-            self.peak_at_s = t_s;
+        let distance = |x: [f64; 3]| (nalgebra::Vector3::from(x) - p).norm();
+        let closest = distance(commanded).min(distance(simulated));
+        self.closest = self.closest.min(closest);
+        if closest > self.radius {
+            return;
+        }
+        self.samples += 1;
+        if self.peak.is_none_or(|peak| contour > peak) {
+            self.peak = Some(contour);
+            self.peak_at_s = Some(t_s);
+        }
+    }
+
+    /// The summary line.
+    fn line(&self, u: &str) -> String {
+        let [x, y, z] = self.point;
+        match (self.peak, self.peak_at_s) {
+            (Some(peak), Some(at)) => format!(
+                "contour error within {} {u} of ({x}, {y}, {z}): peak {peak:.6} {u} at {at:.6} \
+                 s over {} periods\n",
+                self.radius, self.samples
+            ),
+            _ => format!(
+                "contour error within {} {u} of ({x}, {y}, {z}): no sample is near (the \
+                 closest setpoint or simulated position is {:.6} {u} away)\n",
+                self.radius, self.closest
+            ),
         }
     }
 }
@@ -284,10 +324,7 @@ impl SimReport {
             c.rms
         );
         if let Some(n) = &c.near {
-            s += &format!(
-                "contour error within {} {u} of ({}, {}, {}): peak {:.6} {u} at {:.6} s\n",
-                n.radius, n.point[0], n.point[1], n.point[2], n.peak, n.peak_at_s
-            );
+            s += &n.line(u);
         }
         let r = &self.residual;
         s += &format!(
@@ -300,8 +337,10 @@ impl SimReport {
         );
         if let Some(max) = self.max_contour_error {
             s += &format!(
-                "max contour error {max} {u}: {}\n",
-                if self.ok { "ok" } else { "EXCEEDED" }
+                "max contour error {max} {u}: {} (peak {:.6} {u} at {:.6} s)\n",
+                if self.ok { "ok" } else { "EXCEEDED" },
+                c.peak,
+                c.peak_at_s
             );
         }
         s

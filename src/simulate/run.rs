@@ -21,7 +21,7 @@ use super::tuning::tune;
 use super::{SimError, SimOptions};
 use crate::check::PERIOD_REL_TOL;
 use crate::check::deviation::PathDistance;
-use crate::check::input::RowSource;
+use crate::check::input::{Column, Row, RowSource};
 use crate::path::Toolpath;
 use crate::stage::{AXIS_NAMES, Control, Stage};
 use nalgebra::Vector3;
@@ -36,6 +36,9 @@ const WINDOW_TIME_CONSTANTS: f64 = 8.0;
 /// Most periods simulated after the last setpoint (`settle_s` / period): 10⁸ is 83 min at
 /// 20 kHz; the settling loop's count comes from an option, so it is bounded.
 const MAX_SETTLE_PERIODS: f64 = 1e8;
+/// A setpoint may pass its axis's travel by this fraction of the span (the rounding of the
+/// written positions).
+const TRAVEL_REL_TOL: f64 = 1e-9;
 /// Phase margin below which the report warns.
 const LOW_PHASE_MARGIN_DEG: f64 = 30.0;
 
@@ -94,6 +97,8 @@ pub fn simulate(
     let first = source
         .next_row()?
         .ok_or_else(|| SimError::Empty(name.into()))?;
+    let travel = stage.axes.each_ref().map(|a| a.as_ref().map(|a| a.travel));
+    within_travel(source, travel, 0, &first)?;
     let mut warnings = Vec::new();
     let mut axes = build_axes(stage, first.x, &mut warnings)?;
     let slowest_pole = axes
@@ -105,7 +110,7 @@ pub fn simulate(
         Some(tp) => ContourReference::Program(PathDistance::new(tp)),
         None => ContourReference::Setpoints { hint: 0 },
     };
-    let mut rows = Window::new(name, source, first.t, first.x, period_s, window)?;
+    let mut rows = Window::new(source, travel, first.t, first.x, period_s, window)?;
     let mut contour = ContourReport {
         reference: contour_ref.name().into(),
         peak: 0.0,
@@ -116,12 +121,9 @@ pub fn simulate(
         near: None,
     };
     let mut contour_rms = Rms::default();
-    let mut near = options.near.map(|(point, radius)| NearReport {
-        point,
-        radius,
-        peak: 0.0,
-        peak_at_s: first.t,
-    });
+    let mut near = options
+        .near
+        .map(|(point, radius)| NearReport::new(point, radius));
     let mut k = 0usize;
     while rows.fill(k)? {
         let t_s = first.t + k as f64 * period_s;
@@ -154,6 +156,13 @@ pub fn simulate(
         period_s,
     };
     let residual = settling.run(options, observer)?;
+    if let Some(n) = near.as_ref().filter(|n| n.samples == 0) {
+        warnings.push(format!(
+            "--near {:?}: no setpoint or simulated position is within {} (the closest is {} \
+             away); nothing was measured there",
+            n.point, n.radius, n.closest
+        ));
+    }
     contour.near = near;
     let ok = options.max_contour_error.is_none_or(|m| contour.peak <= m);
     Ok(SimReport {
@@ -393,9 +402,43 @@ fn polyline_window(spectral_radius: f64) -> usize {
     }
 }
 
+/// Refuses a setpoint outside a present axis's travel: the stage cannot be commanded there,
+/// and the simulation of it (1e300 µm) would report infinities, not errors.
+fn within_travel(
+    source: &dyn RowSource,
+    travel: [Option<[f64; 2]>; 3],
+    sample: u64,
+    row: &Row,
+) -> Result<(), SimError> {
+    for (k, travel) in travel.iter().enumerate() {
+        let Some([lo, hi]) = *travel else { continue };
+        let x = row.x[k];
+        let slack = TRAVEL_REL_TOL * (hi - lo);
+        if x < lo - slack || x > hi + slack {
+            return Err(SimError::Input(source.row_error(
+                sample,
+                Column::Axis(k),
+                format!(
+                    "{} = {} is outside the stage's travel [{lo}, {hi}] of axis {}",
+                    AXIS_NAMES[k],
+                    if x.abs() < 1e9 {
+                        format!("{x}")
+                    } else {
+                        format!("{x:e}")
+                    },
+                    AXIS_NAMES[k]
+                ),
+                "outside the travel",
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// The setpoints around the current sample, read ahead from the source.
 struct Window<'s, 'a> {
-    name: String,
+    /// Travel of each present axis, every setpoint is checked against.
+    travel: [Option<[f64; 2]>; 3],
     source: &'s mut (dyn RowSource + 'a),
     t0: f64,
     period_s: f64,
@@ -408,8 +451,8 @@ struct Window<'s, 'a> {
 
 impl<'s, 'a> Window<'s, 'a> {
     fn new(
-        name: &str,
         source: &'s mut (dyn RowSource + 'a),
+        travel: [Option<[f64; 2]>; 3],
         t0: f64,
         x0: [f64; 3],
         period_s: f64,
@@ -418,7 +461,7 @@ impl<'s, 'a> Window<'s, 'a> {
         let mut points = VecDeque::with_capacity(2 * half + 4);
         points.push_back(Vector3::from(x0));
         Ok(Window {
-            name: name.to_string(),
+            travel,
             source,
             t0,
             period_s,
@@ -443,12 +486,18 @@ impl<'s, 'a> Window<'s, 'a> {
                     let expected = self.t0 + index as f64 * self.period_s;
                     let rounding = 4.0 * f64::EPSILON * row.t.abs().max(expected.abs());
                     if (row.t - expected).abs() - rounding > PERIOD_REL_TOL * self.period_s {
-                        return Err(SimError::Period(format!(
-                            "{}: sample {index} is at t = {} s, expected {expected} s \
-                             (the stage's servo period is {} s)",
-                            self.name, row.t, self.period_s
+                        return Err(SimError::Input(self.source.row_error(
+                            index as u64,
+                            Column::T,
+                            format!(
+                                "t = {} s, expected {expected} s (the stage's servo period \
+                                 is {} s)",
+                                row.t, self.period_s
+                            ),
+                            "not on the servo period's grid",
                         )));
                     }
+                    within_travel(&*self.source, self.travel, index as u64, &row)?;
                     self.points.push_back(Vector3::from(row.x));
                 }
                 None => self.exhausted = true,
