@@ -82,7 +82,7 @@ pub fn simulate(
     let settle_periods = options.settle_s / period_s;
     if !(settle_periods <= MAX_SETTLE_PERIODS) {
         return Err(SimError::Options(format!(
-            "--settle-time {} s is {settle_periods:.3e} servo periods, more than \
+            "--settle-time {:e} s is {settle_periods:.3e} servo periods, more than \
              {MAX_SETTLE_PERIODS:e}",
             options.settle_s
         )));
