@@ -80,7 +80,7 @@ pub fn simulate(
 ) -> Result<SimReport, SimError> {
     let period_s = stage.period_s();
     let settle_periods = options.settle_s / period_s;
-    if !(settle_periods <= MAX_SETTLE_PERIODS) {
+    if settle_periods.is_nan() || settle_periods > MAX_SETTLE_PERIODS {
         return Err(SimError::Options(format!(
             "--settle-time {:e} s is {settle_periods:.3e} servo periods, more than \
              {MAX_SETTLE_PERIODS:e}",
