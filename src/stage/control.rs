@@ -229,9 +229,14 @@ fn refuse_notch_keys(
                 &key(name),
                 v.span(),
                 format!(
-                    "{} applies to kind = \"pi_notch\" only; this axis's controller is \"pid\" \
-                     (the default), which has no notch: set {} = \"pi_notch\" or remove {name}",
+                    "{} applies to kind = \"pi_notch\" only; this axis's controller is \"pid\"{}, \
+                     which has no notch: set {} = \"pi_notch\" or remove {name}",
                     key(name),
+                    if r.kind.is_none() {
+                        " (the default)"
+                    } else {
+                        ""
+                    },
                     key("kind")
                 ),
                 "a notch key on a PID controller",
