@@ -119,7 +119,7 @@ pub fn sum_of_modes(modes: &[(Vec<f64>, Vec<f64>)]) -> (Vec<f64>, Vec<f64>) {
 /// converge in a few per eigenvalue on a well-scaled matrix (the loops here are of degree
 /// ≤ 10); nalgebra's own `complex_eigenvalues` has no cap, and a companion matrix of
 /// non-finite or wildly scaled coefficients never converges, so it would spin forever.
-const MAX_SCHUR_ITERATIONS: usize = 10_000;
+pub const MAX_SCHUR_ITERATIONS: usize = 10_000;
 
 /// Largest |root| of a polynomial (ascending coefficients), from its companion matrix;
 /// infinite (the loop is not known to be stable) when the coefficients are not finite or the
