@@ -50,12 +50,14 @@ pub mod kinematics;
 pub mod path;
 pub mod pipeline;
 pub mod planner;
+pub mod plot;
 pub mod program;
 mod quadrature;
 pub mod reference;
 pub mod simulate;
 pub mod stage;
 pub mod trajectory;
+pub mod tune;
 pub mod units;
 
 pub use path::Toolpath;

@@ -7,6 +7,7 @@ mod plan_stream;
 #[cfg(feature = "rerun")]
 mod record;
 mod simulate;
+mod tune;
 
 use clap::{Parser, Subcommand};
 
@@ -31,6 +32,9 @@ pub(crate) enum Command {
     /// Simulate the stage's servo loops tracking a setpoint file: following, contour and
     /// residual error, actuator force.
     Simulate(simulate::Args),
+    /// Choose the stage's jerk, jounce and crackle limits for a contour-error budget, by
+    /// planning and simulating the programs on the stage's own loop model.
+    Tune(tune::Args),
 }
 
 /// How a successful run ended; the value is the process exit code.
@@ -48,6 +52,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<Outcome> {
         Command::Plan(args) => plan::run(args),
         Command::Check(args) => check::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Tune(args) => tune::run(args),
     }
 }
 

@@ -129,6 +129,11 @@ impl VerifiedPlan {
     pub fn repairs(&self) -> &[String] {
         &self.repairs
     }
+    /// The setpoints the emitter writes (t = k·T, positions), as rows for
+    /// [`crate::simulate::simulate`] without a file in between.
+    pub fn setpoint_rows(&self) -> impl crate::check::input::RowSource + '_ {
+        servo_check::TrajectoryRows::new(&self.trajectory, &self.toolpath, self.period_s)
+    }
 }
 
 /// What a report needs of a verified plan, whole ([`VerifiedPlan`]) or streamed

@@ -249,14 +249,7 @@ fn check_samples(
     toolpath: &Toolpath,
     stage: &Stage,
 ) -> Result<CheckReport, CheckError> {
-    let mut rows = TrajectoryRows {
-        trajectory,
-        toolpath,
-        period_s: stage.period_s(),
-        total: trajectory.sample_count(stage.period_s()),
-        next: 0,
-        batch: Vec::new().into_iter(),
-    };
+    let mut rows = TrajectoryRows::new(trajectory, toolpath, stage.period_s());
     check::check("planned trajectory", &mut rows, stage, None)
 }
 
@@ -298,13 +291,31 @@ fn excesses(report: &CheckReport, max_order: usize) -> Result<Vec<Excess>, Servo
 /// The emitter's samples as rows for the checker: positions x = P(u(t)) at t = k·T, computed
 /// `SAMPLE_BATCH` at a time in parallel (`Trajectory::sample_batch`: the same samples the
 /// emitter writes).
-struct TrajectoryRows<'a> {
+pub(crate) struct TrajectoryRows<'a> {
     trajectory: &'a Trajectory,
     toolpath: &'a Toolpath,
     period_s: f64,
     total: u64,
     next: u64,
     batch: std::vec::IntoIter<Row>,
+}
+
+impl<'a> TrajectoryRows<'a> {
+    /// The samples t = k·`period_s`, k = 0 ..= ⌈D/T⌉, of `trajectory` on `toolpath`.
+    pub(crate) fn new(
+        trajectory: &'a Trajectory,
+        toolpath: &'a Toolpath,
+        period_s: f64,
+    ) -> TrajectoryRows<'a> {
+        TrajectoryRows {
+            trajectory,
+            toolpath,
+            period_s,
+            total: trajectory.sample_count(period_s),
+            next: 0,
+            batch: Vec::new().into_iter(),
+        }
+    }
 }
 
 impl RowSource for TrajectoryRows<'_> {
