@@ -54,4 +54,5 @@ mod splinepath_props;
 mod splinepath_spline;
 mod stage_toml;
 mod trajectory_compact;
+mod tune_cli;
 mod verify_servo;

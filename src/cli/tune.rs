@@ -112,7 +112,11 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         write_report(&args, &stage, (&tuned.evaluations, Some(&tuned), None))?;
     }
     if let Some(path) = &args.plot {
-        write_atomically(path, "plot", trade_off(&args, &stage, &tuned).to_svg().as_bytes())?;
+        write_atomically(
+            path,
+            "plot",
+            trade_off(&args, &stage, &tuned).to_svg().as_bytes(),
+        )?;
     }
     match &args.output {
         Some(path) => write_atomically(path, "tuned stage file", written.as_bytes())?,
@@ -208,10 +212,14 @@ fn tune_error(e: TuneError) -> anyhow::Error {
 /// The limits of the first axis in one phrase (`jerk 4.83e7, jounce 2.33e11`, or `v/a only`).
 fn limits_phrase(e: &Evaluation) -> String {
     let l = e.limits.first_axis();
-    let parts: Vec<String> = [("jerk", l.jerk), ("jounce", l.jounce), ("crackle", l.crackle)]
-        .iter()
-        .filter_map(|(name, v)| v.map(|v| format!("{name} {v:e}")))
-        .collect();
+    let parts: Vec<String> = [
+        ("jerk", l.jerk),
+        ("jounce", l.jounce),
+        ("crackle", l.crackle),
+    ]
+    .iter()
+    .filter_map(|(name, v)| v.map(|v| format!("{name} {v:e}")))
+    .collect();
     if parts.is_empty() {
         "v/a only".into()
     } else {
@@ -261,7 +269,10 @@ fn header(args: &Args, stage: &Stage, tuned: &Tuned) -> Vec<String> {
 }
 
 fn file_name(p: &str) -> &str {
-    Path::new(p).file_name().and_then(|n| n.to_str()).unwrap_or(p)
+    Path::new(p)
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or(p)
 }
 
 fn summary(args: &Args, stage: &Stage, tuned: &Tuned) -> String {
@@ -278,7 +289,9 @@ fn summary(args: &Args, stage: &Stage, tuned: &Tuned) -> String {
         let mark = if k == tuned.chosen { "*" } else { " " };
         let tau = e.tau_s.map_or("-".to_string(), |t| format!("{t:.4e}"));
         let family = match (e.family, e.raised) {
-            (Family::Refined, Some((o, f))) => format!("{}×{f}", ["jerk", "jounce", "crackle"][o - 3]),
+            (Family::Refined, Some((o, f))) => {
+                format!("{}×{f}", ["jerk", "jounce", "crackle"][o - 3])
+            }
             (f, _) => format!("{f:?}"),
         };
         out.push_str(&format!(
@@ -332,25 +345,47 @@ fn trade_off(args: &Args, stage: &Stage, tuned: &Tuned) -> Chart {
         points.sort_by(|a, b| a.1.total_cmp(&b.1));
         points
     };
-    let times: Vec<f64> = tuned.evaluations.iter().map(|e| e.duration_s).filter(|t| t.is_finite()).collect();
-    let (t_lo, t_hi) = times.iter().fold((f64::INFINITY, 0.0_f64), |(a, b), &t| (a.min(t), b.max(t)));
+    let times: Vec<f64> = tuned
+        .evaluations
+        .iter()
+        .map(|e| e.duration_s)
+        .filter(|t| t.is_finite())
+        .collect();
+    let (t_lo, t_hi) = times
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &t| (a.min(t), b.max(t)));
     let best = tuned.best();
     let series = [
-        ("j = a/τ, s = j/τ, c = s/τ", Style::Line, of(Family::TimeConstant)),
+        (
+            "j = a/τ, s = j/τ, c = s/τ",
+            Style::Line,
+            of(Family::TimeConstant),
+        ),
         ("jerk only, j = a/τ", Style::Line, of(Family::JerkOnly)),
         ("one order raised", Style::Points, of(Family::Refined)),
         ("v/a only", Style::Points, of(Family::VelocityAcceleration)),
         (
             "budget E",
             Style::Dashed,
-            vec![(args.max_contour_error, t_lo), (args.max_contour_error, t_hi)],
+            vec![
+                (args.max_contour_error, t_lo),
+                (args.max_contour_error, t_hi),
+            ],
         ),
-        ("chosen", Style::Marked, vec![(best.contour_peak, best.duration_s)]),
+        (
+            "chosen",
+            Style::Marked,
+            vec![(best.contour_peak, best.duration_s)],
+        ),
     ];
     Chart {
         title: format!(
             "nanofeed tune: {} on {}",
-            args.programs.iter().map(|p| file_name(p)).collect::<Vec<_>>().join(", "),
+            args.programs
+                .iter()
+                .map(|p| file_name(p))
+                .collect::<Vec<_>>()
+                .join(", "),
             file_name(&args.stage.display().to_string())
         ),
         x_label: format!("simulated peak contour error ({u})"),

@@ -13,8 +13,12 @@ use std::fmt::Write;
 const SIZE: (f64, f64) = (720.0, 440.0);
 /// Margins: left, right, top, bottom (px).
 const MARGIN: (f64, f64, f64, f64) = (78.0, 24.0, 40.0, 56.0);
+/// A line with at most this many vertices shows each as a dot (evaluated points).
+const MAX_VERTEX_DOTS: usize = 100;
 /// Colours of the series, in order.
-const PALETTE: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#555555"];
+const PALETTE: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#555555",
+];
 
 /// How an axis maps data.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,11 +82,17 @@ impl Axis {
     fn new(scale: Scale, values: impl Iterator<Item = f64>, pixels: (f64, f64)) -> Axis {
         let (lo, hi) = values
             .filter(|v| v.is_finite() && (scale == Scale::Linear || *v > 0.0))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1.0, 10.0) };
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (lo, hi) = if lo.is_finite() {
+            (lo, hi)
+        } else {
+            (1.0, 10.0)
+        };
         let (ticks, range) = match scale {
             Scale::Linear => ticks::linear(lo.min(0.0), hi),
-            Scale::Log => ticks::decades(lo, hi),
+            Scale::Log => ticks::logarithmic(lo, hi),
         };
         Axis {
             scale,
@@ -209,7 +219,10 @@ fn draw_series(svg: &mut String, s: &Series, colour: &str, (x, y): (&Axis, &Axis
         .collect();
     match s.style {
         Style::Line | Style::Dashed => {
-            let path: Vec<String> = pixels.iter().map(|(a, b)| format!("{a:.2},{b:.2}")).collect();
+            let path: Vec<String> = pixels
+                .iter()
+                .map(|(a, b)| format!("{a:.2},{b:.2}"))
+                .collect();
             let dash = if s.style == Style::Dashed {
                 r#" stroke-dasharray="5,3""#
             } else {
@@ -220,6 +233,14 @@ fn draw_series(svg: &mut String, s: &Series, colour: &str, (x, y): (&Axis, &Axis
                 r#"<polyline class="series" points="{}" fill="none" stroke="{colour}" stroke-width="1.5"{dash}/>"#,
                 path.join(" ")
             );
+            if s.style == Style::Line && pixels.len() <= MAX_VERTEX_DOTS {
+                for (a, b) in &pixels {
+                    let _ = writeln!(
+                        svg,
+                        r#"<circle class="vertex" cx="{a:.2}" cy="{b:.2}" r="2.5" fill="{colour}"/>"#
+                    );
+                }
+            }
         }
         Style::Points | Style::Marked => {
             let _ = writeln!(svg, r#"<g class="series">"#);
@@ -233,14 +254,18 @@ fn draw_series(svg: &mut String, s: &Series, colour: &str, (x, y): (&Axis, &Axis
 
 fn marker(style: Style, x: f64, y: f64, colour: &str) -> String {
     if style == Style::Marked {
-        format!(r#"<circle cx="{x:.2}" cy="{y:.2}" r="8" fill="none" stroke="{colour}" stroke-width="2.5"/>"#)
+        format!(
+            r#"<circle cx="{x:.2}" cy="{y:.2}" r="8" fill="none" stroke="{colour}" stroke-width="2.5"/>"#
+        )
     } else {
         format!(r#"<circle cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{colour}"/>"#)
     }
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 #[cfg(test)]
@@ -282,14 +307,26 @@ mod tests {
         let points = line.split('"').nth(3).unwrap();
         assert_eq!(points.split(' ').count(), 3, "{line}");
         // The first vertex is at the lower left corner, the peak at the top of the axis.
-        assert!(points.starts_with(&format!("{:.2},{:.2}", MARGIN.0 + 0.01 / 3.0 * (SIZE.0 - MARGIN.0 - MARGIN.1), SIZE.1 - MARGIN.3)), "{points}");
-        assert_eq!(svg.matches("r=\"8\"").count(), 2, "chosen point and its legend");
+        assert!(
+            points.starts_with(&format!(
+                "{:.2},{:.2}",
+                MARGIN.0 + 0.01 / 3.0 * (SIZE.0 - MARGIN.0 - MARGIN.1),
+                SIZE.1 - MARGIN.3
+            )),
+            "{points}"
+        );
+        assert_eq!(
+            svg.matches("r=\"8\"").count(),
+            2,
+            "chosen point and its legend"
+        );
     }
 
     #[test]
     fn a_log_axis_has_decade_ticks() {
         let svg = chart(Scale::Log).to_svg();
-        assert_eq!(svg.matches(r#"class="xtick""#).count(), 4, "0.01, 0.1, 1, 10");
-        assert!(svg.contains(">0.01</text>") && svg.contains(">10</text>"));
+        assert_eq!(svg.matches(r#"class="xtick""#).count(), 9, "0.01, 0.02 … 5");
+        assert!(svg.contains(">0.01</text>") && svg.contains(">5</text>"));
+        assert_eq!(svg.matches(r#"class="vertex""#).count(), 3);
     }
 }

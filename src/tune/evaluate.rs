@@ -127,9 +127,9 @@ fn run_program(
 ) -> Result<ProgramResult, TuneError> {
     let plan = crate::pipeline::plan_program(&program.name, &program.source, stage, &options.job)
         .map_err(|e| TuneError::Plan {
-            program: program.name.clone(),
-            source: Box::new(e),
-        })?;
+        program: program.name.clone(),
+        source: Box::new(e),
+    })?;
     let sim = SimOptions {
         settle_s: options.settle_s,
         settle_band: options.max_residual.unwrap_or(options.max_contour_error),

@@ -110,7 +110,12 @@ impl Limits {
 
     /// The first present axis's limits, for one-line summaries.
     pub fn first_axis(&self) -> OrderLimits {
-        self.axes.iter().flatten().next().copied().unwrap_or_default()
+        self.axes
+            .iter()
+            .flatten()
+            .next()
+            .copied()
+            .unwrap_or_default()
     }
 }
 
@@ -131,7 +136,12 @@ mod tests {
 
     #[test]
     fn rounding_keeps_three_significant_digits() {
-        for (x, want) in [(48_312_345.0, 4.83e7), (1.0, 1.0), (0.0012345, 0.00123), (9.996e9, 1.0e10)] {
+        for (x, want) in [
+            (48_312_345.0, 4.83e7),
+            (1.0, 1.0),
+            (0.0012345, 0.00123),
+            (9.996e9, 1.0e10),
+        ] {
             assert_eq!(round_significant(x), want);
         }
     }

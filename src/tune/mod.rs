@@ -85,7 +85,8 @@ impl TauRange {
             .present_axes()
             .filter_map(|(_, a)| a.piezo.as_ref())
             .map(|p| {
-                (p.flexure_stiffness_n_per_m / p.moving_mass_kg).sqrt() / (2.0 * std::f64::consts::PI)
+                (p.flexure_stiffness_n_per_m / p.moving_mass_kg).sqrt()
+                    / (2.0 * std::f64::consts::PI)
             })
             .fold(f64::INFINITY, f64::min);
         TauRange {

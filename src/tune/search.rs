@@ -149,7 +149,11 @@ impl Search<'_> {
             .iter()
             .filter(|e| e.family == family && e.tau_s.is_some())
             .collect();
-        out.sort_by(|a, b| a.tau_s.partial_cmp(&b.tau_s).unwrap_or(std::cmp::Ordering::Equal));
+        out.sort_by(|a, b| {
+            a.tau_s
+                .partial_cmp(&b.tau_s)
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
         out
     }
 
@@ -183,7 +187,11 @@ impl Search<'_> {
                     ("duration_s", a.duration_s, b.duration_s, false),
                 ];
                 for (quantity, at_lo, at_hi, should_fall) in checks {
-                    let (from, to) = if should_fall { (at_hi, at_lo) } else { (at_lo, at_hi) };
+                    let (from, to) = if should_fall {
+                        (at_hi, at_lo)
+                    } else {
+                        (at_lo, at_hi)
+                    };
                     if from > to * (1.0 + MONOTONE_REL_TOL) {
                         out.push(Break {
                             family,

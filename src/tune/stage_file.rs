@@ -70,7 +70,10 @@ mod tests {
         let stage = Stage::from_toml("s.toml", STAGE).unwrap();
         let limits = Limits::time_constant(&stage, 1e-3, 4);
         let out = rewrite(STAGE, &limits, &["budget 1 nm".into()]).unwrap();
-        assert!(out.starts_with("# nanofeed tune: budget 1 nm\n# my stage\n"), "{out}");
+        assert!(
+            out.starts_with("# nanofeed tune: budget 1 nm\n# my stage\n"),
+            "{out}"
+        );
         assert!(out.contains("jerk = 2e8 # from the datasheet"), "{out}");
         assert!(out.contains("jounce = 2e11"), "{out}");
         assert!(!out.contains("crackle"), "{out}");
@@ -78,6 +81,9 @@ mod tests {
         assert_eq!(tuned, limits.apply(&stage));
         // A second run replaces the header instead of stacking another.
         let again = rewrite(&out, &limits, &["budget 2 nm".into()]).unwrap();
-        assert!(again.starts_with("# nanofeed tune: budget 2 nm\n# my stage\n"), "{again}");
+        assert!(
+            again.starts_with("# nanofeed tune: budget 2 nm\n# my stage\n"),
+            "{again}"
+        );
     }
 }
