@@ -388,7 +388,7 @@ fn trade_off(args: &Args, stage: &Stage, tuned: &Tuned) -> Chart {
                 .join(", "),
             file_name(&args.stage.display().to_string())
         ),
-        x_label: format!("simulated peak contour error ({u})"),
+        x_label: format!("simulated peak contour error ({})", u.replace("um", "µm")),
         y_label: "cycle time (s)".into(),
         x_scale: Scale::Log,
         y_scale: Scale::Log,

@@ -15,6 +15,8 @@ const SIZE: (f64, f64) = (720.0, 440.0);
 const MARGIN: (f64, f64, f64, f64) = (78.0, 24.0, 40.0, 56.0);
 /// A line with at most this many vertices shows each as a dot (evaluated points).
 const MAX_VERTEX_DOTS: usize = 100;
+/// Estimated width of a legend character (px, 12 px sans-serif).
+const LEGEND_CHAR_PX: f64 = 6.5;
 /// Colours of the series, in order.
 const PALETTE: [&str; 6] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#555555",
@@ -143,7 +145,15 @@ impl Chart {
     }
 
     fn draw_legend(&self, svg: &mut String) {
-        let (x0, y0) = (MARGIN.0 + 12.0, MARGIN.2 + 14.0);
+        // Top right, where both of the project's charts have room.
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        let x0 = SIZE.0 - MARGIN.1 - 36.0 - LEGEND_CHAR_PX * longest as f64;
+        let y0 = MARGIN.2 + 14.0;
         for (k, s) in self.series.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             let yk = y0 + 18.0 * k as f64;
