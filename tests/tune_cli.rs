@@ -4,31 +4,15 @@
 //! jerk-only answer; an impossible budget, a stage without a loop model and an output equal to
 //! the input are clear errors that leave no file.
 
+use crate::util::{nanofeed as run, s, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-const BIN: &str = env!("CARGO_BIN_EXE_nanofeed");
 const SERVO: &str = "programs/stage-servo.toml";
 /// Its servo period (s).
 const PERIOD_S: f64 = 5e-5;
 /// Two 20 µm moves at 3 mm/s with a corner: a plan of a few hundred servo periods.
 const CORNER: &str = "G21 G90\nG0 X0.040 Y0.040\nG1 X0.060 Y0.040 F180000\nG1 X0.060 Y0.060\nM2\n";
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn corner(dir: &Path) -> PathBuf {
     let p = dir.join("corner.ngc");

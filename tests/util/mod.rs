@@ -50,3 +50,17 @@ pub(crate) fn entries(dir: &std::path::Path) -> Vec<String> {
 pub(crate) fn s(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// Runs the `nanofeed` binary with `args` in the repository's root.
+pub(crate) fn nanofeed(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_nanofeed"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// A process's stderr as text.
+pub(crate) fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
