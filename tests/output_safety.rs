@@ -271,18 +271,27 @@ fn stale_temporary_files_of_killed_runs_are_cleaned() {
     assert_eq!(entries(dir.path()), ["dwell.ngc", "out.csv"]);
 }
 
-/// Every subcommand that writes files: its input roles (the positional one first) and its
-/// output flags. A new subcommand with file outputs gets a row here.
-const WRITERS: &[(&str, &[&str], &[&str])] = &[
+/// Every subcommand that writes files: its input roles (the positional one first), its output
+/// flags and the other arguments it needs to run. A new subcommand with file outputs gets a row
+/// here.
+const WRITERS: &[(&str, &[&str], &[&str], &[&str])] = &[
     (
         "plan",
         &["program", "--stage"],
         &["-o", "--report", "--rerun"],
+        &[],
     ),
     (
         "simulate",
         &["setpoints", "--stage", "--program"],
         &["--trace", "--report", "--rerun"],
+        &[],
+    ),
+    (
+        "tune",
+        &["program", "--stage"],
+        &["-o", "--report", "--plot"],
+        &["--max-contour-error", "1"],
     ),
 ];
 
@@ -365,7 +374,7 @@ proptest::proptest! {
             Spelling::HardLink,
         ]),
     ) {
-        let (command, input_roles, output_flags) = WRITERS[writer];
+        let (command, input_roles, output_flags, needed) = WRITERS[writer];
         // Without the feature --rerun is refused before anything else: nothing to test.
         let flags: Vec<&str> = output_flags
             .iter()
@@ -377,6 +386,7 @@ proptest::proptest! {
         let inputs = write_inputs(dir.path());
         let role_file = |role: &str| inputs.iter().find(|(r, ..)| *r == role).unwrap().1.clone();
         let mut args: Vec<String> = vec![command.into()];
+        args.extend(needed.iter().map(|a| a.to_string()));
         for role in input_roles.iter() {
             if !role.starts_with('-') {
                 args.push(s(&role_file(role)).into());

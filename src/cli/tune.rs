@@ -4,8 +4,8 @@
 
 use super::Outcome;
 use super::plan::{ProgramArgs, job_error, parse_options, progress_bar, read_program, scaling};
-use anyhow::{Context, Result, bail};
-use nanofeed::emit::atomic::{Output, OutputKind, same_file};
+use anyhow::{Context, Result};
+use nanofeed::emit::atomic::Output;
 use nanofeed::pipeline::JobOptions;
 use nanofeed::plot::{Chart, Scale, Series, Style};
 use nanofeed::stage::Stage;
@@ -128,40 +128,17 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-/// Refuses an output that is an input or another output before any work (plan's rule).
+/// Refuses, before any work, an output that cannot be created, that is an input, or that
+/// another output names too.
 fn check_outputs(args: &Args) -> Result<()> {
-    let outputs = [
-        ("-o", args.output.as_deref()),
-        ("--report", args.report.as_deref()),
-        ("--plot", args.plot.as_deref()),
-    ];
-    let inputs: Vec<&Path> = std::iter::once(args.stage.as_path())
-        .chain(args.programs.iter().filter(|p| *p != "-").map(Path::new))
-        .collect();
-    for (i, (flag, path)) in outputs.iter().enumerate() {
-        let Some(path) = path else { continue };
-        let kind = OutputKind::of(path)
-            .with_context(|| format!("{flag} {}: cannot write there", path.display()))?;
-        if !kind.is_replaced() {
-            continue;
-        }
-        if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
-            bail!(
-                "{flag} {} is the input {}: refusing to overwrite it",
-                path.display(),
-                input.display()
-            );
-        }
-        for (other_flag, other) in outputs.iter().take(i) {
-            if other.is_some_and(|o| same_file(path, o)) {
-                bail!(
-                    "{other_flag} and {flag} name the same file {}: each output needs its own",
-                    path.display()
-                );
-            }
-        }
-    }
-    Ok(())
+    let files = super::outputs::Files::new().input("the stage file", Some(args.stage.as_path()));
+    args.programs
+        .iter()
+        .fold(files, |files, p| files.input("an input program", super::outputs::named(p)))
+        .output("-o", args.output.as_deref())
+        .output("--report", args.report.as_deref())
+        .output("--plot", args.plot.as_deref())
+        .check()
 }
 
 fn write_atomically(path: &Path, what: &str, bytes: &[u8]) -> Result<()> {
