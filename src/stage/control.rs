@@ -109,18 +109,18 @@ pub(super) struct RawControl {
 
 /// Lowest frequency of a control key (Hz): the lowest frequency the loop analysis grids (a
 /// loop slower than this takes longer than seconds to settle on a nanopositioner).
-pub const MIN_CONTROL_HZ: f64 = 0.1;
+pub(crate) const MIN_CONTROL_HZ: f64 = 0.1;
 /// Largest proportional gain (N/m): 1 kN, a large stack's blocked force, per nanometre of
 /// error (10⁴ times the stiffest flexure).
-pub const MAX_KP_N_PER_M: f64 = 1e12;
+pub(crate) const MAX_KP_N_PER_M: f64 = 1e12;
 /// Largest integral gain (N/(m·s)): 1 kN per nanometre of error after a microsecond.
-pub const MAX_KI_N_PER_M_S: f64 = 1e18;
+pub(crate) const MAX_KI_N_PER_M_S: f64 = 1e18;
 /// Largest derivative gain (N·s/m): 1 kN per 10 µm/s of velocity error.
-pub const MAX_KD_N_S_PER_M: f64 = 1e8;
+pub(crate) const MAX_KD_N_S_PER_M: f64 = 1e8;
 /// Range of the notch's pole damping ratio.
-pub const NOTCH_DAMPING_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=10.0;
+pub(crate) const NOTCH_DAMPING_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=10.0;
 /// Largest feedforward gain (a model ten times off is not a model).
-pub const MAX_FEEDFORWARD_GAIN: f64 = 10.0;
+pub(crate) const MAX_FEEDFORWARD_GAIN: f64 = 10.0;
 
 /// What the control section is checked against: the servo rate (frequencies below Nyquist)
 /// and the axis's travel span (the sensor noise below it).
