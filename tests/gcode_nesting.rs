@@ -87,7 +87,7 @@ fn long_flat_chains_are_read_and_evaluated() {
         (chain("**", 100_000), 1.0),
         (chain("*", 100_000), 1.0),
         // Chains of several levels: 2 + 2*2*…*2 (10 factors) − 1.
-        (format!("#1=[2 + {} - 1]", vec!["2"; 10].join("*")), 1025.0),
+        (format!("#1=[2 + {} - 1]", ["2"; 10].join("*")), 1025.0),
     ];
     for (line, want_mm) in cases {
         let src = format!("G21 G90\n{line}\nG1 X[#1 / 1000] F60\nM2\n");

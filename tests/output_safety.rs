@@ -274,7 +274,13 @@ fn stale_temporary_files_of_killed_runs_are_cleaned() {
 /// Every subcommand that writes files: its input roles (the positional one first), its output
 /// flags and the other arguments it needs to run. A new subcommand with file outputs gets a row
 /// here.
-const WRITERS: &[(&str, &[&str], &[&str], &[&str])] = &[
+type Writer = (
+    &'static str,
+    &'static [&'static str],
+    &'static [&'static str],
+    &'static [&'static str],
+);
+const WRITERS: &[Writer] = &[
     (
         "plan",
         &["program", "--stage"],

@@ -134,7 +134,9 @@ fn check_outputs(args: &Args) -> Result<()> {
     let files = super::outputs::Files::new().input("the stage file", Some(args.stage.as_path()));
     args.programs
         .iter()
-        .fold(files, |files, p| files.input("an input program", super::outputs::named(p)))
+        .fold(files, |files, p| {
+            files.input("an input program", super::outputs::named(p))
+        })
         .output("-o", args.output.as_deref())
         .output("--report", args.report.as_deref())
         .output("--plot", args.plot.as_deref())
