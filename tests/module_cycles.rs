@@ -1,4 +1,5 @@
-//! No import cycle between the files of `src/planner/` and of `src/path/`.
+//! No import cycle between the files of `src/planner/`, of `src/path/` and of
+//! `src/program/gcode/`.
 //!
 //! Reads every file's `use` declarations and the `crate::…`, `super::…` and `self::…` paths in
 //! its code (comments and the trailing `#[cfg(test)] mod tests` left out: test-only imports do
@@ -347,6 +348,11 @@ fn planner_files_have_no_import_cycle() {
 #[test]
 fn path_files_have_no_import_cycle() {
     assert_acyclic("path");
+}
+
+#[test]
+fn gcode_files_have_no_import_cycle() {
+    assert_acyclic("program/gcode");
 }
 
 /// The check itself: it finds the edges of `use` trees, `super::` and inline paths (not those

@@ -24,7 +24,7 @@ pub(crate) enum Motion {
     Cycle(Cycle),
 }
 
-/// The canned cycles implemented (see `canned.rs`).
+/// The canned cycles implemented (see `interp/cycles.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Cycle {
     /// G73: peck drilling with chip break.
@@ -114,7 +114,7 @@ pub(crate) enum GEffect {
     /// G94.
     FeedPerMinute,
     PathControl(PathControl),
-    /// G92, G92.1, G92.2, G92.3, G10, G28.1, G30.1 (see `offsets.rs`).
+    /// G92, G92.1, G92.2, G92.3, G10, G28.1, G30.1 (see `interp/coordinates.rs`).
     Offset,
     /// G28 (false) / G30 (true).
     Home(bool),
@@ -154,23 +154,6 @@ pub(crate) fn group_name(group: u8) -> &'static str {
         14 => "spindle speed mode",
         15 => "lathe diameter mode",
         _ => "?",
-    }
-}
-
-/// A G number in tenths (`G61.1` → 611); `None` when it is not a multiple of 0.1.
-pub(crate) fn tenths(value: f64) -> Option<i64> {
-    /// A code's decimal part is read to a tenth; anything finer is a malformed code.
-    const CODE_FRACTION_TOLERANCE: f64 = 1e-6;
-    let t = (value * 10.0).round();
-    ((value * 10.0 - t).abs() < CODE_FRACTION_TOLERANCE && t.abs() < 1e9).then_some(t as i64)
-}
-
-/// Formats tenths as the code is written: 611 → "61.1", 10 → "1".
-pub(crate) fn code_text(letter: char, tenths: i64) -> String {
-    if tenths % 10 == 0 {
-        format!("{letter}{}", tenths / 10)
-    } else {
-        format!("{letter}{}.{}", tenths / 10, (tenths % 10).abs())
     }
 }
 

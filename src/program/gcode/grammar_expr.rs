@@ -2,7 +2,7 @@
 //! parameters, unary functions and binary operators. One function per rule, named after it;
 //! each quotes its rule. Blanks may stand between any two tokens (LinuxCNC removes them).
 
-use super::grammar::{PResult, SyntaxError, blanks, fail};
+use super::grammar_base::{PResult, SyntaxError, blanks, fail};
 use super::number::real_value;
 use super::syntax::{BinOp, Expr, ExprKind, ParamRef, UnaryFn};
 use nom::Parser;

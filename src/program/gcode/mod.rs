@@ -1,12 +1,20 @@
 //! RS274/NGC G-code (LinuxCNC semantics) → toolpath.
 //!
 //! Stages, one file each: `number`, `grammar` and `grammar_expr` (nom rules of
-//! `grammars/gcode.ebnf` → `syntax` lines, parsed once each by `lines`), `oword` (control
-//! flow: subroutines, loops, conditionals), `eval` and `params` (expressions and parameters),
-//! `modal` (a line's evaluated words checked as a block against the modal groups in
-//! `codes`; `unsupported` names features that are not implemented), `interp` (modal
-//! state machine → [`crate::path::ToolpathBuilder`]) with `offsets` (G92, G54–G59.3, G10,
-//! G28/G30), `canned` and `canned_strokes` (G73, G81–G89) and the geometry in `arc` and `bezier`.
+//! `grammars/gcode.ebnf`, sharing the error type and the blank rule of `grammar_base`) →
+//! `syntax` lines, parsed once each by `lines`; `oword` (control flow: subroutines, loops,
+//! conditionals); `params` (the parameter store); `modal` (a line's evaluated words checked as a
+//! block against the modal groups in `codes`, with code numbers read and written by
+//! `code_number`; `unsupported` names features that are not implemented); `interp/` (modal state
+//! machine → [`crate::path::ToolpathBuilder`]) and the geometry in `arc` and `bezier`.
+//!
+//! The interpreter, `interp/`: `state` (the `Interp` state every part reads, with the offsets
+//! and canned-cycle settings), `mod.rs` (block execution in LinuxCNC's order), `values`
+//! (expressions and parameter access), `coordinates` (a block's target point, G92, G54–G59.3,
+//! G10, G28/G30), `straight` (straight moves, axes the stage lacks and the tool split), `curves`
+//! (arcs G2/G3 and splines G5/G5.1), `cycles` and `cycle_strokes` (G73, G81–G89: the block
+//! checks and levels, then the strokes of each hole). Every part depends on `state` and none on
+//! `mod.rs`, so the files form no import cycle (`tests/module_cycles.rs`).
 //!
 //! Program structure: a first `%` line (before any word) opens the program and the next `%`
 //! closes it; a `%` after words ends it. Lines starting with `/` (block delete) run, as in
@@ -14,20 +22,16 @@
 //! program: later lines are not read.
 
 pub(crate) mod arc;
-mod axes;
 pub(crate) mod bezier;
-mod canned;
-mod canned_strokes;
+pub(crate) mod code_number;
 pub(crate) mod codes;
-mod eval;
 pub(crate) mod grammar;
+pub(crate) mod grammar_base;
 pub(crate) mod grammar_expr;
 pub(crate) mod interp;
 mod lines;
 pub(crate) mod modal;
-mod motion;
 pub(crate) mod number;
-mod offsets;
 mod oword;
 pub(crate) mod params;
 pub(crate) mod syntax;

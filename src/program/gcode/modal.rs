@@ -2,6 +2,7 @@
 //! and M), at most one G code per modal group, at most one M code per group (M7 with M8 is
 //! allowed), known codes only. The result is a [`Block`] the interpreter executes.
 
+use super::code_number;
 use super::codes::{self, GInfo, MInfo, Motion};
 use super::syntax::Word;
 use super::unsupported::unsupported_axis;
@@ -97,7 +98,7 @@ pub(crate) fn block(
 }
 
 fn add_g(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagnostic> {
-    let Some(t) = codes::tenths(w.value) else {
+    let Some(t) = code_number::tenths(w.value) else {
         return Err(at(
             name,
             source,
@@ -118,8 +119,8 @@ fn add_g(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagno
             format!(
                 "two G codes from modal group {group} ({}) on one line: {} and {}",
                 codes::group_name(group),
-                codes::code_text('G', *pt),
-                codes::code_text('G', t)
+                code_number::code_text('G', *pt),
+                code_number::code_text('G', t)
             ),
             "second code of the group",
         ));

@@ -7,7 +7,7 @@
 //! digits are collected here and only the validated `[+-]digits[.digits]` text reaches
 //! `str::parse::<f64>` (correctly rounded).
 
-use super::grammar::{PResult, SyntaxError, blanks};
+use super::grammar_base::{PResult, SyntaxError, blanks};
 
 /// A value too large to be finite (hundreds of digits) is an error, not `inf`.
 const NUMBER_TOO_LARGE: &str = "number too large";

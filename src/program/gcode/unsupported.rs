@@ -2,7 +2,7 @@
 //! feature it met (never a silent misreading). Lexical ones (`#`, `[ ]`, O-words) are caught by
 //! the grammar; this table covers G codes.
 
-use super::codes::code_text;
+use super::code_number::code_text;
 
 /// The error message for a G code (in tenths) that is not implemented or does not exist.
 pub(crate) fn unsupported_g(t: i64) -> String {

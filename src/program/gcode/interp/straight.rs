@@ -4,20 +4,20 @@
 //! and with `tool` a rest point marks every switch of "program Z ≤ `tool_z`", a line that
 //! crosses that height being split at the crossing s = (z_t − z₀)/(z₁ − z₀).
 
-use super::codes::Motion;
-use super::interp::Interp;
-use super::modal::Block;
-use super::syntax::Word;
+use super::state::Interp;
 use crate::diag::Diagnostic;
 use crate::path::{RestKind, SegmentMeta};
 use crate::program::ExtraAxes;
+use crate::program::gcode::codes::Motion;
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::syntax::Word;
 use nalgebra::Vector3;
 
 type Res = Result<(), Diagnostic>;
 
 impl Interp<'_> {
     /// A toolpath point: dropped axes held at 0.
-    pub(super) fn project(&self, mut p: Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn project(&self, mut p: Vector3<f64>) -> Vector3<f64> {
         for k in 0..3 {
             if self.dropped[k] {
                 p[k] = 0.0;
@@ -29,7 +29,7 @@ impl Interp<'_> {
     /// A block's end point must be finite (a finite word can still overflow once converted to
     /// stage units and offset: `G20 X[10**306]`); with `--extra-axes error`, a block moving
     /// along an axis the stage lacks is an error.
-    pub(super) fn check_axes(&self, b: &Block, end: &Vector3<f64>, at: &Word) -> Res {
+    pub(crate) fn check_axes(&self, b: &Block, end: &Vector3<f64>, at: &Word) -> Res {
         if let Some(k) = (0..3).find(|&k| !end[k].is_finite()) {
             let letter = ['X', 'Y', 'Z'][k];
             let w = b.word(letter).unwrap_or(*at);
@@ -64,12 +64,12 @@ impl Interp<'_> {
     }
 
     /// The tool state at machine position `p` (with `--extra-axes tool`).
-    pub(super) fn tool_state_at(&self, p: &Vector3<f64>) -> bool {
+    pub(crate) fn tool_state_at(&self, p: &Vector3<f64>) -> bool {
         (p.z - self.offsets.total().z) / self.factor() <= self.opts.tool_z
     }
 
     /// After a move to `self.pos`: a rest point where the tool switches.
-    pub(super) fn update_tool(&mut self, line: usize) {
+    pub(crate) fn update_tool(&mut self, line: usize) {
         if let Some(on) = self.tool_on {
             let now = self.tool_state_at(&self.pos);
             if now != on {
@@ -81,7 +81,7 @@ impl Interp<'_> {
 
     /// A straight move to `end` (machine coordinates) with `meta`: checked against absent
     /// axes, projected, split where it crosses the tool height.
-    pub(super) fn straight(
+    pub(crate) fn straight(
         &mut self,
         b: &Block,
         at: &Word,
@@ -110,13 +110,13 @@ impl Interp<'_> {
     }
 
     /// A rapid move to `end` (machine coordinates).
-    pub(super) fn traverse(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
+    pub(crate) fn traverse(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
         let meta = self.meta(b, Motion::Rapid, at)?;
         self.straight(b, at, end, meta)
     }
 
     /// A feed move to `end` (machine coordinates).
-    pub(super) fn feed_to(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
+    pub(crate) fn feed_to(&mut self, b: &Block, at: &Word, end: Vector3<f64>) -> Res {
         let meta = self.meta(b, Motion::Linear, at)?;
         self.straight(b, at, end, meta)
     }

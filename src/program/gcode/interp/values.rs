@@ -11,21 +11,21 @@
 //!   at the operation, so every value that reaches a word, a parameter or a setting is finite.
 //! - Parameter numbers must be integers within 1e-4 and in 1…5602.
 
-use super::grammar_expr::span;
-use super::interp::Interp;
-use super::params::MAX_PARAMETER;
-use super::syntax::{BinOp, Expr, ExprKind, ParamRef, UnaryFn};
+use super::state::Interp;
 use crate::diag::Diagnostic;
+use crate::program::gcode::grammar_expr::span;
+use crate::program::gcode::params::MAX_PARAMETER;
+use crate::program::gcode::syntax::{BinOp, Expr, ExprKind, ParamRef, UnaryFn};
 
 /// LinuxCNC's TOLERANCE_EQUAL for `EQ` / `NE`.
 const EQ_TOLERANCE: f64 = 1e-4;
 /// How close to an integer a parameter number (or other integer value) must be.
-pub(super) const INTEGER_TOLERANCE: f64 = 1e-4;
+pub(crate) const INTEGER_TOLERANCE: f64 = 1e-4;
 
 type Value = Result<f64, Diagnostic>;
 
 impl Interp<'_> {
-    pub(super) fn error_at(
+    pub(crate) fn error_at(
         &self,
         text: &str,
         message: impl Into<String>,
@@ -34,7 +34,7 @@ impl Interp<'_> {
         Diagnostic::at_offset(
             self.name,
             self.source,
-            super::grammar::offset_in(self.source, text),
+            crate::program::gcode::grammar::offset_in(self.source, text),
             text.len(),
             message,
             label,
@@ -82,7 +82,7 @@ impl Interp<'_> {
     }
 
     /// A parameter number: an integer in 1…5602.
-    pub(super) fn param_number(&self, index: &Expr, text: &str) -> Result<usize, Diagnostic> {
+    pub(crate) fn param_number(&self, index: &Expr, text: &str) -> Result<usize, Diagnostic> {
         let v = self.eval(index)?;
         let n = v.round();
         if (v - n).abs() > INTEGER_TOLERANCE {
@@ -121,13 +121,13 @@ impl Interp<'_> {
     }
 
     /// A named parameter's value: set by the program, or predefined.
-    pub(super) fn named_value(&self, name: &str) -> Option<f64> {
+    pub(crate) fn named_value(&self, name: &str) -> Option<f64> {
         self.params.named(name).or_else(|| self.system_named(name))
     }
 }
 
 /// `v` if it is finite; otherwise what it is, for an error message.
-pub(super) fn finite(v: f64) -> Result<f64, String> {
+pub(crate) fn finite(v: f64) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -228,14 +228,14 @@ mod tests {
 
 /// Where a parameter setting goes.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) enum Target {
+pub(crate) enum Target {
     Numbered(usize),
     Named(String),
 }
 
 impl Interp<'_> {
     /// The parameter a setting names (its number evaluated before any setting on the line).
-    pub(super) fn param_target(&self, p: &ParamRef, text: &str) -> Result<Target, Diagnostic> {
+    pub(crate) fn param_target(&self, p: &ParamRef, text: &str) -> Result<Target, Diagnostic> {
         Ok(match p {
             ParamRef::Numbered(index) => Target::Numbered(self.param_number(index, text)?),
             ParamRef::Named(name) => Target::Named(name.clone()),
@@ -244,7 +244,7 @@ impl Interp<'_> {
 
     /// Sets a parameter; the interpreter's own (offsets, position, predefined names) are
     /// read-only.
-    pub(super) fn set_param(&mut self, t: &Target, v: f64, text: &str) -> Result<(), Diagnostic> {
+    pub(crate) fn set_param(&mut self, t: &Target, v: f64, text: &str) -> Result<(), Diagnostic> {
         match t {
             Target::Numbered(n) => {
                 if self.system_numbered(*n).is_some() {

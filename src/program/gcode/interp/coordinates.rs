@@ -19,73 +19,42 @@
 //! G54–G59.3 use, as in LinuxCNC; #5210, #5220 and the position #5420–#5428 are read-only. Only X, Y, Z are kept (A B C U V W
 //! offsets read as 0). G10 L2 R (rotation) is not supported.
 
-use super::interp::Interp;
-use super::modal::Block;
-use super::syntax::Word;
+use super::state::Interp;
 use crate::diag::Diagnostic;
 use crate::path::RestKind;
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::syntax::Word;
 use nalgebra::Vector3;
-
-/// Coordinate systems G54 … G59.3.
-pub(super) const COORDINATE_SYSTEMS: usize = 9;
-
-#[derive(Debug, Clone)]
-pub(super) struct Offsets {
-    /// Stored offsets of G54 … G59.3 (#5221 …).
-    pub g5x: [Vector3<f64>; COORDINATE_SYSTEMS],
-    /// 0-based index of the active system (0 = G54).
-    pub cs: usize,
-    /// The offset in force: the active system's, copied when it is selected or set by G10
-    /// (setting #5221… directly takes effect at the next G54–G59.3, as in LinuxCNC).
-    pub active: Vector3<f64>,
-    pub g92: Vector3<f64>,
-    pub g92_stored: Vector3<f64>,
-    pub g92_active: bool,
-    pub g28: Vector3<f64>,
-    pub g30: Vector3<f64>,
-}
-
-impl Default for Offsets {
-    fn default() -> Self {
-        Offsets {
-            g5x: [Vector3::zeros(); COORDINATE_SYSTEMS],
-            cs: 0,
-            active: Vector3::zeros(),
-            g92: Vector3::zeros(),
-            g92_stored: Vector3::zeros(),
-            g92_active: false,
-            g28: Vector3::zeros(),
-            g30: Vector3::zeros(),
-        }
-    }
-}
-
-impl Offsets {
-    /// No offsets; G28 / G30 stored at `homes` (machine coordinates, stage units).
-    pub(super) fn with_homes(homes: [[f64; 3]; 2]) -> Self {
-        Offsets {
-            g28: Vector3::from(homes[0]),
-            g30: Vector3::from(homes[1]),
-            ..Offsets::default()
-        }
-    }
-
-    /// machine − program.
-    pub(super) fn total(&self) -> Vector3<f64> {
-        self.active
-            + if self.g92_active {
-                self.g92
-            } else {
-                Vector3::zeros()
-            }
-    }
-}
 
 type Res = Result<(), Diagnostic>;
 
 impl Interp<'_> {
+    /// The block's end point in machine coordinates: absolute words are program coordinates
+    /// (machine ones with G53), incremental ones add to the current point.
+    pub(crate) fn target(&self, b: &Block) -> Vector3<f64> {
+        let f = self.factor();
+        let offset = if self.machine_block {
+            Vector3::zeros()
+        } else {
+            self.offsets.total()
+        };
+        let mut t = self.pos;
+        for (i, c) in ['X', 'Y', 'Z'].into_iter().enumerate() {
+            if let Some(v) = b.value(c) {
+                t[i] = if self.absolute && !self.machine_block {
+                    v * f + offset[i]
+                } else if self.machine_block {
+                    v * f
+                } else {
+                    t[i] + v * f
+                };
+            }
+        }
+        t
+    }
+
     /// A numbered parameter the interpreter owns, in program units.
-    pub(super) fn system_numbered(&self, n: usize) -> Option<f64> {
+    pub(crate) fn system_numbered(&self, n: usize) -> Option<f64> {
         let f = self.factor();
         let axis = |v: &Vector3<f64>, k: usize| if k < 3 { v[k] / f } else { 0.0 };
         let o = &self.offsets;
@@ -102,7 +71,7 @@ impl Interp<'_> {
     }
 
     /// Predefined named parameters (LinuxCNC's `#<_x>` …), in program units.
-    pub(super) fn system_named(&self, name: &str) -> Option<f64> {
+    pub(crate) fn system_named(&self, name: &str) -> Option<f64> {
         let p = self.program_position() / self.factor();
         let flag = |c: bool| f64::from(u8::from(c));
         Some(match name {
@@ -127,7 +96,7 @@ impl Interp<'_> {
     }
 
     /// Sets a stored position or offset parameter (program units); false when `n` is not one.
-    pub(super) fn set_system_numbered(&mut self, n: usize, v: f64) -> bool {
+    pub(crate) fn set_system_numbered(&mut self, n: usize, v: f64) -> bool {
         let v = v * self.factor();
         let o = &mut self.offsets;
         match n {
@@ -143,12 +112,12 @@ impl Interp<'_> {
     }
 
     /// The current point in program coordinates (stage units).
-    pub(super) fn program_position(&self) -> Vector3<f64> {
+    pub(crate) fn program_position(&self) -> Vector3<f64> {
         self.pos - self.offsets.total()
     }
 
     /// G92 family, G10, G28/G30 (+ .1): the block's non-modal offset codes.
-    pub(super) fn offset_codes(&mut self, b: &Block) -> Res {
+    pub(crate) fn offset_codes(&mut self, b: &Block) -> Res {
         let f = self.factor();
         let given = |k: usize| b.value(['X', 'Y', 'Z'][k]).map(|v| v * f);
         for &(w, t, _) in &b.g {
@@ -233,7 +202,7 @@ impl Interp<'_> {
             ));
         };
         let n = p.value.round();
-        if (p.value - n).abs() > super::eval::INTEGER_TOLERANCE || !(0.0..=9.0).contains(&n) {
+        if (p.value - n).abs() > super::values::INTEGER_TOLERANCE || !(0.0..=9.0).contains(&n) {
             return Err(self.error(
                 &p,
                 "G10 P must be 0 (the current system) or 1 to 9 (G54–G59.3)",
@@ -276,7 +245,7 @@ impl Interp<'_> {
     }
 
     /// G28 / G30: through the axis words' point (if any) to the stored position.
-    pub(super) fn go_home(&mut self, b: &Block, at: &Word, second: bool) -> Res {
+    pub(crate) fn go_home(&mut self, b: &Block, at: &Word, second: bool) -> Res {
         let home = if second {
             self.offsets.g30
         } else {

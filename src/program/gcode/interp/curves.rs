@@ -3,18 +3,18 @@
 //! Tolerances: LinuxCNC's absolute ones for the unit in force (in program-in-stage-units mode
 //! the millimetre values are used on the stage's numbers), converted to stage units.
 
-use super::arc::{self, Arc};
-use super::bezier;
-use super::codes::{Motion, Plane};
-use super::interp::Interp;
-use super::modal::Block;
-use super::syntax::Word;
+use super::state::Interp;
 use crate::diag::Diagnostic;
+use crate::program::gcode::arc::{self, Arc};
+use crate::program::gcode::bezier;
+use crate::program::gcode::codes::{Motion, Plane};
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::syntax::Word;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
 
 impl Interp<'_> {
-    pub(super) fn spline(
+    pub(crate) fn spline(
         &mut self,
         b: &Block,
         m: Motion,
@@ -85,7 +85,7 @@ impl Interp<'_> {
         Ok(bezier::cubic(self.pos, ij, pq, end))
     }
 
-    pub(super) fn arc(
+    pub(crate) fn arc(
         &self,
         b: &Block,
         cw: bool,

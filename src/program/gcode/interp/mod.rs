@@ -16,14 +16,24 @@
 //! the tool is on while the program Z ≤ `tool_z`; a line crossing that height is split there and
 //! every switch is a [`RestKind::Tool`] rest point.
 
-use super::canned::CycleState;
-use super::codes::{self, GEffect, MEffect, Motion, PathControl, Plane, Spindle};
-use super::modal::Block;
-use super::offsets::Offsets;
-use super::params::Params;
-use super::syntax::Word;
+mod coordinates;
+mod curves;
+mod cycle_strokes;
+mod cycles;
+mod state;
+mod straight;
+mod values;
+
+pub(crate) use state::Interp;
+use state::{CycleState, Offsets};
+
 use crate::diag::{Diagnostic, Severity};
 use crate::path::{BlendMode, MotionKind, RestKind, SegmentMeta, Toolpath, ToolpathBuilder};
+use crate::program::gcode::code_number;
+use crate::program::gcode::codes::{self, GEffect, MEffect, Motion, PathControl, Plane, Spindle};
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::params::Params;
+use crate::program::gcode::syntax::Word;
 use crate::program::{ExtraAxes, ParseOptions};
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -31,45 +41,6 @@ use std::collections::HashSet;
 
 /// Seconds per minute: F is in length units per minute, feed caps in units per second.
 const SECONDS_PER_MINUTE: f64 = 60.0;
-
-pub(crate) struct Interp<'s> {
-    pub(super) name: &'s str,
-    pub(super) source: &'s str,
-    pub(super) opts: ParseOptions,
-    /// Current position in stage units.
-    pub(super) pos: Vector3<f64>,
-    pub(super) units: LengthUnit,
-    pub(super) absolute: bool,
-    pub(super) arc_absolute: bool,
-    pub(super) plane: Plane,
-    pub(super) motion: Option<Motion>,
-    /// F as written (program units per minute).
-    pub(super) feed: Option<f64>,
-    pub(super) path: PathControl,
-    pub(super) blend_p: Option<f64>,
-    pub(super) blend_q: Option<f64>,
-    /// (P, Q) of the previous block if it was a G5, in stage units.
-    pub(super) prev_pq: Option<[f64; 2]>,
-    pub(super) builder: ToolpathBuilder,
-    pub(super) warnings: Vec<Diagnostic>,
-    pub(super) warned: HashSet<String>,
-    pub(super) blocks: usize,
-    pub(super) last_line: usize,
-    /// M2 / M30 seen: nothing after it runs.
-    pub(super) ended: bool,
-    pub(super) params: Params,
-    pub(super) offsets: Offsets,
-    /// Axes held at 0 in the toolpath (absent from the stage, extra axes not an error).
-    pub(super) dropped: [bool; 3],
-    /// The tool state with `--extra-axes tool`.
-    pub(super) tool_on: Option<bool>,
-    pub(super) cycle: CycleState,
-    /// M3 / M4 / M5: there is no spindle, but G84 and G86–G88 refuse to run without one
-    /// turning, as LinuxCNC does.
-    pub(super) spindle: Spindle,
-    /// G53 on the current block.
-    pub(super) machine_block: bool,
-}
 
 type Res = Result<(), Diagnostic>;
 
@@ -141,7 +112,7 @@ impl<'s> Interp<'s> {
     }
 
     /// Warns (once) that `/` lines run (the block-delete switch is off, LinuxCNC's default).
-    pub(crate) fn block_delete(&mut self, line: &super::syntax::Line) {
+    pub(crate) fn block_delete(&mut self, line: &crate::program::gcode::syntax::Line) {
         let offset = self.source[line.offset..]
             .find('/')
             .map_or(line.offset, |i| line.offset + i);
@@ -173,7 +144,7 @@ impl<'s> Interp<'s> {
     }
 
     /// Program length unit → stage unit.
-    pub(super) fn factor(&self) -> f64 {
+    pub(crate) fn factor(&self) -> f64 {
         if self.opts.program_in_stage_units {
             1.0
         } else {
@@ -182,7 +153,7 @@ impl<'s> Interp<'s> {
     }
 
     /// The unit numbers are written in (for messages).
-    pub(super) fn program_unit(&self) -> &'static str {
+    pub(crate) fn program_unit(&self) -> &'static str {
         if self.opts.program_in_stage_units {
             self.opts.stage_unit.symbol()
         } else {
@@ -190,7 +161,7 @@ impl<'s> Interp<'s> {
         }
     }
 
-    pub(super) fn error(&self, w: &Word, message: impl Into<String>, label: &str) -> Diagnostic {
+    pub(crate) fn error(&self, w: &Word, message: impl Into<String>, label: &str) -> Diagnostic {
         Diagnostic::at_offset(self.name, self.source, w.offset, w.len, message, label)
     }
 
@@ -212,7 +183,7 @@ impl<'s> Interp<'s> {
         self.ignored_words(b)?;
         for (w, t, info) in &b.g {
             if let GEffect::Ignored(why) = info.effect {
-                let code = codes::code_text('G', *t);
+                let code = code_number::code_text('G', *t);
                 self.warn_once(code.clone(), w, format!("{code} ignored: {why}"));
             }
         }
@@ -341,7 +312,7 @@ impl<'s> Interp<'s> {
         Ok(())
     }
 
-    pub(super) fn warn_tool_table(&mut self, w: &Word) {
+    pub(crate) fn warn_tool_table(&mut self, w: &Word) {
         self.warn_once(
             "G10 tool".into(),
             w,
@@ -434,31 +405,7 @@ impl<'s> Interp<'s> {
         Ok(())
     }
 
-    /// The block's end point in machine coordinates: absolute words are program coordinates
-    /// (machine ones with G53), incremental ones add to the current point.
-    pub(super) fn target(&self, b: &Block) -> Vector3<f64> {
-        let f = self.factor();
-        let offset = if self.machine_block {
-            Vector3::zeros()
-        } else {
-            self.offsets.total()
-        };
-        let mut t = self.pos;
-        for (i, c) in ['X', 'Y', 'Z'].into_iter().enumerate() {
-            if let Some(v) = b.value(c) {
-                t[i] = if self.absolute && !self.machine_block {
-                    v * f + offset[i]
-                } else if self.machine_block {
-                    v * f
-                } else {
-                    t[i] + v * f
-                };
-            }
-        }
-        t
-    }
-
-    pub(super) fn meta(
+    pub(crate) fn meta(
         &mut self,
         b: &Block,
         m: Motion,

@@ -1,6 +1,6 @@
 //! The strokes of one canned-cycle hole, from R and back (LinuxCNC 2.9's canonical moves;
 //! "in" and "out" are along the drilling axis, the clear level is G98's initial level or
-//! G99's R, and `canned.rs` traverses to it after the strokes):
+//! G99's R, and `cycles.rs` traverses to it after the strokes):
 //!
 //! | cycle | strokes |
 //! |---|---|
@@ -14,13 +14,13 @@
 //! | G88 | feed in, dwell P, program stop (a [`RestKind::Pause`]); LinuxCNC leaves the retract to the operator, here it is the rapid to the clear level |
 //! | G89 | feed in, dwell P, feed out to R |
 
-use super::canned::{Levels, with_axis};
-use super::codes::Cycle;
-use super::interp::Interp;
-use super::modal::Block;
-use super::syntax::Word;
+use super::cycles::{Levels, with_axis};
+use super::state::Interp;
 use crate::diag::Diagnostic;
 use crate::path::RestKind;
+use crate::program::gcode::codes::Cycle;
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::syntax::Word;
 use nalgebra::Vector3;
 
 /// LinuxCNC's G73_RAPID_DELTA / G83_RAPID_DELTA, in inches.
@@ -31,7 +31,7 @@ const MM_PER_INCH: f64 = 25.4;
 type Res = Result<(), Diagnostic>;
 
 impl Interp<'_> {
-    pub(super) fn cycle_strokes(
+    pub(crate) fn cycle_strokes(
         &mut self,
         b: &Block,
         c: Cycle,

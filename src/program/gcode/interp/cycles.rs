@@ -9,7 +9,7 @@
 //! 2. For each of the L repeats (default 1; with G91 the hole position steps incrementally,
 //!    R is relative to I and the bottom to R): traverse to the hole at the current level if
 //!    this is the first repeat and that is above R, else at the clear level; traverse to R;
-//!    run the cycle's strokes (`canned_strokes.rs`); traverse to the clear level.
+//!    run the cycle's strokes (`cycle_strokes.rs`); traverse to the clear level.
 //!
 //! Words, as LinuxCNC checks them: a block that starts a cycle mode (a different cycle, or
 //! after G80 or another motion) must give the bottom (the drilling axis's word) and R, and
@@ -20,12 +20,12 @@
 //! ignore|tool`) the strokes are zero-length; each hole is then an exact-stop rest point
 //! (and, with `tool`, the tool is on while Z is below the tool height).
 
-use super::codes::{Cycle, PathControl, Spindle};
-use super::interp::Interp;
-use super::modal::Block;
-use super::syntax::Word;
+use super::state::Interp;
 use crate::diag::Diagnostic;
 use crate::path::RestKind;
+use crate::program::gcode::codes::{Cycle, PathControl, Spindle};
+use crate::program::gcode::modal::Block;
+use crate::program::gcode::syntax::Word;
 use nalgebra::Vector3;
 
 /// The axis words, by axis index.
@@ -33,34 +33,9 @@ const AXIS_LETTERS: [char; 3] = ['X', 'Y', 'Z'];
 /// G87's offset words, by axis index (LinuxCNC maps I J K to X Y Z in every plane).
 const OFFSET_LETTERS: [char; 3] = ['I', 'J', 'K'];
 
-#[derive(Debug, Clone, Copy, Default)]
-pub(super) struct CycleState {
-    /// G98 true, G99 (rs274's default) false.
-    pub retract_old_z: bool,
-    /// Sticky bottom, R, P, Q, I J K as written (program units).
-    pub bottom: Option<f64>,
-    pub r: Option<f64>,
-    pub p: Option<f64>,
-    pub q: Option<f64>,
-    pub ijk: [Option<f64>; 3],
-    /// The initial level of the current series (machine coordinate along the drilling
-    /// axis), `None` outside a series.
-    pub initial_level: Option<f64>,
-    /// The cycle mode in force (LinuxCNC's `motion_mode`), `None` outside a series.
-    pub mode: Option<Cycle>,
-}
-
-impl CycleState {
-    /// G80 or a non-cycle motion ends the series.
-    pub(super) fn end_series(&mut self) {
-        self.initial_level = None;
-        self.mode = None;
-    }
-}
-
 /// The levels of one cycle block along the drilling axis (machine coordinates).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Levels {
+pub(crate) struct Levels {
     /// The drilling axis (0 x, 1 y, 2 z).
     pub axis: usize,
     pub r: f64,
@@ -76,7 +51,7 @@ type Res = Result<(), Diagnostic>;
 impl Interp<'_> {
     /// One cycle block. Its moves run in exact-path mode (G61) whatever the mode in force,
     /// as LinuxCNC's cycles do: no corner of a cycle is blended.
-    pub(super) fn canned_cycle(&mut self, b: &Block, c: Cycle, at: &Word) -> Res {
+    pub(crate) fn canned_cycle(&mut self, b: &Block, c: Cycle, at: &Word) -> Res {
         let mode = std::mem::replace(&mut self.path, PathControl::ExactPath);
         let done = self.cycle_block(b, c, at);
         self.path = mode;
@@ -297,7 +272,7 @@ fn cycle_name(c: Cycle) -> &'static str {
     }
 }
 
-pub(super) fn with_axis(mut p: Vector3<f64>, axis: usize, v: f64) -> Vector3<f64> {
+pub(crate) fn with_axis(mut p: Vector3<f64>, axis: usize, v: f64) -> Vector3<f64> {
     p[axis] = v;
     p
 }
