@@ -1,4 +1,5 @@
-//! Spline-path programs (point lists) → interpolating C2 cubic spline toolpath.
+//! Spline-path programs (point lists) → interpolating spline toolpath: the C4 quintic by
+//! default, the paper's C2 cubic with `@degree 3`.
 //!
 //! The format is `grammars/splinepath.ebnf`: one point per line (`x y` or `x y z`, separated
 //! by commas and/or blanks), `#` comments, blank lines, optional `@` directives before the
@@ -7,7 +8,7 @@
 //!
 //! Steps: `grammar` (nom, syntax only) → `directives` + `table` (meaning, located errors)
 //! → duplicates merged → coordinates p ↦ (scale·p + offset)·k with k the unit factor to the
-//! stage → [`crate::path::spline::CubicSpline`] → Bézier pieces into the
+//! stage → the quintic or [`crate::path::spline::CubicSpline`] → pieces into the
 //! [`ToolpathBuilder`] (origin: the first point; piece i carries the line of point i).
 //!
 //! Consecutive duplicate points (closer than `DUPLICATE_RELATIVE` of the point set's extent)
