@@ -138,17 +138,21 @@ pub(crate) fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend
     // parts (a corner's tip) from the blend.
     let (near_a, near_b) = (Nearest::new(a, s_a, a.len), Nearest::new(b, 0.0, cut_out));
     let near_blend = Nearest::new(&curve, 0.0, l);
-    let mut deviation: f64 = 0.0;
+    // The tip first: at a corner it is the largest distance, and a sample that cannot exceed
+    // the running maximum is then answered from one grid point (`Nearest::distance_above`;
+    // the maximum is the same bit for bit). Hints: the blend's first half runs along A.
+    let mut deviation = near_blend.distance(a.end());
     for i in 1..DEVIATION_SAMPLES {
         let f = i as f64 / DEVIATION_SAMPLES as f64;
         let q = curve.position(l * f);
-        let d = near_a.distance(q).min(near_b.distance(q));
-        let back_a = near_blend.distance(a.position(s_a + cut_in * f));
-        let back_b = near_blend.distance(b.position(cut_out * f));
-        deviation = deviation.max(d).max(back_a).max(back_b);
+        let d = near_a
+            .distance_above(q, deviation, 2.0 * f)
+            .min(near_b.distance_above(q, deviation, 2.0 * f - 1.0));
+        let back_a = near_blend.distance_above(a.position(s_a + cut_in * f), deviation, 0.5 * f);
+        deviation = deviation.max(d).max(back_a);
+        let back_b = near_blend.distance_above(b.position(cut_out * f), deviation, 0.5 + 0.5 * f);
+        deviation = deviation.max(back_b);
     }
-    let tip = near_blend.distance(a.end());
-    deviation = deviation.max(tip);
     Blend {
         cut_in,
         cut_out,

@@ -203,12 +203,31 @@ impl Curve {
 
     /// Parametric speed |P'(s)|.
     pub fn speed(&self, s: f64) -> f64 {
-        self.derivatives(s)[1].norm()
+        self.jet(s, 2)[1].norm()
     }
 
     /// P(0).
     pub fn start(&self) -> V3 {
         self.position(0.0)
+    }
+
+    /// Coordinate `axis` of the derivative of order `order` ≤ 5 at s: that of
+    /// [`Curve::derivatives`], bit for bit, computing one coordinate of a polynomial only.
+    pub(crate) fn derivative_axis(&self, s: f64, order: usize, axis: usize) -> f64 {
+        let Shape::Poly(p) = &self.shape else {
+            return self.jet(s, order + 1)[order][axis];
+        };
+        let v = p.derivative_axis_t(s / self.len, order, axis);
+        if order == 0 {
+            return v;
+        }
+        // The scale factor len⁻ᵒʳᵈᵉʳ built as `jet` builds it.
+        let k = 1.0 / self.len;
+        let mut f = 1.0;
+        for _ in 0..order {
+            f *= k;
+        }
+        v * f
     }
 
     /// P(len).
@@ -218,7 +237,7 @@ impl Curve {
 
     /// Unit tangent at s (falls back to the direction of P'' where P' vanishes).
     pub fn tangent(&self, s: f64) -> V3 {
-        let d = self.derivatives(s);
+        let d = self.jet(s, 3);
         let t = if d[1].norm() > 0.0 { d[1] } else { d[2] };
         t.normalize()
     }
@@ -264,7 +283,13 @@ impl Curve {
     /// Local parameters in (0, len) where coordinate `axis` of the derivative of order `order`
     /// changes sign.
     pub fn derivative_zeros(&self, order: usize, axis: usize) -> Vec<f64> {
-        let f = |s: f64| self.derivatives(s)[order][axis];
+        if let Shape::Poly(p) = &self.shape
+            && p.a.iter().all(|a| a[axis] == 0.0)
+        {
+            // Every value below would be zero (a path in a plane).
+            return Vec::new();
+        }
+        let f = |s: f64| self.derivative_axis(s, order, axis);
         let n = self.root_grid();
         let h = self.len / n as f64;
         let mut out = Vec::new();

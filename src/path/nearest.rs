@@ -6,6 +6,12 @@
 //! The blend and smoothing checks ask for the distance of many points to one stretch of one
 //! piece: [`Nearest`] evaluates the grid once and answers each query from it, with the same
 //! arithmetic (and so the same result) as a fresh search.
+//!
+//! Those checks want only the largest of many such distances. [`Nearest::distance_above`]
+//! answers a query whose distance cannot exceed the running maximum m from one grid point:
+//! the search's result is at most its best grid point's distance, so a grid point within m of
+//! q shows that the query cannot raise m, and the grid scan and Newton are skipped. The
+//! maximum comes out bit for bit as with [`Nearest::distance`] for every query.
 
 use super::curve::Curve;
 use nalgebra::Vector3;
@@ -29,12 +35,16 @@ pub(crate) struct Nearest<'c> {
     s1: f64,
     /// (s, C(s)) at the grid points; empty for a line (projected exactly).
     grid: Vec<(f64, V3)>,
+    /// A line's C(0) and C' (constant), for the exact projection.
+    line: Option<(V3, V3)>,
 }
 
 impl<'c> Nearest<'c> {
     /// The stretch [s0, s1] of `curve`.
     pub(crate) fn new(curve: &'c Curve, s0: f64, s1: f64) -> Self {
-        let grid = if curve.degree() == Some(1) {
+        let line =
+            (curve.degree() == Some(1)).then(|| (curve.position(0.0), curve.derivatives(0.0)[1]));
+        let grid = if line.is_some() {
             Vec::new()
         } else {
             (0..=NEAREST_GRID)
@@ -49,17 +59,55 @@ impl<'c> Nearest<'c> {
             s0,
             s1,
             grid,
+            line,
         }
+    }
+
+    /// [`distance`](Self::distance) where it exceeds `floor`; otherwise some value ≤ `floor`
+    /// (so `floor.max(self.distance_above(q, floor, hint))` is `floor.max(self.distance(q))`
+    /// exactly). `hint` ∈ [0, 1] says where on the stretch the nearest point is expected: the
+    /// grid point there is tried first, then the whole grid, and Newton only when no grid
+    /// point is within `floor`.
+    pub(crate) fn distance_above(&self, q: V3, floor: f64, hint: f64) -> f64 {
+        let Some(line) = self.line else {
+            if let Some(d) = self.grid_within(q, floor, hint) {
+                return d;
+            }
+            let best = self.grid_best(q);
+            return if best.0 <= floor {
+                best.0
+            } else {
+                self.refine(q, best)
+            };
+        };
+        self.line_distance(line, q)
     }
 
     /// min over s ∈ [s₀, s₁] of |C(s) − q| (to the search's accuracy).
     pub(crate) fn distance(&self, q: V3) -> f64 {
-        let c = self.curve;
-        if self.grid.is_empty() {
-            let (p0, d) = (c.position(0.0), c.derivatives(0.0)[1]);
-            let s = ((q - p0).dot(&d) / d.norm_squared()).clamp(self.s0, self.s1);
-            return (p0 + d * s - q).norm();
+        match self.line {
+            Some(line) => self.line_distance(line, q),
+            None => self.refine(q, self.grid_best(q)),
         }
+    }
+
+    /// The exact distance from the line through `p0` with derivative `d` over the stretch.
+    fn line_distance(&self, (p0, d): (V3, V3), q: V3) -> f64 {
+        let s = ((q - p0).dot(&d) / d.norm_squared()).clamp(self.s0, self.s1);
+        (p0 + d * s - q).norm()
+    }
+
+    /// The distance of the grid point at `hint` when it is within `floor` of q.
+    fn grid_within(&self, q: V3, floor: f64, hint: f64) -> Option<f64> {
+        let last = self.grid.len() - 1;
+        // Nearest index (a hint: its rounding does not matter).
+        let i = ((hint.clamp(0.0, 1.0) * last as f64 + 0.5) as usize).min(last);
+        let d = (self.grid[i].1 - q).norm();
+        (d <= floor).then_some(d)
+    }
+
+    /// (distance, s) of the grid point nearest to q (the first of equals).
+    fn grid_best(&self, q: V3) -> (f64, f64) {
         let mut best = (f64::INFINITY, self.s0);
         for &(s, p) in &self.grid {
             let d = (p - q).norm();
@@ -67,6 +115,12 @@ impl<'c> Nearest<'c> {
                 best = (d, s);
             }
         }
+        best
+    }
+
+    /// Newton from the grid's best point; the lesser of its result and the grid's.
+    fn refine(&self, q: V3, best: (f64, f64)) -> f64 {
+        let c = self.curve;
         let mut s = best.1;
         let floor = NEWTON_FLOOR_REL * (self.s1 - self.s0);
         let mut last_step = f64::INFINITY;

@@ -73,6 +73,22 @@ impl Poly {
         }
     }
 
+    /// Coordinate `axis` of dᵒʳᵈᵉʳP/dtᵒʳᵈᵉʳ at t (order ≤ 5): [`Poly::jet_t`]'s arithmetic on
+    /// one coordinate (synthetic division works coordinate by coordinate), so the same value
+    /// bit for bit at a third of the work, for root searches on one axis.
+    pub(crate) fn derivative_axis_t(&self, t: f64, order: usize, axis: usize) -> f64 {
+        // The coefficients jet_t's working copy holds (all of them above degree 5).
+        match self.degree {
+            0 => axis_derivative_of::<1>(&self.a, t, order, axis),
+            1 => axis_derivative_of::<2>(&self.a, t, order, axis),
+            2 => axis_derivative_of::<3>(&self.a, t, order, axis),
+            3 => axis_derivative_of::<4>(&self.a, t, order, axis),
+            4 => axis_derivative_of::<5>(&self.a, t, order, axis),
+            5 => axis_derivative_of::<6>(&self.a, t, order, axis),
+            _ => axis_derivative_of::<{ MAX_DEGREE + 1 }>(&self.a, t, order, axis),
+        }
+    }
+
     /// The same curve on [t0, t1] reparametrised to [0, 1]: a'ₖ = (t1 − t0)ᵏ·Σ_{j≥k} C(j, k)·a_j·t0^(j−k).
     pub fn sub(&self, t0: f64, t1: f64) -> Self {
         let dt = t1 - t0;
@@ -163,6 +179,28 @@ fn jet_of<const N: usize>(a: &[V3; MAX_DEGREE + 1], t: f64, count: usize) -> [V3
     out
 }
 
+/// [`Poly::derivative_axis_t`] of the polynomial a₀ … a_{N−1}: [`jet_of`] on one coordinate.
+fn axis_derivative_of<const N: usize>(
+    a: &[V3; MAX_DEGREE + 1],
+    t: f64,
+    order: usize,
+    axis: usize,
+) -> f64 {
+    const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+    if order >= N.min(6) {
+        return 0.0;
+    }
+    let n = N - 1;
+    let mut b: [f64; N] = std::array::from_fn(|j| a[j][axis]);
+    for k in 0..=order {
+        for j in (k..n).rev() {
+            let next = b[j + 1];
+            b[j] += next * t;
+        }
+    }
+    b[order] * FACTORIAL[order]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +232,30 @@ mod tests {
             for count in 0..=6 {
                 for t in [0.0, 0.37, 1.0] {
                     assert_eq!(p.jet_t(t, count), full(&p, t, count), "degree {degree}");
+                }
+            }
+        }
+    }
+
+    /// One coordinate of one derivative is that of the whole jet, bit for bit.
+    #[test]
+    fn axis_derivative_is_that_of_the_jet() {
+        for degree in 0..=MAX_DEGREE {
+            let a: Vec<V3> = (0..=degree)
+                .map(|k| V3::new(1.0 + k as f64, 0.5 - 0.3 * k as f64, (k as f64).sin()))
+                .collect();
+            let p = Poly::new(&a);
+            for t in [0.0, 0.37, 0.9, 1.0] {
+                let jet = p.jet_t(t, 6);
+                for (order, d) in jet.iter().enumerate() {
+                    for axis in 0..3 {
+                        let v = p.derivative_axis_t(t, order, axis);
+                        assert_eq!(
+                            v.to_bits(),
+                            d[axis].to_bits(),
+                            "degree {degree} order {order}"
+                        );
+                    }
                 }
             }
         }

@@ -162,13 +162,16 @@ fn piece_deviation(pieces: &[Curve], lines: &[&Curve], i: usize, limit: f64) -> 
     for k in 0..=DEVIATION_SAMPLES {
         let f = k as f64 / DEVIATION_SAMPLES as f64;
         let q = piece.position(piece.len * f);
+        // A sample that cannot raise `worst` is answered from one grid point (the maximum
+        // is the same bit for bit: `Nearest::distance_above`).
         let d = near
             .iter()
-            .map(|n| n.distance(q))
+            .map(|n| n.distance_above(q, worst, f))
             .fold(f64::INFINITY, f64::min);
+        worst = worst.max(d);
         let p = lines[i].position(lines[i].len * f);
-        let back = near_piece.distance(p);
-        worst = worst.max(d).max(back);
+        let back = near_piece.distance_above(p, worst, f);
+        worst = worst.max(back);
         if worst > limit {
             break;
         }
