@@ -49,6 +49,7 @@ mod reference_circle;
 mod reference_line;
 mod reference_piezo;
 mod reference_random;
+mod report_phases;
 mod rerun_cli;
 mod simulate_cli;
 mod simulate_closed_form;

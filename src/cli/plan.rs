@@ -13,6 +13,7 @@ use nanofeed::program::{ExtraAxes, ParseOptions};
 use nanofeed::stage::Stage;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// `--format`: the setpoint file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -193,7 +194,16 @@ const DEFAULT_MAX_SAMPLES: u64 = 1_000_000_000;
 /// about 23 s); beyond 10⁶ the allocation alone can fail.
 const MAX_KNOTS: usize = 1_000_000;
 
+/// When the job started and how long reading the program took: the report's `planning_s` is
+/// the wall time from `started` until the report is made, `phases.reading_s` the reading.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct JobClock {
+    started: Instant,
+    reading_s: f64,
+}
+
 pub(super) fn run(args: Args) -> Result<Outcome> {
+    let started = Instant::now();
     let stage = load_stage(args.stage.as_deref())?;
     let mut columns = parse_columns(&args.columns)?;
     check_rerun(args.rerun.as_deref())?;
@@ -206,6 +216,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         .output("--report", args.report.as_deref())
         .output("--rerun", args.rerun.as_deref())
         .check()?;
+    let reading = Instant::now();
     let source = read_program(&args.program)?;
     let parse = parse_options(&stage, &args.program_args);
     if parse.extra_axes == ExtraAxes::Tool && !columns.contains(&Column::Tool) {
@@ -217,10 +228,14 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         planner: planner_options(&args)?,
         max_samples: Some(args.max_samples),
     };
-    // Parsed once more by the pipeline: cheap next to planning, and it keeps a dwell of days
-    // from being planned and sampled before it is refused.
     let (toolpath, warnings) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
+    drop(source);
+    let clock = JobClock {
+        started,
+        reading_s: reading.elapsed().as_secs_f64(),
+    };
+    // Before planning: a dwell of days is refused before it is planned and sampled.
     check_sample_bound(&args, &toolpath, &stage)?;
     if let Some(h) = args.knot_spacing {
         let spans = toolpath.length() / h;
@@ -240,14 +255,14 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
             format,
             options: &options,
         };
-        // The toolpath is all the batches need (a 10⁶-line program's text is 30 MB).
-        drop(source);
         let setpoints = target.clone();
-        return streamed.run(&toolpath, warnings, setpoints.as_deref(), target);
+        return streamed.run(&toolpath, warnings, (setpoints.as_deref(), target), clock);
     }
-    drop(toolpath);
-    let verified = pipeline::plan_program(&args.program, &source, &stage, &options)
-        .map_err(|e| job_error(&args.program, e))?;
+    let sections = toolpath.sections().len();
+    let verified = with_section_bar(&options.planner, sections, args.quiet, |_| {
+        pipeline::plan_parsed(toolpath, warnings, &stage, &options)
+    })
+    .map_err(|e| job_error(&args.program, e))?;
     let samples = verified.trajectory().sample_count(verified.period_s());
     if samples > args.max_samples {
         bail!(
@@ -289,7 +304,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         &args,
         (&stage, &verified, &summary),
         pending,
-        target.as_deref(),
+        (target.as_deref(), clock),
     )
 }
 
@@ -298,9 +313,10 @@ pub(super) fn finish(
     args: &Args,
     (stage, verified, summary): (&Stage, &dyn PlanRecord, &emit::EmitSummary),
     mut pending: Vec<(PathBuf, Output)>,
-    target: Option<&Path>,
+    (target, clock): (Option<&Path>, JobClock),
 ) -> Result<Outcome> {
-    let report = PlanReport::new(&args.program, stage, verified, summary);
+    let report = PlanReport::new(&args.program, stage, verified, summary)
+        .with_wall_time(clock.reading_s, clock.started.elapsed().as_secs_f64());
     if let Some(path) = &args.report {
         let (path, mut out) = open_output(path, "report")?;
         write_report(out.file(), &report)
@@ -620,19 +636,51 @@ pub(super) fn emit_error(e: emit::EmitError) -> anyhow::Error {
     }
 }
 
+/// Runs `work` (which plans with `planner`) under a progress bar over the `sections` the
+/// heuristic plans, with an ETA, on a terminal only: a thread reads the planner's section
+/// count a few times a second while the work runs. `work` gets the bar (to show a message).
+pub(super) fn with_section_bar<T>(
+    planner: &PlannerOptions,
+    sections: usize,
+    quiet: bool,
+    work: impl FnOnce(&indicatif::ProgressBar) -> T,
+) -> T {
+    let heuristic = planner.kind == PlannerKind::Heuristic;
+    if quiet || !heuristic || !std::io::stderr().is_terminal() {
+        return work(&indicatif::ProgressBar::hidden());
+    }
+    let bar = indicatif::ProgressBar::new(sections as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "planning {bar:30} {pos}/{len} sections, {elapsed} elapsed, ETA {eta} {msg}",
+    ) {
+        bar.set_style(style);
+    }
+    let counter = &planner.sections_done;
+    let done = std::sync::atomic::AtomicBool::new(false);
+    let out = std::thread::scope(|scope| {
+        let poller = scope.spawn(|| {
+            while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                bar.set_position(counter.get() as u64);
+                std::thread::park_timeout(SECTION_BAR_PERIOD);
+            }
+        });
+        let out = work(&bar);
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        poller.thread().unpark();
+        out
+    });
+    bar.finish_and_clear();
+    out
+}
+
+/// How often the section bar reads the planner's count.
+const SECTION_BAR_PERIOD: std::time::Duration = std::time::Duration::from_millis(100);
+
 pub(super) fn progress_bar(total: u64, quiet: bool) -> indicatif::ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
-    if total > 0 {
-        return indicatif::ProgressBar::new(total);
-    }
-    // A streamed plan's length is known only at its end.
-    let bar = indicatif::ProgressBar::new_spinner();
-    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {pos} rows written") {
-        bar.set_style(style);
-    }
-    bar
+    indicatif::ProgressBar::new(total)
 }
 
 fn write_report(out: &mut std::fs::File, report: &PlanReport) -> Result<()> {

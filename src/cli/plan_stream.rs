@@ -5,8 +5,8 @@
 
 use super::Outcome;
 use super::plan::{
-    Args, emit_error, finish, job_error, open_output, print_warnings, progress_bar,
-    stop_if_interrupted,
+    Args, JobClock, emit_error, finish, job_error, open_output, print_warnings,
+    stop_if_interrupted, with_section_bar,
 };
 use anyhow::{Context, Result};
 use nanofeed::emit::{self, Column, Format};
@@ -27,37 +27,38 @@ pub(super) struct Streamed<'a> {
 
 impl Streamed<'_> {
     /// Plans and writes `toolpath` into `setpoints` (a file replaced at the end), then the
-    /// report; `target` is named in the summary.
+    /// report; `target` is named in the summary, `clock` times the report's phases.
     pub(super) fn run(
         &self,
         toolpath: &Toolpath,
         warnings: Vec<String>,
-        setpoints: Option<&Path>,
-        target: Option<PathBuf>,
+        (setpoints, target): (Option<&Path>, Option<PathBuf>),
+        clock: JobClock,
     ) -> Result<Outcome> {
         let args = self.args;
         let cancel = emit::interrupt::install().context("cannot install the signal handlers")?;
         let path = setpoints.context("a streamed plan needs an output file")?;
         let (path, mut out) = open_output(path, "output")?;
         emit::interrupt::test_point("stream-open");
-        let bar = progress_bar(0, args.quiet);
-        let mut progress = |done: u64, _total: u64| bar.set_position(done);
-        let (streamed, summary) = {
+        let planner = &self.options.planner;
+        // Planning is the long part: the bar counts sections, the rows written are its message.
+        let sections = toolpath.sections().len();
+        let (streamed, summary) = with_section_bar(planner, sections, args.quiet, |bar| {
+            let mut progress = |done: u64, _total: u64| bar.set_message(format!("{done} rows"));
             let mut sink = emit::sink(self.format, out.file());
             emit::emit_streamed(
                 toolpath,
                 self.stage,
-                (&self.options.planner, self.options.max_samples, warnings),
+                (planner, self.options.max_samples, warnings),
                 (self.columns, &mut *sink),
                 (cancel, &mut progress),
             )
-            .map_err(|e| match e {
-                StreamError::Job(e) => job_error(&args.program, e),
-                StreamError::Sink(e) => emit_error(e),
-            })
-            .with_context(|| format!("{} was not written", path.display()))?
-        };
-        bar.finish_and_clear();
+        })
+        .map_err(|e| match e {
+            StreamError::Job(e) => job_error(&args.program, e),
+            StreamError::Sink(e) => emit_error(e),
+        })
+        .with_context(|| format!("{} was not written", path.display()))?;
         if self.format == Format::Bin {
             emit::bin::set_count(out.file(), summary.samples)
                 .with_context(|| format!("cannot write {}", path.display()))?;
@@ -70,7 +71,7 @@ impl Streamed<'_> {
             args,
             (self.stage, &streamed, &summary),
             vec![(path, out)],
-            target.as_deref(),
+            (target.as_deref(), clock),
         )
     }
 }

@@ -9,7 +9,7 @@
 //!   once, killed by the signal: exit status 128 + signal number in a shell);
 //! - in the output phase ([`install`]), the first signal only sets a flag: the emission loop
 //!   checks it once per row and stops with [`super::EmitError::Interrupted`], the planner
-//!   before each section, and the caller after every later phase (recording, report) and
+//!   before each scan of a section's search, and the caller after every later phase (recording, report) and
 //!   right before and after committing its outputs, so the run ends with an error (exit 2)
 //!   and its temporary files are removed as the error unwinds.
 //!

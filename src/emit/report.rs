@@ -13,8 +13,9 @@
 //!     samples can verify (an order whose rounding hides its limit at this rate is left out;
 //!     its `util_*` shows the noise and the warnings name it),
 //!   "blocks": [{"line": 12, "time_s": …, "peak_feed": …}, …],   (order of execution)
-//!   "planning_s": wall time of the planner,
-//!   "phases": {"reference_s": …, "search_s": …, "verification_s": …, "emission_s": …},
+//!   "planning_s": wall time of the whole job (reading the program to writing the report),
+//!   "phases": {"reading_s": …, "reference_s": …, "search_s": …, "verification_s": …,
+//!              "emission_s": …, "other_s": …}   (disjoint; they add up to planning_s),
 //!   "warnings": [...], "repairs": [...],
 //!   "max_path_deviation": largest measured distance of the planned toolpath from the
 //!     programmed one (blends, smoothed runs; 0 on the exact path), stage units,
@@ -72,6 +73,40 @@ pub struct AxisReport {
     pub util_piezo: Option<f64>,
 }
 
+/// Wall time (s) of a job phase by phase: disjoint spans of the job's wall time, so that
+/// they add up to the report's `planning_s` ([`JobPhases::total_s`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct JobPhases {
+    /// Reading the program: the file, parsing, interpreting, blending and smoothing into the
+    /// toolpath, scaling into the stage (`--fit` reads it twice), the travel check.
+    pub reading_s: f64,
+    /// The time-optimal reference of every section ([`crate::planner::PlanningPhases`]).
+    pub reference_s: f64,
+    /// The knot search of every section, with the planner's dense check and local repairs.
+    pub search_s: f64,
+    /// Sampling at the servo rate, the independent check and its repairs.
+    pub verification_s: f64,
+    /// Sampling, formatting and writing the setpoints.
+    pub emission_s: f64,
+    /// Everything else of the job's wall time: loading the stage, opening and committing
+    /// outputs, the recording, assembling the plan and the report (the wall time less the
+    /// other phases; never negative, since the phases are disjoint spans of it).
+    pub other_s: f64,
+}
+
+impl JobPhases {
+    /// The sum of the phases (the job's wall time once [`PlanReport::with_wall_time`] set
+    /// `other_s`).
+    pub fn total_s(&self) -> f64 {
+        self.reading_s
+            + self.reference_s
+            + self.search_s
+            + self.verification_s
+            + self.emission_s
+            + self.other_s
+    }
+}
+
 /// The JSON report of a plan (the module docs list its stable fields).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport {
@@ -105,10 +140,11 @@ pub struct PlanReport {
     pub max_utilisation: f64,
     /// Time and peak feed per source block, in order of execution.
     pub blocks: Vec<BlockStat>,
-    /// Wall time of the planner (s).
+    /// Wall time of the job (s): the sum of [`Self::phases`].
     pub planning_s: f64,
-    /// Wall time per phase: reference, search, servo-rate verification, emission.
-    pub phases: crate::planner::PlanningPhases,
+    /// Wall time per phase (reading, reference, search, servo-rate verification, emission,
+    /// the rest), adding up to `planning_s`.
+    pub phases: JobPhases,
     /// Parser and pipeline warnings, rendered.
     pub warnings: Vec<String>,
     /// Slow-downs applied to pass the servo-rate check, described.
@@ -190,16 +226,32 @@ impl PlanReport {
             axes,
             max_utilisation,
             blocks: emitted.blocks.clone(),
-            planning_s: plan.planning_s,
-            phases: crate::planner::PlanningPhases {
+            planning_s: 0.0,
+            phases: JobPhases {
+                reference_s: plan.phases.reference_s,
+                search_s: plan.phases.search_s,
+                verification_s: plan.phases.verification_s,
                 emission_s: emitted.emission_s,
-                ..plan.phases
+                ..JobPhases::default()
             },
             warnings: verified.warnings().to_vec(),
             repairs: verified.repairs().to_vec(),
             max_path_deviation: verified.toolpath().max_deviation(),
             deviations: verified.toolpath().deviations.clone(),
         }
+        .with_wall_time(0.0, 0.0)
+    }
+
+    /// Sets the phases the plan cannot know: `reading_s`, the time the program took to read,
+    /// and `other_s`, what `wall_s` (the job's wall time, measured around every phase) leaves
+    /// over; `planning_s` becomes their sum, `wall_s` up to rounding. With a `wall_s` below
+    /// the phases' sum (e.g. 0: unknown), `other_s` is 0 and `planning_s` the phases' sum.
+    pub fn with_wall_time(mut self, reading_s: f64, wall_s: f64) -> PlanReport {
+        self.phases.reading_s = reading_s;
+        self.phases.other_s = 0.0;
+        self.phases.other_s = (wall_s - self.phases.total_s()).max(0.0);
+        self.planning_s = self.phases.total_s();
+        self
     }
 
     /// The short summary printed on stderr.

@@ -218,6 +218,18 @@ pub fn plan_program(
     options: &JobOptions,
 ) -> Result<VerifiedPlan, JobError> {
     let (toolpath, warnings) = program_toolpath(name, source, stage, options)?;
+    plan_parsed(toolpath, warnings, stage, options)
+}
+
+/// The second half of [`plan_program`]: plans and verifies the toolpath (and its warnings)
+/// that [`program_toolpath`] read, so that a caller that needs the toolpath before planning
+/// (to bound its samples, to choose streaming) does not read the program twice.
+pub fn plan_parsed(
+    toolpath: Toolpath,
+    warnings: Vec<String>,
+    stage: &Stage,
+    options: &JobOptions,
+) -> Result<VerifiedPlan, JobError> {
     plan_checked(
         toolpath,
         stage,

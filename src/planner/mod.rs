@@ -39,5 +39,5 @@ pub use feasibility::joint::JointLimits;
 pub use spline::profile::SplineProfile;
 pub use types::{
     DEFAULT_BATCH_SECTIONS, Plan, PlanError, PlannerKind, PlannerOptions, PlanningPhases,
-    ScanRecord, SectionStats,
+    ScanRecord, SectionCounter, SectionStats,
 };

@@ -9,7 +9,7 @@ pub(crate) const WARM_REPAIR_ROUNDS: usize = 8;
 
 /// Settings for one section.
 #[derive(Debug, Clone)]
-pub(crate) struct SectionConfig {
+pub(crate) struct SectionConfig<'a> {
     /// Knot spans of the finest level.
     pub(crate) spans: usize,
     /// Retraction ρ ∈ (0, 1]: x ← x₀ + ρ(x_max − x₀).
@@ -38,6 +38,9 @@ pub(crate) struct SectionConfig {
     /// step (a few-nm move is thousands of times slower than the stage's velocity limit, and a
     /// step at that scale would never find a feasible value above 0).
     pub(crate) speed_hint: Option<f64>,
+    /// Once set (SIGINT, SIGTERM: [`crate::planner::plan_batched`]'s flag), no further scan
+    /// starts: the section ends where it is and its caller discards it.
+    pub(crate) cancel: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 /// One scan's record.

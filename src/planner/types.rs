@@ -84,6 +84,33 @@ pub struct PlannerOptions {
     /// then their chains; whole chains, so a batch can hold more. A streamed plan verifies
     /// and writes each batch before it plans the next. Default [`DEFAULT_BATCH_SECTIONS`].
     pub batch_sections: usize,
+    /// Counts the sections the heuristic has planned, across its threads (for a progress bar:
+    /// read it from another thread while planning). Clones share the count.
+    pub sections_done: SectionCounter,
+}
+
+/// A count of planned sections shared between threads ([`PlannerOptions::sections_done`]):
+/// the planner adds each section it finishes; a caller reads it while the plan runs. It does
+/// not change what is planned, so any two counters compare equal.
+#[derive(Debug, Clone, Default)]
+pub struct SectionCounter(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl SectionCounter {
+    /// Sections finished so far.
+    pub fn get(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// One more section finished.
+    pub(crate) fn add_one(&self) {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl PartialEq for SectionCounter {
+    fn eq(&self, _: &SectionCounter) -> bool {
+        true
+    }
 }
 
 /// See [`PlannerOptions::batch_sections`]: enough to keep both threads busy on either phase,
@@ -114,6 +141,7 @@ impl Default for PlannerOptions {
             reference_intervals: None,
             compact_above_sections: DEFAULT_COMPACT_ABOVE_SECTIONS,
             batch_sections: DEFAULT_BATCH_SECTIONS,
+            sections_done: SectionCounter::default(),
         }
     }
 }

@@ -286,8 +286,9 @@ pub fn plan_with(
 /// [`Plan::append`]ed are the plan of [`plan_with`]; a caller that verifies and writes each
 /// batch before the next keeps one batch's sections in memory, not the program's. Each
 /// batch's `planning_s` and phases are its own wall times. `cancel` is looked at after a
-/// batch's references and before each section: once set, planning stops with
-/// [`PlanError::Interrupted`].
+/// batch's references, before each section and before each scan of a section's search: once
+/// set, planning stops with [`PlanError::Interrupted`]. Each finished section adds one to
+/// [`PlannerOptions::sections_done`].
 pub fn plan_batched<E: From<PlanError>>(
     toolpath: &Toolpath,
     ctx: &PlanContext,
@@ -442,7 +443,13 @@ fn plan_chains(
                     last_raise: o.last_raise.clone(),
                     learned: o.learned.clone(),
                 });
-                let o = plan_one(toolpath, ctx, options, chk, sections[k], &refs[j], seed)?;
+                let section = (sections[k], &refs[j]);
+                let o = plan_one((toolpath, ctx, options, chk), section, seed, cancel)?;
+                // Cut short by the flag: not a plan.
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(PlanError::Interrupted);
+                }
+                options.sections_done.add_one();
                 out.push(o);
                 if !options.record_scans
                     && let Some(r) = refs[j].as_mut()
@@ -473,15 +480,13 @@ fn forget_search(o: &mut SectionOutcome) {
     o.learned = Vec::new();
 }
 
-/// Plans one section (from `seed`, a similar predecessor's profile, when given).
+/// Plans one section (from `seed`, a similar predecessor's profile, when given); once
+/// `cancel` is set its scans stop, and what it returns is cut short.
 fn plan_one(
-    toolpath: &Toolpath,
-    ctx: &PlanContext,
-    options: &PlannerOptions,
-    chk: &Checker,
-    sec: (f64, f64),
-    r: &Option<ReferenceResult>,
+    (toolpath, ctx, options, chk): (&Toolpath, &PlanContext, &PlannerOptions, &Checker),
+    (sec, r): ((f64, f64), &Option<ReferenceResult>),
     seed: Option<neighbour::Seed>,
+    cancel: &AtomicBool,
 ) -> Result<SectionOutcome, PlanError> {
     let curve = r.as_ref().map(|r| r.1.as_slice());
     let cfg = SectionConfig {
@@ -498,6 +503,7 @@ fn plan_one(
         record_scans: options.record_scans,
         period_s: ctx.period_s,
         order_k: ctx.order_k.clamp(2, 5),
+        cancel: Some(cancel),
     };
     plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
 }
@@ -506,6 +512,34 @@ fn plan_one(
 mod tests {
     use super::reference_step;
     use approx::assert_relative_eq;
+
+    /// A set cancel flag stops a section's scans before the first (a long section need not
+    /// run to its end after a signal); without it the same section scans.
+    #[test]
+    fn a_set_cancel_flag_stops_the_scans_of_a_running_section() {
+        use super::*;
+        let tp = crate::planner::test_support::path();
+        let stage = crate::stage::Stage::builtin_default();
+        let ctx = PlanContext::from_stage(&stage);
+        let options = PlannerOptions::default();
+        let chk = Checker::new(
+            &ctx.constraints,
+            &ctx.joint,
+            (ctx.rest_exponent(), options.tolerance),
+        );
+        let section = tp.sections()[0];
+        let reference = references(&tp, &ctx, &options, &[section], &mut 0.0)
+            .pop()
+            .flatten();
+        let scans = |flag: bool| {
+            let cancel = AtomicBool::new(flag);
+            let job = (&tp, &ctx, &options, &chk);
+            let planned = plan_one(job, (section, &reference), None, &cancel);
+            planned.map_or(usize::MAX, |o| o.scans.len())
+        };
+        assert!((1..usize::MAX).contains(&scans(false)), "scans without the flag");
+        assert_eq!(scans(true), 0, "scans with the flag set");
+    }
 
     /// The default intervals, floored by the ramp length on short sections, capped by it on
     /// long ones up to the interval limit; a stage without a finite positive ramp length
