@@ -555,6 +555,7 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
         tool_z: args.tool_z,
         blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
         exact: args.exact,
+        tool: stage.tool,
         ..ParseOptions::default()
     }
 }

@@ -13,6 +13,10 @@
 //! | 36 + L | P | zero padding so that the frames start at a multiple of 8 |
 //! | … | 8·C each | frames: C f64 values in column order |
 //!
+//! The output columns are f64 frames like the rest: `tool` and `dout<n>` hold exactly 0.0
+//! or 1.0, `power` a value in [0, 1], `aout<n>` the programmed analog value (see
+//! `emit::columns`).
+//!
 //! [`read`] opens such a stream and yields frames one at a time (bounded memory).
 
 use super::RowSink;
@@ -81,7 +85,8 @@ pub fn header_bytes(names: &[&str], period_s: f64, count: u64) -> Vec<u8> {
 
 impl<W: Write> RowSink for BinWriter<W> {
     fn header(&mut self, columns: &[Column], period_s: f64, count: u64) -> io::Result<()> {
-        let names: Vec<&str> = columns.iter().map(|c| c.name()).collect();
+        let names: Vec<_> = columns.iter().map(|c| c.name()).collect();
+        let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
         self.buf
             .extend_from_slice(&header_bytes(&names, period_s, count));
         Ok(())

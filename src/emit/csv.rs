@@ -42,8 +42,11 @@ impl<W: Write> CsvWriter<W> {
 
 impl<W: Write> RowSink for CsvWriter<W> {
     fn header(&mut self, columns: &[Column], _period_s: f64, _count: u64) -> io::Result<()> {
-        self.integer = columns.iter().map(|&c| c == Column::Line).collect();
-        let names: Vec<&str> = columns.iter().map(|c| c.name()).collect();
+        self.integer = columns
+            .iter()
+            .map(|&c| matches!(c, Column::Line | Column::Tool | Column::Dout(_)))
+            .collect();
+        let names: Vec<_> = columns.iter().map(|c| c.name()).collect();
         self.buf.extend_from_slice(names.join(",").as_bytes());
         self.buf.push(b'\n');
         Ok(())

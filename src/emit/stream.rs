@@ -4,7 +4,7 @@
 
 use super::RowSink;
 use super::columns::{Column, SampleState};
-use crate::path::{ToolSwitches, Toolpath};
+use crate::path::{OutputSignals, Toolpath};
 use crate::pipeline::stream::{StreamError, StreamedPlan, plan_streamed};
 use crate::pipeline::{PlanRecord, VerifiedPlan};
 use crate::planner::PlannerOptions;
@@ -113,7 +113,7 @@ pub fn emit_streamed<'t>(
 /// pieces where asked. [`emit`] is one piece; a streamed plan writes a piece per batch.
 pub struct Emission<'a> {
     toolpath: &'a Toolpath,
-    tools: ToolSwitches,
+    signals: OutputSignals,
     columns: &'a [Column],
     sink: &'a mut dyn RowSink,
     cancel: &'a AtomicBool,
@@ -140,7 +140,7 @@ impl<'a> Emission<'a> {
             toolpath,
             // Once: looked up per sample, the switches by a scan of the rest points were
             // quadratic in a program's corners (10⁶ G1 moves: hours).
-            tools: toolpath.tool_switches(),
+            signals: toolpath.output_signals(),
             columns,
             sink,
             cancel,
@@ -169,9 +169,9 @@ impl<'a> Emission<'a> {
                 return Err(EmitError::Interrupted);
             }
             let end = (done + crate::trajectory::SAMPLE_BATCH).min(range.end);
-            let (toolpath, tools) = (self.toolpath, &self.tools);
+            let (toolpath, signals) = (self.toolpath, &self.signals);
             let states = trajectory.sample_batch(self.period_s, done..end, |t, u, motion| {
-                SampleState::at((toolpath, tools), t, u, motion)
+                SampleState::at((toolpath, signals), t, u, motion)
             });
             for state in states {
                 self.put(state)?;
@@ -195,7 +195,7 @@ impl<'a> Emission<'a> {
         }
         // The stream's clock: the same t = k·T the trajectory's sampler gives piece 0.
         state.t = self.stats.samples as f64 * self.period_s;
-        state.fill(self.columns, &mut self.row);
+        state.fill(self.columns, &self.signals, &mut self.row);
         self.sink.row(&self.row)?;
         self.stats.add(&state);
         if self.stats.samples.is_multiple_of(PROGRESS_EVERY) {

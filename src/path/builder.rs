@@ -3,6 +3,7 @@
 use super::blend::{self, MAX_BLEND_TURN_RAD};
 use super::curve::Curve;
 use super::exact_arc::ArcShape;
+use super::outputs::{OutputChange, OutputEvent};
 use super::smooth;
 use super::toolpath::{
     BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, SAME_POINT_U, Segment, SegmentMeta,
@@ -30,6 +31,9 @@ pub struct ToolpathBuilder {
     /// no blending at all (`--exact`).
     blend_default: Option<f64>,
     deviations: Vec<BlockDeviation>,
+    /// Output events with the segment they precede; `true`: at the middle of the blend piece
+    /// before that segment (a switch programmed at a blended corner).
+    outputs: Vec<(OutputEvent, usize, bool)>,
 }
 
 impl ToolpathBuilder {
@@ -45,6 +49,7 @@ impl ToolpathBuilder {
             corner_angle_rad: CORNER_ANGLE_RAD,
             blend_default: None,
             deviations: Vec::new(),
+            outputs: Vec::new(),
         }
     }
 
@@ -149,6 +154,15 @@ impl ToolpathBuilder {
         self.rest_before_segment.push(self.segments.len());
     }
 
+    /// An output event at the current end of the path (no rest: the motion passes it; a
+    /// corner blended there later carries it at the blend's middle, the point nearest the
+    /// programmed corner).
+    pub fn output(&mut self, change: OutputChange, line: usize) {
+        let u = self.u();
+        let event = OutputEvent { u, line, change };
+        self.outputs.push((event, self.segments.len(), false));
+    }
+
     /// Closes the path: `Start` at 0 and `End` at the length are added.
     pub fn finish(mut self, last_line: usize) -> Toolpath {
         if let Some(default) = self.blend_default {
@@ -171,14 +185,16 @@ impl ToolpathBuilder {
             kind: RestKind::End,
             line: last_line,
         });
-        // Stable: rest points pushed in program order are already sorted by u.
+        // Stable: rest points and events pushed in program order are already sorted by u.
         self.rest_points.sort_by(|a, b| a.u.total_cmp(&b.u));
+        self.outputs.sort_by(|a, b| a.0.u.total_cmp(&b.0.u));
         Toolpath {
             unit: self.unit,
             segments: self.segments,
             rest_points: self.rest_points,
             origin: self.origin,
             deviations: self.deviations,
+            outputs: self.outputs.into_iter().map(|o| o.0).collect(),
         }
     }
 }
@@ -328,6 +344,10 @@ impl ToolpathBuilder {
             rests.push(*r);
             before.push(new_index[k]);
         }
+        for (_, k, mid) in &mut self.outputs {
+            *mid = blends.get(*k).is_some_and(Option::is_some);
+            *k = new_index[*k] - usize::from(*mid);
+        }
         self.segments = segments;
         self.rest_points = rests;
         self.rest_before_segment = before;
@@ -361,6 +381,13 @@ impl ToolpathBuilder {
         }
         for (r, &k) in self.rest_points.iter_mut().zip(&self.rest_before_segment) {
             r.u = self.segments.get(k).map_or(u, |s| s.u_start);
+        }
+        for (event, k, mid) in &mut self.outputs {
+            event.u = match self.segments.get(*k) {
+                Some(s) if *mid => s.u_start + 0.5 * s.curve.len,
+                Some(s) => s.u_start,
+                None => u,
+            };
         }
     }
 }

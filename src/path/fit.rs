@@ -30,6 +30,9 @@ pub(crate) fn transform(toolpath: &Toolpath, k: f64, b: Vector3<f64>) -> Toolpat
     for rest in &mut out.rest_points {
         rest.u *= k;
     }
+    for event in &mut out.outputs {
+        event.u *= k;
+    }
     for d in &mut out.deviations {
         d.deviation *= k;
     }

@@ -14,6 +14,7 @@ pub(crate) mod curve;
 pub(crate) mod exact_arc;
 pub(crate) mod fit;
 pub(crate) mod nearest;
+pub(crate) mod outputs;
 pub(crate) mod poly;
 pub(crate) mod quintic;
 pub(crate) mod smooth;
@@ -26,6 +27,7 @@ pub use builder::{CORNER_ANGLE_RAD, ToolpathBuilder};
 pub use cubic::Cubic;
 pub use curve::{Curve, Shape};
 pub use exact_arc::ArcShape;
+pub use outputs::{MAX_OUTPUTS, OutputChange, OutputEvent, OutputSignals};
 pub use poly::Poly;
 pub use toolpath::{
     BlendMode, BlockDeviation, MotionKind, RestKind, RestPoint, Segment, SegmentMeta, ToolSwitches,

@@ -1,6 +1,7 @@
 //! The toolpath type: segments on one global parameter u, rest points, evaluation.
 
 use super::curve::Curve;
+use super::outputs::{OutputEvent, OutputSignals};
 use crate::kinematics::PathSample;
 use crate::units::LengthUnit;
 use nalgebra::Vector3;
@@ -96,8 +97,8 @@ pub enum RestKind {
     Pause,
     /// G61.1 exact stop at a block end.
     ExactStop,
-    /// `--extra-axes tool`: the tool switches on or off here (at rest); the first one, at
-    /// u = 0, gives the state at the start.
+    /// The tool switches on or off here, at rest (`--extra-axes tool`, or `switch = "rest"`
+    /// in the stage's `[tool]` table); the first one, at u = 0, gives the state at the start.
     Tool {
         /// True when the tool switches on.
         on: bool,
@@ -144,6 +145,8 @@ pub struct Toolpath {
     pub origin: Vector3<f64>,
     /// Measured distances of blends and smoothed runs from the programmed path, per block.
     pub deviations: Vec<BlockDeviation>,
+    /// What the tool does (M codes, the Z tool rule), sorted by u: see [`OutputSignals`].
+    pub outputs: Vec<OutputEvent>,
 }
 
 /// How far the toolpath leaves the programmed path because of one blend or smoothed run.
@@ -249,15 +252,18 @@ impl Toolpath {
 
     /// The tool switches of the path, for [`ToolSwitches::on_at`] in O(log switches).
     pub fn tool_switches(&self) -> ToolSwitches {
-        ToolSwitches(
-            self.rest_points
-                .iter()
-                .filter_map(|r| match r.kind {
-                    RestKind::Tool { on } => Some((r.u, on)),
-                    _ => None,
-                })
-                .collect(),
-        )
+        ToolSwitches(self.output_signals().tool_switches().to_vec())
+    }
+
+    /// The output signals (`tool`, `power`, `dout<n>`, `aout<n>`) of [`Toolpath::outputs`];
+    /// the tool switches of [`RestKind::Tool`] rest points where the events have none.
+    pub fn output_signals(&self) -> OutputSignals {
+        OutputSignals::new(&self.outputs).with_tool_rests(self.rest_points.iter().filter_map(|r| {
+            match r.kind {
+                RestKind::Tool { on } => Some((r.u, on)),
+                _ => None,
+            }
+        }))
     }
 
     /// The independent motion sections: parameter intervals between consecutive distinct rest

@@ -2,10 +2,12 @@
 
 pub mod gcode;
 pub mod splinepath;
+pub mod tool;
 
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
 use crate::units::LengthUnit;
+pub use tool::{MCodeMap, MapAction, SwitchMode, ToolOptions};
 
 /// How to read a program.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +40,8 @@ pub struct ParseOptions {
     /// coordinates in stage units (the pipeline sets them from the stage's `g28_position` /
     /// `g30_position`; the origin by default).
     pub homes: [[f64; 3]; 2],
+    /// What M codes (and the Z rule) do to the tool: the stage file's `[tool]` table.
+    pub tool: ToolOptions,
 }
 
 /// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
@@ -96,6 +100,7 @@ impl Default for ParseOptions {
             blend_tolerance: None,
             exact: false,
             homes: [[0.0; 3]; 2],
+            tool: ToolOptions::default(),
         }
     }
 }

@@ -52,6 +52,7 @@ impl Stage {
             axes: [Some(axis.clone()), Some(axis), None],
             extra_axes: None,
             homes: super::Homes::default(),
+            tool: Default::default(),
         }
     }
 }

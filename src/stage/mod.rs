@@ -15,6 +15,7 @@ mod default;
 mod homes;
 pub(crate) mod piezo;
 mod toml;
+mod tool;
 
 pub use self::toml::StageError;
 pub use control::{Control, ControlKind};
@@ -46,6 +47,9 @@ pub struct Stage {
     pub extra_axes: Option<crate::program::ExtraAxes>,
     /// `g28_position` / `g30_position`: where G28 and G30 go (default: the origin).
     pub homes: Homes,
+    /// `[tool]`: what the program's tool events do (defaults without the table).
+    #[serde(skip)]
+    pub tool: crate::program::ToolOptions,
 }
 
 /// One axis: travel and limits on the time derivatives of its position.

@@ -28,6 +28,7 @@
 //! second_mode_damping_ratio = 0.01  # optional, > 0, default 0.01 (needs second_mode_hz)
 //! second_mode_gain = 0.05           # with second_mode_hz: finite, non-zero
 //! [axes.x.control]          # optional servo controller for `simulate`, see `stage::control`
+//! [tool]                    # optional: what M codes do to the tool, see `stage::tool`
 //! ```
 //! Unknown keys are errors. Every error names its key and points at it (file:line:col).
 //! Every limit L of order n (velocity 1 … crackle 5; the feed is a velocity) must be finite
@@ -84,6 +85,7 @@ struct RawStage {
     g28_position: Option<Spanned<Vec<f64>>>,
     g30_position: Option<Spanned<Vec<f64>>>,
     axes: Spanned<RawAxes>,
+    tool: Option<super::tool::RawTool>,
 }
 
 #[derive(Deserialize)]
@@ -392,6 +394,10 @@ impl Stage {
             axes,
             extra_axes,
             homes,
+            tool: raw
+                .tool
+                .as_ref()
+                .map_or(Ok(Default::default()), |t| t.parse(&ctx))?,
         })
     }
 }

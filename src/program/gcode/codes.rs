@@ -236,6 +236,10 @@ pub(crate) enum MEffect {
     End,
     /// M3, M4, M5, M19 (orienting stops it): the spindle state canned cycles check.
     Spindle(Spindle),
+    /// M62–M65, M67, M68: digital and analog outputs (`interp::tool_events`).
+    Output,
+    /// A code the stage's `[tool] map` (or the built-in plotter M300) maps to a tool switch.
+    Mapped,
     Ignored(&'static str),
 }
 
@@ -271,9 +275,10 @@ pub(crate) fn classify_m(n: i64) -> Result<MInfo, String> {
         6 | 61 => m(6, Ignored("there is no tool changer")),
         7..=9 => m(8, Ignored("there is no coolant")),
         48..=53 => m(9, Ignored("feed and speed overrides are not modelled")),
-        62..=68 => m(
+        62..=65 | 67 | 68 => m(5, Output),
+        66 => m(
             5,
-            Ignored("there are no I/O pins; the program does not wait"),
+            Ignored("there are no input pins; the program does not wait"),
         ),
         100..=199 => m(10, Ignored("user-defined M codes are not run")),
         70..=73 => Err(format!("modal state save/restore M{n} is not supported")),

@@ -71,7 +71,7 @@ pub(crate) fn block(
     for w in words {
         match w.letter {
             'G' => add_g(name, source, &mut b, w)?,
-            'M' => add_m(name, source, &mut b, w)?,
+            'M' => add_m(name, source, &mut b, w, options)?,
             c => {
                 if options.extra_axes == ExtraAxes::Error
                     && let Some(msg) = unsupported_axis(c)
@@ -129,7 +129,13 @@ fn add_g(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagno
     Ok(())
 }
 
-fn add_m(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagnostic> {
+fn add_m(
+    name: &str,
+    source: &str,
+    b: &mut Block,
+    w: &Word,
+    options: &ParseOptions,
+) -> Result<(), Diagnostic> {
     /// An M code is an integer; this much deviation is read as that integer.
     const M_INTEGER_TOLERANCE: f64 = 1e-6;
     let n = w.value.round();
@@ -143,7 +149,14 @@ fn add_m(name: &str, source: &str, b: &mut Block, w: &Word) -> Result<(), Diagno
         ));
     }
     let n = n as i64;
-    let info = codes::classify_m(n).map_err(|msg| at(name, source, w, msg, "this code"))?;
+    let info = if options.tool.maps_code(n) {
+        MInfo {
+            group: 10,
+            effect: codes::MEffect::Mapped,
+        }
+    } else {
+        codes::classify_m(n).map_err(|msg| at(name, source, w, msg, "this code"))?
+    };
     let coolant_pair = |a: i64, c: i64| matches!((a, c), (7, 8) | (8, 7));
     if let Some((_, pn, _)) =
         b.m.iter()

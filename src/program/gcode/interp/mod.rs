@@ -22,6 +22,7 @@ mod cycle_strokes;
 mod cycles;
 mod state;
 mod straight;
+mod tool_events;
 mod values;
 
 pub(crate) use state::Interp;
@@ -85,6 +86,7 @@ impl<'s> Interp<'s> {
                 !opts.stage_axes[k] && opts.extra_axes != ExtraAxes::Error
             }),
             tool_on: None,
+            tool_events: Default::default(),
             cycle: CycleState::default(),
             spindle: Spindle::Stopped,
             machine_block: false,
@@ -96,7 +98,7 @@ impl<'s> Interp<'s> {
         if self.opts.extra_axes == ExtraAxes::Tool {
             let on = 0.0 <= self.opts.tool_z;
             self.tool_on = Some(on);
-            self.builder.rest(RestKind::Tool { on }, 1);
+            self.switch_tool(on, 1, self.opts.tool.z_switch);
         }
         self
     }
@@ -192,11 +194,7 @@ impl<'s> Interp<'s> {
                 MEffect::Ignored(why) => {
                     self.warn_once(format!("M{n}"), w, format!("M{n} ignored: {why}"));
                 }
-                MEffect::Spindle(state) => {
-                    self.spindle = state;
-                    let why = "there is no spindle (its state is kept for the canned cycles)";
-                    self.warn_once(format!("M{n}"), w, format!("M{n} ignored: {why}"));
-                }
+                MEffect::Spindle(state) => self.spindle = state,
                 _ => {}
             }
         }
@@ -206,6 +204,7 @@ impl<'s> Interp<'s> {
             }
             self.feed = Some(w.value);
         }
+        self.tool_codes(b)?;
         if let Some((w, _, _)) = b.g.iter().find(|(_, t, _)| *t == 40) {
             self.dwell(b, w)?;
         }
@@ -253,7 +252,7 @@ impl<'s> Interp<'s> {
             match info.effect {
                 MEffect::Pause => self.builder.rest(RestKind::Pause, b.line),
                 MEffect::End => self.ended = true,
-                MEffect::Ignored(_) | MEffect::Spindle(_) => {}
+                MEffect::Ignored(_) | MEffect::Spindle(_) | MEffect::Output | MEffect::Mapped => {}
             }
         }
         Ok(())
@@ -261,7 +260,6 @@ impl<'s> Interp<'s> {
 
     fn ignored_words(&mut self, b: &Block) -> Res {
         let table = [
-            ('S', "S (spindle speed) ignored: there is no spindle"),
             ('T', "T (tool number) ignored: there is no tool changer"),
             (
                 'D',
@@ -277,11 +275,14 @@ impl<'s> Interp<'s> {
                 self.warn_once(letter.to_string(), &w, msg.to_string());
             }
         }
-        if let Some(w) = b.word('E') {
+        if let Some(w) = b.word('E')
+            && !b.has_m(67)
+            && !b.has_m(68)
+        {
             return Err(self.error(
                 &w,
                 "`E` word with nothing to use it",
-                "numbers have no exponent: `1.5E2` is 1.5 followed by the word E2",
+                "E is used by M67/M68; numbers have no exponent: `1.5E2` is 1.5 followed by the word E2",
             ));
         }
         let cycle = matches!(b.motion(), Some((_, Motion::Cycle(_))))
@@ -389,8 +390,8 @@ impl<'s> Interp<'s> {
             ),
             (
                 'Q',
-                cubic || g64 || peck || orient || b.has_m(66),
-                "G5, G64, G73, G83, M19 or M66",
+                cubic || g64 || peck || orient || (66..=68).any(|n| b.has_m(n)),
+                "G5, G64, G73, G83, M19 or M66–M68",
             ),
         ];
         for (letter, used, users) in rules {

@@ -41,8 +41,10 @@ pub(crate) struct Interp<'s> {
     pub(crate) offsets: Offsets,
     /// Axes held at 0 in the toolpath (absent from the stage, extra axes not an error).
     pub(crate) dropped: [bool; 3],
-    /// The tool state with `--extra-axes tool`.
+    /// The tool state of the Z rule (`--extra-axes tool`).
     pub(crate) tool_on: Option<bool>,
+    /// What the tool M codes set (`tool_events`).
+    pub(crate) tool_events: super::tool_events::ToolEvents,
     pub(crate) cycle: CycleState,
     /// M3 / M4 / M5: there is no spindle, but G84 and G86–G88 refuse to run without one
     /// turning, as LinuxCNC does.

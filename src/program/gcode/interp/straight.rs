@@ -6,7 +6,7 @@
 
 use super::state::Interp;
 use crate::diag::Diagnostic;
-use crate::path::{RestKind, SegmentMeta};
+use crate::path::SegmentMeta;
 use crate::program::ExtraAxes;
 use crate::program::gcode::codes::Motion;
 use crate::program::gcode::modal::Block;
@@ -74,7 +74,7 @@ impl Interp<'_> {
             let now = self.tool_state_at(&self.pos);
             if now != on {
                 self.tool_on = Some(now);
-                self.builder.rest(RestKind::Tool { on: now }, line);
+                self.switch_tool(now, line, self.opts.tool.z_switch);
             }
         }
     }
@@ -100,7 +100,7 @@ impl Interp<'_> {
             self.builder.push_line(p0, p1, meta);
             self.pos = mid;
             self.tool_on = Some(!on);
-            self.builder.rest(RestKind::Tool { on: !on }, b.line);
+            self.switch_tool(!on, b.line, self.opts.tool.z_switch);
         }
         let (p0, p1) = (self.project(self.pos), self.project(end));
         self.builder.push_line(p0, p1, meta);
