@@ -81,6 +81,7 @@ fn stage(jerk: Option<f64>) -> Stage {
         axes: [Some(axis.clone()), Some(axis), None],
         extra_axes: None,
         homes: Default::default(),
+        tool: Default::default(),
     }
 }
 

@@ -81,6 +81,7 @@ fn stage_at(peaks: [f64; 5], factor: f64) -> Stage {
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
         extra_axes: None,
         homes: Default::default(),
+        tool: Default::default(),
         blend_tolerance: None,
     }
 }
@@ -352,6 +353,7 @@ fn a_limit_below_the_rounding_at_high_rates_is_unverifiable() {
         axes: [Some(axis.clone()), Some(axis.clone()), Some(axis)],
         extra_axes: None,
         homes: Default::default(),
+        tool: Default::default(),
         blend_tolerance: None,
     };
     let report = check(&text, &stage).unwrap();

@@ -27,6 +27,7 @@ mod gcode_linuxcnc;
 mod gcode_modes;
 mod gcode_nesting;
 mod gcode_props;
+mod gcode_tool_events;
 mod module_cycles;
 mod output_faults;
 mod output_safety;

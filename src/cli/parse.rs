@@ -11,7 +11,8 @@
 //! angle_deg for "corner" / seconds for "dwell"}]), `warnings` ([{line, col, message}]),
 //! `max_deviation` (largest measured distance of the toolpath from the programmed path, stage
 //! units: blends and smoothed runs; 0 on the exact path) and `deviations` ([{line, deviation}],
-//! one per blend or smoothed run).
+//! one per blend or smoothed run), `outputs` ([{u, line, kind, …}]: the tool events, kind
+//! "tool" {on}, "power" {level, dynamic}, "digital" {index, on}, "analog" {index, value}).
 
 use super::Outcome;
 use anyhow::Context;
@@ -121,6 +122,16 @@ struct Summary<'a> {
     warnings: Vec<WarningJson>,
     max_deviation: f64,
     deviations: &'a [nanofeed::path::BlockDeviation],
+    outputs: Vec<OutputJson>,
+}
+
+/// A tool event, flat: `{u, line, kind, on | level, dynamic | index, on | index, value}`.
+#[derive(Debug, Serialize)]
+struct OutputJson {
+    u: f64,
+    line: usize,
+    #[serde(flatten)]
+    change: nanofeed::path::OutputChange,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -184,6 +195,15 @@ fn summary<'a>(name: &'a str, p: &'a ParsedProgram) -> Summary<'a> {
             min: [lo.x, lo.y, lo.z],
             max: [hi.x, hi.y, hi.z],
         },
+        outputs: tp
+            .outputs
+            .iter()
+            .map(|o| OutputJson {
+                u: o.u,
+                line: o.line,
+                change: o.change,
+            })
+            .collect(),
         rest_points: tp
             .rest_points
             .iter()

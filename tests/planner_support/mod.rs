@@ -141,6 +141,7 @@ pub(crate) fn stage(limits: [Option<f64>; 5], rate_hz: f64) -> Stage {
         axes: [Some(axis.clone()), Some(axis), None],
         extra_axes: None,
         homes: Default::default(),
+        tool: Default::default(),
     }
 }
 
