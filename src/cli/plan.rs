@@ -127,7 +127,8 @@ pub(crate) struct Args {
     pub quiet: bool,
     #[command(flatten)]
     pub program_args: ProgramArgs,
-    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool.
+    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool,power,dout<n>,aout<n>
+    /// (n = 0 … 63).
     #[arg(long, help_heading = "Output", value_delimiter = ',')]
     pub columns: Vec<String>,
     /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
@@ -524,7 +525,7 @@ fn parse_columns(names: &[String]) -> Result<Vec<Column>> {
         match Column::from_name(name) {
             Some(c) => extra.push(c),
             None => bail!(
-                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool)"
+                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool,power,dout<n>,aout<n>)"
             ),
         }
     }
