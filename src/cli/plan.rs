@@ -128,7 +128,8 @@ pub(crate) struct Args {
     pub quiet: bool,
     #[command(flatten)]
     pub program_args: ProgramArgs,
-    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool.
+    /// Extra columns after t,x,y,z: vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool,power,dout<n>,aout<n>
+    /// (n = 0 … 63).
     #[arg(long, help_heading = "Output", value_delimiter = ',')]
     pub columns: Vec<String>,
     /// Largest number of setpoint rows to write; longer plans (and dwells) are refused.
@@ -540,7 +541,7 @@ fn parse_columns(names: &[String]) -> Result<Vec<Column>> {
         match Column::from_name(name) {
             Some(c) => extra.push(c),
             None => bail!(
-                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool)"
+                "unknown column `{name}` (expected some of vx,vy,vz,ax,ay,az,jx,jy,jz,feed,u,line,tool,power,dout<n>,aout<n>)"
             ),
         }
     }
@@ -571,6 +572,7 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
         tool_z: args.tool_z,
         blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
         exact: args.exact,
+        tool: stage.tool,
         ..ParseOptions::default()
     }
 }
