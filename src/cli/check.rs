@@ -54,7 +54,7 @@ fn program_geometry(
     args: &Args,
     stage: &nanofeed::stage::Stage,
 ) -> Result<(Toolpath, f64)> {
-    let parse = parse_options(stage, &args.program_args);
+    let parse = parse_options(stage, &args.program_args)?;
     let job = |parse| JobOptions {
         parse,
         scaling: scaling(&args.program_args),
@@ -68,7 +68,7 @@ fn program_geometry(
     };
     let programmed = toolpath_of(ParseOptions {
         exact: true,
-        ..parse
+        ..parse.clone()
     })?;
     let limit = match args.max_deviation {
         Some(d) => d,

@@ -9,6 +9,7 @@ use nanofeed::emit::{self, Column, Format};
 use nanofeed::path::{RestKind, Toolpath};
 use nanofeed::pipeline::{self, JobError, JobOptions, PlanRecord, Scaling, VerifiedPlan};
 use nanofeed::planner::{PlannerKind, PlannerOptions};
+use nanofeed::program::tool_table::ToolTable;
 use nanofeed::program::{ExtraAxes, ParseOptions};
 use nanofeed::stage::Stage;
 use std::io::{IsTerminal, Read, Write};
@@ -75,6 +76,19 @@ pub(crate) struct ProgramArgs {
     /// Exact path: no corner blending or smoothing anywhere (every corner stops).
     #[arg(long, help_heading = "Toolpath")]
     pub exact: bool,
+    /// LinuxCNC tool table (`T1 P1 D0.125 Z+0.5 ;comment` per line) for cutter compensation
+    /// G41/G42 (D), tool length offsets G43 (H) and G10 L1/L10/L11.
+    #[arg(long, help_heading = "Toolpath", value_name = "FILE")]
+    pub tool_table: Option<std::path::PathBuf>,
+    /// The length unit of the tool table's numbers (LinuxCNC's machine unit).
+    #[arg(
+        long,
+        help_heading = "Toolpath",
+        value_enum,
+        value_name = "UNIT",
+        default_value = "mm"
+    )]
+    pub tool_table_unit: TableUnitArg,
     /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
     /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
     #[arg(long, help_heading = "Toolpath")]
@@ -86,6 +100,43 @@ pub(crate) struct ProgramArgs {
 fn tool_height(text: &str) -> Result<f64, String> {
     let z: f64 = text.trim().parse().map_err(|e| format!("{e}"))?;
     nanofeed::program::check_tool_z(z)
+}
+
+/// `--tool-table-unit`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableUnitArg {
+    Nm,
+    Um,
+    Mm,
+    #[value(name = "in")]
+    Inch,
+}
+
+impl From<TableUnitArg> for nanofeed::units::LengthUnit {
+    fn from(a: TableUnitArg) -> Self {
+        use nanofeed::units::LengthUnit;
+        match a {
+            TableUnitArg::Nm => LengthUnit::Nm,
+            TableUnitArg::Um => LengthUnit::Um,
+            TableUnitArg::Mm => LengthUnit::Mm,
+            TableUnitArg::Inch => LengthUnit::Inch,
+        }
+    }
+}
+
+/// `--tool-table FILE` read in `--tool-table-unit`; a bad line is a located error.
+fn load_tool_table(args: &ProgramArgs) -> Result<Option<std::sync::Arc<ToolTable>>> {
+    let Some(path) = &args.tool_table else {
+        return Ok(None);
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read tool table {}", path.display()))?;
+    let table = ToolTable::parse(
+        &path.display().to_string(),
+        &text,
+        args.tool_table_unit.into(),
+    )?;
+    Ok(Some(std::sync::Arc::new(table)))
 }
 
 /// `--extra-axes` (see [`ExtraAxes`]).
@@ -207,7 +258,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         .output("--rerun", args.rerun.as_deref())
         .check()?;
     let source = read_program(&args.program)?;
-    let parse = parse_options(&stage, &args.program_args);
+    let parse = parse_options(&stage, &args.program_args)?;
     if parse.extra_axes == ExtraAxes::Tool && !columns.contains(&Column::Tool) {
         columns.push(Column::Tool);
     }
@@ -543,8 +594,8 @@ pub(super) fn read_program(name: &str) -> Result<String> {
     std::fs::read_to_string(name).with_context(|| format!("cannot read program {name}"))
 }
 
-pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
-    ParseOptions {
+pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> Result<ParseOptions> {
+    Ok(ParseOptions {
         stage_unit: stage.units,
         program_in_stage_units: args.program_in_stage_units,
         extra_axes: args
@@ -555,8 +606,9 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> ParseOptions {
         tool_z: args.tool_z,
         blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
         exact: args.exact,
+        tool_table: load_tool_table(args)?,
         ..ParseOptions::default()
-    }
+    })
 }
 
 pub(super) fn scaling(args: &ProgramArgs) -> Scaling {

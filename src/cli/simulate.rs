@@ -107,7 +107,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     let toolpath = match &args.program {
         Some(p) => {
             let job = nanofeed::pipeline::JobOptions {
-                parse: parse_options(&stage, &args.program_args),
+                parse: parse_options(&stage, &args.program_args)?,
                 scaling: scaling(&args.program_args),
                 ..Default::default()
             };

@@ -88,7 +88,7 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
         max_residual: args.max_residual,
         settle_s: args.settle_time,
         job: JobOptions {
-            parse: parse_options(&stage, &args.program_args),
+            parse: parse_options(&stage, &args.program_args)?,
             scaling: scaling(&args.program_args),
             ..Default::default()
         },

@@ -238,7 +238,7 @@ pub fn program_toolpath(
         stage_unit: stage.units,
         stage_axes: std::array::from_fn(|k| stage.axes[k].is_some()),
         homes: [stage.homes.g28, stage.homes.g30],
-        ..options.parse
+        ..options.parse.clone()
     };
     let read = |opts: &ParseOptions| {
         parse_program(name, source, opts).map_err(|d| JobError::Program(Box::new(d)))
@@ -249,7 +249,7 @@ pub fn program_toolpath(
     let blended_and_scaled = options.scaling != Scaling::AsWritten && !parse.exact;
     let first = read(&ParseOptions {
         exact: parse.exact || blended_and_scaled,
-        ..parse
+        ..parse.clone()
     })?;
     let map = scale_map(&first.toolpath, stage, options.scaling)?;
     let parsed = match map {

@@ -2,13 +2,14 @@
 
 pub mod gcode;
 pub mod splinepath;
+pub mod tool_table;
 
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
 use crate::units::LengthUnit;
 
 /// How to read a program.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ParseOptions {
     /// The length unit the toolpath is built in (the stage's).
     pub stage_unit: LengthUnit,
@@ -38,6 +39,9 @@ pub struct ParseOptions {
     /// coordinates in stage units (the pipeline sets them from the stage's `g28_position` /
     /// `g30_position`; the origin by default).
     pub homes: [[f64; 3]; 2],
+    /// The tool table G41/G42 (D), G43 (H) and G10 L1/L10/L11 use (`--tool-table`); `None`:
+    /// an empty table (G41/G42 with a D word and G43 with an H word are then errors).
+    pub tool_table: Option<std::sync::Arc<tool_table::ToolTable>>,
 }
 
 /// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
@@ -96,6 +100,7 @@ impl Default for ParseOptions {
             blend_tolerance: None,
             exact: false,
             homes: [[0.0; 3]; 2],
+            tool_table: None,
         }
     }
 }

@@ -58,7 +58,7 @@ impl<'s> Interp<'s> {
         Interp {
             name,
             source,
-            opts: *opts,
+            opts: opts.clone(),
             pos: Vector3::zeros(),
             units: LengthUnit::Mm,
             absolute: true,
