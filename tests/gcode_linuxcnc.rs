@@ -44,12 +44,17 @@ const RS274_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
 
 /// Runs rs274 on `src` in a scratch directory; Ok(stdout) or Err(stderr, exit code).
 pub(crate) fn run(rs274: &Path, src: &str) -> Result<String, String> {
+    let table: String = (0..=99).map(|t| format!("T{t} P{t} Z0 D0\n")).collect();
+    run_with_table(rs274, src, &table)
+}
+
+/// [`run`] with the tool table `table` (rs274 reads its lengths in inches).
+pub(crate) fn run_with_table(rs274: &Path, src: &str, table: &str) -> Result<String, String> {
     let _one = RS274.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("program.ngc");
     std::fs::write(&file, src).unwrap();
     let tools = dir.path().join("tools.tbl");
-    let table: String = (0..=99).map(|t| format!("T{t} P{t} Z0 D0\n")).collect();
     std::fs::write(&tools, table).unwrap();
     let mut child = Command::new(rs274)
         .arg("-t")
@@ -119,6 +124,8 @@ fn events(canon: &str) -> Vec<Event> {
     let mut axes = [0, 1, 2];
     let mut g5x = [0.0; 3];
     let mut g92 = [0.0; 3];
+    // The tool length offset (mm).
+    let mut tool = [0.0; 3];
     let mut out = Vec::new();
     for line in canon.lines() {
         // `  211 N885   CALL(...)`: counter, block number (or `N.....`), call.
@@ -130,11 +137,24 @@ fn events(canon: &str) -> Vec<Event> {
         };
         let call = call.trim_start();
         let nums: Vec<f64> = args(call).iter().filter_map(|a| a.parse().ok()).collect();
-        let offset = |k: usize| g5x[k] + g92[k];
+        let offset = |k: usize| g5x[k] + g92[k] + tool[k];
         if call.starts_with("SET_G5X_OFFSET") {
             g5x = [nums[1] * scale, nums[2] * scale, nums[3] * scale];
         } else if call.starts_with("SET_G92_OFFSET") {
             g92 = [nums[0] * scale, nums[1] * scale, nums[2] * scale];
+        } else if call.starts_with("USE_TOOL_LENGTH_OFFSET") {
+            // `(x y z, a b c, u v w)` in program units.
+            let xyz: Vec<f64> = args(call)
+                .first()
+                .map(|g| {
+                    g.split_whitespace()
+                        .filter_map(|v| v.parse().ok())
+                        .collect()
+                })
+                .unwrap_or_default();
+            if let [x, y, z, ..] = xyz[..] {
+                tool = [x * scale, y * scale, z * scale];
+            }
         } else if call.starts_with("USE_LENGTH_UNITS") {
             scale = if call.contains("INCHES") { 25.4 } else { 1.0 };
         } else if call.starts_with("SELECT_PLANE") {
@@ -184,21 +204,27 @@ fn sweep(t1: f64, t2: f64, turn: i64) -> f64 {
     }
 }
 
-/// Our moves: (end, length) per block, in order.
-fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
-    let opts = ParseOptions {
+/// The options our side of the comparison reads with: millimetres, the geometry as programmed.
+pub(crate) fn compare_options() -> ParseOptions {
+    ParseOptions {
         stage_unit: LengthUnit::Mm,
         arc_tolerance: 1e-7,
         exact: true, // the geometry as programmed (no G64 blending)
         ..ParseOptions::default()
-    };
-    let p = parse_program(name, src, &opts).unwrap_or_else(|d| panic!("{d}"));
+    }
+}
+
+/// Our moves: (end, length) per block, in order.
+fn ours(name: &str, src: &str, opts: &ParseOptions) -> Vec<([f64; 3], f64)> {
+    let p = parse_program(name, src, opts).unwrap_or_else(|d| panic!("{d}"));
     let mut out: Vec<(usize, [f64; 3], f64)> = Vec::new();
     let mut previous_arc = false;
     for s in &p.toolpath.segments {
         let e = s.curve.end();
         // An arc's cubic pieces are one canonical move; lines (canned cycles, G28) are one each.
-        let arc = s.meta.kind == MotionKind::Arc;
+        // (An exact arc is one piece: a corner arc and the compensated arc after it are two.)
+        let arc = s.meta.kind == MotionKind::Arc
+            && !matches!(s.curve.shape, nanofeed::path::Shape::Arc(_));
         let continues = arc && previous_arc;
         previous_arc = arc;
         match out.last_mut() {
@@ -215,7 +241,18 @@ fn ours(name: &str, src: &str) -> Vec<([f64; 3], f64)> {
 /// Compares block by block; returns the mismatches. Moves shorter than the print rounding
 /// are skipped on both sides (we drop exact zero-length ones; rs274 prints rounded ones).
 fn compare(name: &str, src: &str, canon: &str, compared: &mut usize) -> Vec<String> {
-    let mine: Vec<_> = ours(name, src)
+    compare_with(name, src, canon, &compare_options(), compared)
+}
+
+/// [`compare`] reading our side with `opts`.
+pub(crate) fn compare_with(
+    name: &str,
+    src: &str,
+    canon: &str,
+    opts: &ParseOptions,
+    compared: &mut usize,
+) -> Vec<String> {
+    let mine: Vec<_> = ours(name, src, opts)
         .into_iter()
         .filter(|(_, len)| *len > ZERO_MOVE_MM)
         .collect();

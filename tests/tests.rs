@@ -20,6 +20,7 @@ mod gcode_bad;
 mod gcode_blocks_props;
 mod gcode_cli;
 mod gcode_corpus;
+mod gcode_cutter_comp;
 mod gcode_exact;
 mod gcode_extra_axes;
 mod gcode_language;

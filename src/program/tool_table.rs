@@ -251,7 +251,10 @@ mod tests {
         assert_eq!(t.get(1).unwrap().diameter, 0.125);
         assert_eq!(t.get(1).unwrap().offset, [0.0, 0.0, 0.5]);
         let t2 = t.get(2).unwrap();
-        assert_eq!((t2.pocket, t2.offset[0], t2.diameter, t2.orientation), (3, 1.0, -2.0, 4));
+        assert_eq!(
+            (t2.pocket, t2.offset[0], t2.diameter, t2.orientation),
+            (3, 1.0, -2.0, 4)
+        );
         assert!(t.get(3).is_none());
     }
 

@@ -126,6 +126,10 @@ pub(crate) enum GEffect {
     RetractOldZ(bool),
     /// G80.
     CancelCycle,
+    /// G40, G41, G41.1, G42, G42.1 (see `interp/cutter_comp`).
+    CutterCompensation,
+    /// G43, G43.1, G43.2, G49 (see `interp/tool_offsets.rs`).
+    ToolLengthOffset,
     /// No effect on a piezo stage; the text says why.
     Ignored(&'static str),
 }
@@ -180,10 +184,8 @@ pub(crate) fn classify_g(t: i64) -> Result<GInfo, String> {
         190 => m(2, Plane(self::Plane::Yz)),
         200 => m(6, Units(LengthUnit::Inch)),
         210 => m(6, Units(LengthUnit::Mm)),
-        400 => m(7, Ignored("no tool radius: compensation is off anyway")),
-        410 | 411 | 420 | 421 => m(7, Ignored("no tool table: the tool radius is zero")),
-        430..=432 => m(8, Ignored("no tool table: the tool length offset is zero")),
-        490 => m(8, Ignored("no tool length offset is in force")),
+        400 | 410 | 411 | 420 | 421 => m(7, CutterCompensation),
+        430..=432 | 490 => m(8, ToolLengthOffset),
         530 => m(0, MachineCoordinates),
         540 => m(12, CoordinateSystem(0)),
         550 => m(12, CoordinateSystem(1)),

@@ -100,6 +100,7 @@ pub fn parse(
         }
         pc += 1;
     }
+    interp.end_of_program()?;
     let (toolpath, warnings, blocks) = interp.finish();
     Ok(ParsedProgram {
         toolpath,

@@ -38,7 +38,9 @@ impl Interp<'_> {
         } else {
             self.offsets.total()
         };
-        let mut t = self.pos;
+        // With cutter compensation the programmed point, not the tool's, is where the
+        // program is.
+        let mut t = self.comp.programmed.unwrap_or(self.pos);
         for (i, c) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             if let Some(v) = b.value(c) {
                 t[i] = if self.absolute && !self.machine_block {
@@ -178,10 +180,7 @@ impl Interp<'_> {
             return Err(self.error(g10, "G10 needs an `L` word (L2 or L20 here)", "no L"));
         };
         match l.value.round() as i64 {
-            1 | 10 | 11 => {
-                self.warn_tool_table(g10);
-                return Ok(());
-            }
+            l @ (1 | 10 | 11) => return self.g10_tool(b, g10, l),
             2 | 20 => {}
             _ => {
                 return Err(self.error(

@@ -210,7 +210,7 @@ impl Interp<'_> {
         Ok(arc)
     }
 
-    fn turns(&self, b: &Block) -> Result<i64, Diagnostic> {
+    pub(crate) fn turns(&self, b: &Block) -> Result<i64, Diagnostic> {
         /// `P` must be a whole number of turns; this much off is read as whole.
         const TURNS_INTEGER_TOLERANCE: f64 = 1e-6;
         let Some(p) = b.word('P') else { return Ok(1) };

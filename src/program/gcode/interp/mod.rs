@@ -18,10 +18,12 @@
 
 mod coordinates;
 mod curves;
+mod cutter_comp;
 mod cycle_strokes;
 mod cycles;
 mod state;
 mod straight;
+mod tool_offsets;
 mod values;
 
 pub(crate) use state::Interp;
@@ -29,6 +31,7 @@ use state::{CycleState, Offsets};
 
 use crate::diag::{Diagnostic, Severity};
 use crate::path::{BlendMode, MotionKind, RestKind, SegmentMeta, Toolpath, ToolpathBuilder};
+use crate::program::gcode::arc as codes_arc;
 use crate::program::gcode::code_number;
 use crate::program::gcode::codes::{self, GEffect, MEffect, Motion, PathControl, Plane, Spindle};
 use crate::program::gcode::modal::Block;
@@ -88,6 +91,12 @@ impl<'s> Interp<'s> {
             cycle: CycleState::default(),
             spindle: Spindle::Stopped,
             machine_block: false,
+            comp: cutter_comp::CompState::default(),
+            tools: opts
+                .tool_table
+                .as_deref()
+                .cloned()
+                .unwrap_or_else(|| crate::program::tool_table::ToolTable::new(LengthUnit::Mm)),
         }
         .with_initial_tool()
     }
@@ -210,6 +219,8 @@ impl<'s> Interp<'s> {
             self.dwell(b, w)?;
         }
         self.modes(b)?;
+        self.cutter_comp_codes(b)?;
+        self.tool_length_codes(b)?;
         self.offset_codes(b)?;
         if let Some((w, _, info)) =
             b.g.iter()
@@ -218,11 +229,13 @@ impl<'s> Interp<'s> {
             let GEffect::Home(second) = info.effect else {
                 unreachable!()
             };
+            self.refuse_with_comp(w, "Cannot use g28 or g30 with cutter radius comp")?;
             self.go_home(b, w, second)?;
         }
         let axes_used =
             b.g.iter()
-                .any(|(_, _, i)| matches!(i.effect, GEffect::Offset | GEffect::Home(_)));
+                .any(|(_, _, i)| matches!(i.effect, GEffect::Offset | GEffect::Home(_)))
+                || b.has_g(431);
         let motion_here = b.motion();
         let executes = motion_here.is_some() || (b.axis_word().is_some() && !axes_used);
         let mode = if executes {
@@ -251,8 +264,11 @@ impl<'s> Interp<'s> {
         }
         for (_, _, info) in &b.m {
             match info.effect {
-                MEffect::Pause => self.builder.rest(RestKind::Pause, b.line),
-                MEffect::End => self.ended = true,
+                MEffect::Pause => self.comp_rest(RestKind::Pause, b.line),
+                MEffect::End => {
+                    self.end_of_program()?;
+                    self.ended = true;
+                }
                 MEffect::Ignored(_) | MEffect::Spindle(_) => {}
             }
         }
@@ -265,15 +281,20 @@ impl<'s> Interp<'s> {
             ('T', "T (tool number) ignored: there is no tool changer"),
             (
                 'D',
-                "D (cutter compensation number) ignored: there is no tool table",
+                "D (cutter compensation number) ignored: no G41, G41.1, G42 or G42.1 uses it",
             ),
             (
                 'H',
-                "H (tool length offset number) ignored: there is no tool table",
+                "H (tool length offset number) ignored: no G43 or G43.2 uses it",
             ),
         ];
+        let comp_on =
+            b.g.iter()
+                .any(|(_, t, _)| matches!(t, 410 | 411 | 420 | 421));
+        let length = b.has_g(430) || b.has_g(432);
         for (letter, msg) in table {
-            if let Some(w) = b.word(letter) {
+            let used = (letter == 'D' && comp_on) || (letter == 'H' && length);
+            if !used && let Some(w) = b.word(letter) {
                 self.warn_once(letter.to_string(), &w, msg.to_string());
             }
         }
@@ -289,6 +310,8 @@ impl<'s> Interp<'s> {
         if let Some(w) = b.word('L')
             && !b.has_m(66)
             && !b.has_g(100)
+            && !b.has_g(411)
+            && !b.has_g(421)
             && !cycle
         {
             return Err(self.error(
@@ -307,17 +330,8 @@ impl<'s> Interp<'s> {
         if p.value < 0.0 {
             return Err(self.error(&p, "negative dwell time", "P must be ≥ 0 seconds"));
         }
-        self.builder
-            .rest(RestKind::Dwell { seconds: p.value }, b.line);
+        self.comp_rest(RestKind::Dwell { seconds: p.value }, b.line);
         Ok(())
-    }
-
-    pub(crate) fn warn_tool_table(&mut self, w: &Word) {
-        self.warn_once(
-            "G10 tool".into(),
-            w,
-            "G10 L1/L10/L11 ignored: there is no tool table".into(),
-        );
     }
 
     fn modes(&mut self, b: &Block) -> Res {
@@ -336,7 +350,18 @@ impl<'s> Interp<'s> {
                     }
                     self.cycle.end_series();
                 }
-                GEffect::Plane(p) => self.plane = p,
+                GEffect::Plane(p) => {
+                    if p != self.plane
+                        && let Some((w, _, _)) =
+                            b.g.iter().find(|(_, _, i)| i.effect == GEffect::Plane(p))
+                    {
+                        self.refuse_with_comp(
+                            w,
+                            "Cannot change planes with cutter radius compensation on",
+                        )?;
+                    }
+                    self.plane = p;
+                }
                 GEffect::Units(u) => self.units = u,
                 GEffect::Absolute(a) => self.absolute = a,
                 GEffect::ArcAbsolute(a) => self.arc_absolute = a,
@@ -389,8 +414,8 @@ impl<'s> Interp<'s> {
             ),
             (
                 'Q',
-                cubic || g64 || peck || orient || b.has_m(66),
-                "G5, G64, G73, G83, M19 or M66",
+                cubic || g64 || peck || orient || g10 || b.has_m(66),
+                "G5, G10, G64, G73, G83, M19 or M66",
             ),
         ];
         for (letter, used, users) in rules {
@@ -453,10 +478,28 @@ impl<'s> Interp<'s> {
         let u_before = self.builder.u();
         if let Motion::Cycle(c) = m {
             self.prev_pq = None;
+            self.refuse_with_comp(at, "Cannot use canned cycles with cutter compensation on")?;
             return self.canned_cycle(b, c, at);
         }
         let meta = self.meta(b, m, at)?;
         let end = self.target(b);
+        if self.comp_active() {
+            if let Some((w, _, _)) = b.g.iter().find(|(_, t, _)| *t == 530) {
+                self.refuse_with_comp(w, "Cannot use g53 with cutter radius comp")?;
+            }
+            if matches!(m, Motion::Cubic | Motion::Quadratic) {
+                self.refuse_with_comp(at, "Cannot convert spline with cutter radius compensation")?;
+            }
+            self.check_axes(b, &end, at)?;
+            if m.is_arc() {
+                self.comp_arc(b, m == Motion::ArcCw, end, at, meta)?;
+            } else {
+                self.comp_straight(at, end, meta)?;
+            }
+            self.update_tool(b.line);
+            return Ok(());
+        }
+        self.comp_exit_check(at, m.is_arc())?;
         match m {
             Motion::Rapid | Motion::Linear | Motion::Cycle(_) => {
                 self.straight(b, at, end, meta)?;
@@ -464,26 +507,7 @@ impl<'s> Interp<'s> {
             Motion::ArcCw | Motion::ArcCcw => {
                 self.check_axes(b, &end, at)?;
                 let arc = self.arc(b, m == Motion::ArcCw, end, at)?;
-                let [a, b_axis, n] = arc.axes;
-                if self.dropped[a] || self.dropped[b_axis] {
-                    // The arc's plane holds a dropped axis: its projection is no arc, so the
-                    // projected Bézier pieces (within the arc tolerance) stand for it.
-                    let pieces = arc
-                        .pieces(self.opts.arc_tolerance)
-                        .map_err(|msg| self.error(at, msg, "this arc"))?;
-                    for p in pieces {
-                        let p = p.map(|c| self.project(c));
-                        self.builder.push_bezier(p, meta);
-                    }
-                } else {
-                    // Exact; a dropped helix axis projects it onto its own circle.
-                    let mut shape = arc.shape();
-                    if self.dropped[n] {
-                        shape.center[n] = 0.0;
-                        shape.nu = 0.0;
-                    }
-                    self.builder.push_arc(shape, meta);
-                }
+                self.push_arc_move(&arc, meta, at)?;
             }
             Motion::Cubic | Motion::Quadratic => {
                 self.check_axes(b, &end, at)?;
@@ -504,9 +528,41 @@ impl<'s> Interp<'s> {
             self.prev_pq = None;
         }
         self.pos = end;
+        self.comp.programmed = None;
         self.update_tool(b.line);
         if self.path == PathControl::ExactStop && self.builder.u() > u_before {
             self.builder.rest(RestKind::ExactStop, b.line);
+        }
+        Ok(())
+    }
+
+    /// An arc into the builder: exact, or as projected Bézier pieces when its plane holds a
+    /// dropped axis.
+    pub(crate) fn push_arc_move(
+        &mut self,
+        arc: &codes_arc::Arc,
+        meta: SegmentMeta,
+        at: &Word,
+    ) -> Res {
+        let [a, b_axis, n] = arc.axes;
+        if self.dropped[a] || self.dropped[b_axis] {
+            // The arc's plane holds a dropped axis: its projection is no arc, so the
+            // projected Bézier pieces (within the arc tolerance) stand for it.
+            let pieces = arc
+                .pieces(self.opts.arc_tolerance)
+                .map_err(|msg| self.error(at, msg, "this arc"))?;
+            for p in pieces {
+                let p = p.map(|c| self.project(c));
+                self.builder.push_bezier(p, meta);
+            }
+        } else {
+            // Exact; a dropped helix axis projects it onto its own circle.
+            let mut shape = arc.shape();
+            if self.dropped[n] {
+                shape.center[n] = 0.0;
+                shape.nu = 0.0;
+            }
+            self.builder.push_arc(shape, meta);
         }
         Ok(())
     }

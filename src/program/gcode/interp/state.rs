@@ -49,6 +49,10 @@ pub(crate) struct Interp<'s> {
     pub(crate) spindle: Spindle,
     /// G53 on the current block.
     pub(crate) machine_block: bool,
+    /// Cutter radius compensation (G40–G42.1) and its queue of waiting moves.
+    pub(crate) comp: super::cutter_comp::CompState,
+    /// The tool table (from the options; G10 L1/L10/L11 write it).
+    pub(crate) tools: crate::program::tool_table::ToolTable,
 }
 
 /// Coordinate systems G54 … G59.3.
@@ -68,6 +72,8 @@ pub(crate) struct Offsets {
     pub g92_active: bool,
     pub g28: Vector3<f64>,
     pub g30: Vector3<f64>,
+    /// The tool length offset in force (G43 / G43.1 / G43.2; G49 clears it).
+    pub tool: Vector3<f64>,
 }
 
 impl Default for Offsets {
@@ -81,6 +87,7 @@ impl Default for Offsets {
             g92_active: false,
             g28: Vector3::zeros(),
             g30: Vector3::zeros(),
+            tool: Vector3::zeros(),
         }
     }
 }
@@ -98,6 +105,7 @@ impl Offsets {
     /// machine − program.
     pub(crate) fn total(&self) -> Vector3<f64> {
         self.active
+            + self.tool
             + if self.g92_active {
                 self.g92
             } else {

@@ -89,6 +89,13 @@ impl Interp<'_> {
         meta: SegmentMeta,
     ) -> Res {
         self.check_axes(b, &end, at)?;
+        self.straight_to(b.line, end, meta);
+        Ok(())
+    }
+
+    /// A straight move from here to `end` (checked), projected, split where it crosses the
+    /// tool height.
+    pub(crate) fn straight_to(&mut self, line: usize, end: Vector3<f64>, meta: SegmentMeta) {
         if let Some(on) = self.tool_on
             && self.tool_state_at(&end) != on
         {
@@ -100,13 +107,12 @@ impl Interp<'_> {
             self.builder.push_line(p0, p1, meta);
             self.pos = mid;
             self.tool_on = Some(!on);
-            self.builder.rest(RestKind::Tool { on: !on }, b.line);
+            self.builder.rest(RestKind::Tool { on: !on }, line);
         }
         let (p0, p1) = (self.project(self.pos), self.project(end));
         self.builder.push_line(p0, p1, meta);
         self.pos = end;
-        self.update_tool(b.line);
-        Ok(())
+        self.update_tool(line);
     }
 
     /// A rapid move to `end` (machine coordinates).
