@@ -240,3 +240,35 @@ fn refused_programs_are_refused_by_linuxcnc() {
     }
     assert!(bad.is_empty(), "\n{}", bad.join("\n"));
 }
+
+/// The cutter of `lcnc_cam_nisley.ngc` (its `#1110`: 3.10 mm in tool slot 1), in inches.
+const NISLEY_TABLE: &str = "T1 P1 D0.12204724409448819 ;3.10 mm\n";
+
+/// The corpus cam (`G42 D1` around a shaft and a cam, G2/G3 in G90 and G91, Z passes)
+/// planned with compensation moves as rs274 -t moves it, move by move.
+#[test]
+#[ignore = "needs ../shared/corpus and rs274 (LinuxCNC)"]
+fn nisley_cam_matches_linuxcnc() {
+    let rs274 = rs274();
+    let path = crate::util::corpus_dir().join("lcnc_cam_nisley.ngc");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let table = ToolTable::parse("nisley.tbl", NISLEY_TABLE, LengthUnit::Inch).unwrap();
+    let opts = ParseOptions {
+        tool_table: Some(Arc::new(table)),
+        ..compare_options()
+    };
+    let canon = run_with_table(&rs274, &for_linuxcnc(&src), NISLEY_TABLE).unwrap();
+    let mut compared = 0;
+    let bad = compare_with("lcnc_cam_nisley.ngc", &src, &canon, &opts, &mut compared);
+    assert!(bad.is_empty(), "\n{}", bad.join("\n"));
+    // Not vacuous: the cam has over 100 compensated moves.
+    assert!(compared >= 100, "only {compared} moves compared");
+    // And the compensation is in effect: with a zero diameter the path differs.
+    let zero = ToolTable::parse("zero.tbl", "T1 P1 D0\n", LengthUnit::Inch).unwrap();
+    let opts = ParseOptions {
+        tool_table: Some(Arc::new(zero)),
+        ..compare_options()
+    };
+    let plain = compare_with("lcnc_cam_nisley.ngc", &src, &canon, &opts, &mut 0);
+    assert!(!plain.is_empty(), "the uncompensated path matched the compensated one");
+}
