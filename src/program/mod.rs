@@ -3,6 +3,7 @@
 pub mod gcode;
 pub mod splinepath;
 pub mod tool;
+pub mod tool_table;
 
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
@@ -10,7 +11,7 @@ use crate::units::LengthUnit;
 pub use tool::{MCodeMap, MapAction, SwitchMode, ToolOptions};
 
 /// How to read a program.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ParseOptions {
     /// The length unit the toolpath is built in (the stage's).
     pub stage_unit: LengthUnit,
@@ -42,6 +43,9 @@ pub struct ParseOptions {
     pub homes: [[f64; 3]; 2],
     /// What M codes (and the Z rule) do to the tool: the stage file's `[tool]` table.
     pub tool: ToolOptions,
+    /// The tool table G41/G42 (D), G43 (H) and G10 L1/L10/L11 use (`--tool-table`); `None`:
+    /// an empty table (G41/G42 with a D word and G43 with an H word are then errors).
+    pub tool_table: Option<std::sync::Arc<tool_table::ToolTable>>,
 }
 
 /// The default blend tolerance: 100 nm, 0.1 % of a 100 µm stroke and about the tracking error
@@ -101,6 +105,7 @@ impl Default for ParseOptions {
             exact: false,
             homes: [[0.0; 3]; 2],
             tool: ToolOptions::default(),
+            tool_table: None,
         }
     }
 }
