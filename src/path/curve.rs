@@ -347,6 +347,10 @@ impl Curve {
 fn bisect(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64) -> f64 {
     for _ in 0..BISECTION_STEPS {
         let m = 0.5 * (a + b);
+        if m == a || m == b {
+            // Adjacent floats: no later step changes a or b.
+            break;
+        }
         let fm = f(m);
         if fm == 0.0 {
             return m;
