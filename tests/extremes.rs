@@ -305,7 +305,7 @@ fn fifty_megabyte_lines_end_in_bounded_time() {
 
 /// A number of 50 million digits.
 #[test]
-#[ignore = "took over 240 s on the shared machine (G-code number parsing, src/program/gcode)"]
+#[ignore = "release-only measurement (docs/benchmarks.md): 1 CPU-s in a release build, 154 s wall in a debug build on the shared machine"]
 fn a_fifty_megabyte_number_ends_in_bounded_time() {
     let dir = tempfile::tempdir().unwrap();
     let mut digits = b"G21 G90\nG1 X0.".to_vec();
