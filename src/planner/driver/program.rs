@@ -537,7 +537,10 @@ mod tests {
             let planned = plan_one(job, (section, &reference), None, &cancel);
             planned.map_or(usize::MAX, |o| o.scans.len())
         };
-        assert!((1..usize::MAX).contains(&scans(false)), "scans without the flag");
+        assert!(
+            (1..usize::MAX).contains(&scans(false)),
+            "scans without the flag"
+        );
         assert_eq!(scans(true), 0, "scans with the flag set");
     }
 

@@ -45,7 +45,10 @@ pub(crate) fn converge(
     let mut windows_next = false;
     for _ in 0..cfg.max_scans.max(1) {
         // A long section (thousands of knots: seconds a scan) stops within a scan of a signal.
-        if cfg.cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+        if cfg
+            .cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
             break;
         }
         let p = ScanParams {
