@@ -140,9 +140,15 @@ fn star_trek_laser_switches_on_the_move_at_its_programmed_positions() {
         if seg.meta.kind == MotionKind::Rapid {
             assert_eq!(r[power], 0.0, "row {k}: a travel move carries power");
         } else {
-            assert_eq!(r[power], r[tool], "row {k}: S12000 over s_max 1000 is full power");
+            assert_eq!(
+                r[power], r[tool],
+                "row {k}: S12000 over s_max 1000 is full power"
+            );
         }
     }
     // Consecutive switches at one u (zero-length moves) show as one change or none.
-    assert!(changes > 20 && changes <= switches.len(), "{changes} changes");
+    assert!(
+        changes > 20 && changes <= switches.len(),
+        "{changes} changes"
+    );
 }

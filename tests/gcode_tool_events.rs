@@ -278,3 +278,40 @@ fn laser_example_switches_in_the_sample_past_each_programmed_position() {
     }
     assert!(ramp > 10, "the M4 cut has a ramp ({ramp} rows)");
 }
+
+/// `check` refuses malformed output columns with the file, line and column of the value.
+#[test]
+fn check_verifies_the_output_columns_are_well_formed() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows =
+        |third: &str| format!("t,x,y,z,tool,power,dout2\n0,0,0,0,0,0,0\n5e-5,0,0,0,{third}\n");
+    let table = [
+        ("1,0.5,1", None),
+        ("0.5,0,0", Some(("`tool` must be 0 or 1, got 0.5", ":3:12"))),
+        (
+            "1,1.5,0",
+            Some(("`power` must be a number in [0, 1], got 1.5", ":3:14")),
+        ),
+        ("1,1,2", Some(("`dout2` must be 0 or 1, got 2", ":3:16"))),
+    ];
+    for (k, (third, want)) in table.into_iter().enumerate() {
+        let file = dir.path().join(format!("f{k}.csv"));
+        std::fs::write(&file, rows(third)).unwrap();
+        let out = crate::util::nanofeed(&["check", crate::util::s(&file)]);
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            crate::util::stderr(&out)
+        );
+        match want {
+            None => assert!(out.status.success(), "{third}: {text}"),
+            Some((message, at)) => {
+                assert_eq!(out.status.code(), Some(2), "{third}: {text}");
+                assert!(
+                    text.contains(message) && text.contains(at),
+                    "{third}: {text}"
+                );
+            }
+        }
+    }
+}

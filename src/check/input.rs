@@ -1,6 +1,7 @@
 //! Reading setpoints for the check: CSV or binary, detected from the first bytes (the binary
-//! magic `NFSETPT\0`, see [`crate::emit::bin`]). Only the columns `t,x,y,z` are used; others
-//! are skipped. Rows stream one at a time.
+//! magic `NFSETPT\0`, see [`crate::emit::bin`]). Only the columns `t,x,y,z` are used; of the
+//! others the tool's output columns are checked to be well formed (`tool` and `dout<n>` 0 or
+//! 1, `power` in [0, 1], `aout<n>` finite) and the rest skipped. Rows stream one at a time.
 
 use super::CheckError;
 use crate::diag::Diagnostic;
@@ -63,6 +64,52 @@ impl Column {
     }
 }
 
+/// What an output column may hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum OutputRule {
+    /// `tool`, `dout<n>`: exactly 0 or 1.
+    Digital,
+    /// `power`: in [0, 1].
+    Unit,
+    /// `aout<n>`: any finite number.
+    Finite,
+}
+
+impl OutputRule {
+    fn of(name: &str) -> Option<OutputRule> {
+        match crate::emit::Column::from_name(name)? {
+            crate::emit::Column::Tool | crate::emit::Column::Dout(_) => Some(OutputRule::Digital),
+            crate::emit::Column::Power => Some(OutputRule::Unit),
+            crate::emit::Column::Aout(_) => Some(OutputRule::Finite),
+            _ => None,
+        }
+    }
+
+    /// Why `v` is not a well-formed value of column `name`, if it is not.
+    fn problem(self, name: &str, v: f64) -> Option<String> {
+        let ok = match self {
+            OutputRule::Digital => v == 0.0 || v == 1.0,
+            OutputRule::Unit => (0.0..=1.0).contains(&v),
+            OutputRule::Finite => v.is_finite(),
+        };
+        let want = match self {
+            OutputRule::Digital => "0 or 1",
+            OutputRule::Unit => "a number in [0, 1]",
+            OutputRule::Finite => "a finite number",
+        };
+        (!ok).then(|| format!("`{name}` must be {want}, got {v}"))
+    }
+}
+
+/// The output columns among `names`: (index, rule, name).
+fn output_columns<S: AsRef<str>>(names: &[S]) -> Vec<(usize, OutputRule, String)> {
+    names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, n)| OutputRule::of(n.as_ref()).map(|r| (i, r, n.as_ref().to_string())))
+        .collect()
+}
+
 /// Opens `input` (named `name` in errors) as CSV or binary.
 pub fn open<'a>(
     name: &str,
@@ -85,6 +132,7 @@ struct BinSource<'a> {
     frame: Vec<f64>,
     /// Frames read so far.
     frames: u64,
+    outputs: Vec<(usize, OutputRule, String)>,
 }
 
 impl<'a> BinSource<'a> {
@@ -107,12 +155,14 @@ impl<'a> BinSource<'a> {
             });
         }
         let frame = vec![0.0; cols.len()];
+        let outputs = output_columns(cols);
         Ok(BinSource {
             name: name.to_string(),
             reader,
             index,
             frame,
             frames: 0,
+            outputs,
         })
     }
 }
@@ -134,6 +184,20 @@ impl RowSource for BinSource<'_> {
                 column: ["t", "x", "y", "z"][k],
                 value: values[k],
             });
+        }
+        for (i, rule, column) in &self.outputs {
+            if let Some(message) = rule.problem(column, self.frame[*i]) {
+                let columns = &self.reader.header.columns;
+                let names_len = columns.iter().map(String::len).sum::<usize>() + columns.len() - 1;
+                let header = (bin::FIXED_HEADER_BYTES + names_len).next_multiple_of(8) as u64;
+                let frame = 8 * columns.len() as u64;
+                return Err(CheckError::AtSample {
+                    name: self.name.clone(),
+                    sample: self.frames,
+                    byte_offset: Some(header + self.frames * frame + 8 * *i as u64),
+                    message,
+                });
+            }
         }
         self.frames += 1;
         let [t, x, y, z] = values;
@@ -166,6 +230,7 @@ struct CsvSource<'a> {
     line: String,
     width: usize,
     index: [usize; 4],
+    outputs: Vec<(usize, OutputRule, String)>,
 }
 
 impl<'a> CsvSource<'a> {
@@ -190,6 +255,7 @@ impl<'a> CsvSource<'a> {
                 )))
             })?;
         }
+        let outputs = output_columns(&names);
         Ok(CsvSource {
             name: name.to_string(),
             input,
@@ -197,6 +263,7 @@ impl<'a> CsvSource<'a> {
             line,
             width: names.len(),
             index,
+            outputs,
         })
     }
 
@@ -264,6 +331,22 @@ impl RowSource for CsvSource<'_> {
                             "expected a number",
                         ));
                     }
+                }
+            }
+            if let Some((_, rule, column)) = self.outputs.iter().find(|o| o.0 == i) {
+                let trimmed = field.trim();
+                let lead = field.len() - field.trim_start().len();
+                let problem = match trimmed.parse::<f64>() {
+                    Ok(v) => rule.problem(column, v),
+                    Err(_) => Some(format!("`{trimmed}` is not a number")),
+                };
+                if let Some(message) = problem {
+                    return Err(self.error(
+                        offset + lead,
+                        trimmed.len(),
+                        message,
+                        "malformed output value",
+                    ));
                 }
             }
             offset += field.len() + 1;
