@@ -270,5 +270,113 @@ fn nisley_cam_matches_linuxcnc() {
         ..compare_options()
     };
     let plain = compare_with("lcnc_cam_nisley.ngc", &src, &canon, &opts, &mut 0);
-    assert!(!plain.is_empty(), "the uncompensated path matched the compensated one");
+    assert!(
+        !plain.is_empty(),
+        "the uncompensated path matched the compensated one"
+    );
+}
+
+/// `programs/kerf/outline.ngc` with `programs/kerf/tools.tbl` (millimetres) moves as rs274
+/// moves it with the same table in inches. Both read it scaled by 1000 (every X Y I J and
+/// the diameter): rs274 prints 0.1 µm, and moves shorter than a few print units are not
+/// compared, which would leave out the 2 µm corner arcs of the programmed size.
+#[test]
+#[ignore = "needs rs274 (LinuxCNC)"]
+fn kerf_example_matches_linuxcnc() {
+    const SCALE: f64 = 1000.0;
+    let rs274 = rs274();
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("programs/kerf");
+    let text = std::fs::read_to_string(root.join("outline.ngc")).unwrap();
+    let scaled = |word: &str| -> String {
+        match word.split_at_checked(1) {
+            Some((l, v)) if "XYIJ".contains(l) && !l.is_empty() => match v.parse::<f64>() {
+                Ok(x) => format!("{l}{}", x * SCALE),
+                Err(_) => word.to_string(),
+            },
+            _ => word.to_string(),
+        }
+    };
+    let src: String = text
+        .lines()
+        .map(|l| {
+            let code = l.split(';').next().unwrap_or("");
+            code.split_whitespace()
+                .map(scaled)
+                .collect::<Vec<_>>()
+                .join(" ")
+                + "\n"
+        })
+        .collect();
+    let table_text = std::fs::read_to_string(root.join("tools.tbl")).unwrap();
+    let mut table = ToolTable::parse("tools.tbl", &table_text, LengthUnit::Mm).unwrap();
+    for t in &mut table.tools {
+        t.diameter *= SCALE;
+    }
+    let inches: String = table
+        .tools
+        .iter()
+        .map(|t| format!("T{} P{} D{:.12}\n", t.number, t.pocket, t.diameter / 25.4))
+        .collect();
+    let opts = ParseOptions {
+        tool_table: Some(Arc::new(table)),
+        ..compare_options()
+    };
+    let canon = run_with_table(&rs274, &for_linuxcnc(&src), &inches).unwrap();
+    let mut compared = 0;
+    let bad = compare_with("outline.ngc", &src, &canon, &opts, &mut compared);
+    assert!(bad.is_empty(), "\n{}", bad.join("\n"));
+    // 13 programmed moves and the arcs of the outside corners.
+    assert!(compared >= 15, "only {compared} moves compared");
+}
+
+/// `plan --tool-table`: the kerf example plans on the built-in stage, compensated (its
+/// samples reach X = 82 µm, the outline's right edge at 80 µm plus the 2 µm kerf radius);
+/// a bad table line is a located error with exit code 2 and no output file.
+#[test]
+fn plan_reads_the_tool_table() {
+    let bin = env!("CARGO_BIN_EXE_nanofeed");
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("outline.csv");
+    let run = |table: &std::path::Path, out: &std::path::Path| {
+        std::process::Command::new(bin)
+            .arg("plan")
+            .arg(root.join("programs/kerf/outline.ngc"))
+            .arg("--tool-table")
+            .arg(table)
+            .arg("-o")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&root.join("programs/kerf/tools.tbl"), &out);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let max_x = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok())
+        .fold(f64::MIN, f64::max);
+    // Within the default blend tolerance (0.1 µm) of the compensated edge.
+    assert!(
+        (max_x - 82.0).abs() < 0.1 + 1e-9,
+        "largest X {max_x} µm, not 82"
+    );
+    let bad = dir.path().join("bad.tbl");
+    std::fs::write(&bad, "T1 P1 D0.004\nT2 P2 R0.1\n").unwrap();
+    let bad_out = dir.path().join("bad.csv");
+    let e = run(&bad, &bad_out);
+    let stderr = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("bad.tbl:2:7")
+            && stderr.contains("unknown tool-table word `R`")
+            && stderr.contains('^'),
+        "{stderr}"
+    );
+    assert!(!bad_out.exists());
 }

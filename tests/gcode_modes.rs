@@ -175,13 +175,12 @@ fn one_warning_per_kind() {
     let p = parse("S100 M3\nS200 M3\nM5\nT1 M6\nG40 G49 G80\nG40\nG54\nG1 X1 F1 M8\nM9\n");
     let msgs: Vec<&str> = p.warnings.iter().map(|d| d.message.as_str()).collect();
     let count = |prefix: &str| msgs.iter().filter(|m| m.starts_with(prefix)).count();
-    for kind in [
-        "S ", "M3 ", "M5 ", "T ", "M6 ", "G40 ", "G49 ", "M8 ", "M9 ",
-    ] {
+    for kind in ["S ", "M3 ", "M5 ", "T ", "M6 ", "M8 ", "M9 "] {
         assert_eq!(count(kind), 1, "{kind}: {msgs:?}");
     }
-    // G80 and G54 have meanings now (canned cycles, work offsets): no warning.
-    assert_eq!(msgs.len(), 9, "{msgs:?}");
+    // G80, G54, G40 and G49 have meanings now (canned cycles, work offsets, cutter
+    // compensation, tool length offsets): no warning.
+    assert_eq!(msgs.len(), 7, "{msgs:?}");
     // Warnings are in source order and located.
     let locs: Vec<_> = p
         .warnings

@@ -125,17 +125,16 @@ impl From<TableUnitArg> for nanofeed::units::LengthUnit {
 }
 
 /// `--tool-table FILE` read in `--tool-table-unit`; a bad line is a located error.
-fn load_tool_table(args: &ProgramArgs) -> Result<Option<std::sync::Arc<ToolTable>>> {
-    let Some(path) = &args.tool_table else {
+pub(super) fn load_tool_table(
+    path: Option<&std::path::Path>,
+    unit: TableUnitArg,
+) -> Result<Option<std::sync::Arc<ToolTable>>> {
+    let Some(path) = path else {
         return Ok(None);
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read tool table {}", path.display()))?;
-    let table = ToolTable::parse(
-        &path.display().to_string(),
-        &text,
-        args.tool_table_unit.into(),
-    )?;
+    let table = ToolTable::parse(&path.display().to_string(), &text, unit.into())?;
     Ok(Some(std::sync::Arc::new(table)))
 }
 
@@ -606,7 +605,7 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> Result<ParseOp
         tool_z: args.tool_z,
         blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
         exact: args.exact,
-        tool_table: load_tool_table(args)?,
+        tool_table: load_tool_table(args.tool_table.as_deref(), args.tool_table_unit)?,
         ..ParseOptions::default()
     })
 }

@@ -91,7 +91,7 @@ impl<'s> Interp<'s> {
             cycle: CycleState::default(),
             spindle: Spindle::Stopped,
             machine_block: false,
-            comp: cutter_comp::CompState::default(),
+            comp: cutter_comp::queue::CompState::default(),
             tools: opts
                 .tool_table
                 .as_deref()
@@ -178,7 +178,13 @@ impl<'s> Interp<'s> {
         self.warn_once_labelled(kind, w, message, "ignored (warned once per kind)");
     }
 
-    fn warn_once_labelled(&mut self, kind: String, w: &Word, message: String, label: &str) {
+    pub(crate) fn warn_once_labelled(
+        &mut self,
+        kind: String,
+        w: &Word,
+        message: String,
+        label: &str,
+    ) {
         if self.warned.insert(kind) {
             let d = Diagnostic::at_offset(self.name, self.source, w.offset, w.len, message, label);
             debug_assert!(!d.render(Severity::Warning).is_empty());
@@ -187,6 +193,16 @@ impl<'s> Interp<'s> {
     }
 
     pub(crate) fn execute(&mut self, b: &Block) -> Res {
+        let pos_before = self.pos;
+        self.execute_block(b)?;
+        // After G40 the programmed point counts until the next move.
+        if !self.comp_active() && self.pos != pos_before {
+            self.comp.programmed = None;
+        }
+        Ok(())
+    }
+
+    fn execute_block(&mut self, b: &Block) -> Res {
         self.blocks += 1;
         self.last_line = b.line;
         self.ignored_words(b)?;
@@ -496,7 +512,7 @@ impl<'s> Interp<'s> {
             } else {
                 self.comp_straight(at, end, meta)?;
             }
-            self.update_tool(b.line);
+            // The tool switches as the queued moves reach the builder (`comp_flush`).
             return Ok(());
         }
         self.comp_exit_check(at, m.is_arc())?;

@@ -50,7 +50,7 @@ pub(crate) struct Interp<'s> {
     /// G53 on the current block.
     pub(crate) machine_block: bool,
     /// Cutter radius compensation (G40–G42.1) and its queue of waiting moves.
-    pub(crate) comp: super::cutter_comp::CompState,
+    pub(crate) comp: super::cutter_comp::queue::CompState,
     /// The tool table (from the options; G10 L1/L10/L11 write it).
     pub(crate) tools: crate::program::tool_table::ToolTable,
 }

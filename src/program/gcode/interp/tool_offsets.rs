@@ -31,7 +31,7 @@ impl Interp<'_> {
     }
 
     /// Tool `H`'s offsets (stage units); no H: the loaded tool (none: 0).
-    fn h_offset(&self, b: &Block, code: &str) -> Result<Vector3<f64>, Diagnostic> {
+    fn h_offset(&mut self, b: &Block, code: &str) -> Result<Vector3<f64>, Diagnostic> {
         let Some(h) = b.word('H') else {
             return Ok(Vector3::zeros());
         };
@@ -75,7 +75,7 @@ impl Interp<'_> {
             return Err(self.error(g10, format!("G10 L{l} needs `P` (the tool number)"), "no P"));
         };
         let n = self.whole_tool_number(&p, "G10 tool number `P` must be a whole number")?;
-        self.tool(n, &p)?;
+        let mut entry = self.tool(n, &p)?;
         let (f, table) = (self.factor(), self.table_factor());
         let o = &self.offsets;
         let base = match l {
@@ -91,7 +91,6 @@ impl Interp<'_> {
             11 => self.pos - o.g5x[COORDINATE_SYSTEMS - 1],
             _ => Vector3::zeros(),
         };
-        let mut entry = *self.tools.get(n).expect("checked above");
         for (k, letter) in AXES.into_iter().enumerate() {
             if let Some(v) = b.value(letter) {
                 let stage = if l == 1 { v * f } else { base[k] - v * f };

@@ -24,6 +24,7 @@
 //! (so G64 tolerances hold about the compensated path).
 
 pub(crate) mod corner;
+pub(crate) mod queue;
 
 use super::state::Interp;
 use crate::diag::Diagnostic;
@@ -34,6 +35,7 @@ use crate::program::gcode::modal::Block;
 use crate::program::gcode::syntax::Word;
 use corner::{Corner, Element, Side, direction, toward};
 use nalgebra::Vector3;
+use queue::Queued;
 use std::f64::consts::FRAC_PI_2;
 
 type Res = Result<(), Diagnostic>;
@@ -42,43 +44,6 @@ type Res = Result<(), Diagnostic>;
 const GOUGE_SWEEP_TOLERANCE_RAD: f64 = 1e-9;
 /// |cos| of the entry arc's triangle angle below this: the entry arc has no centre.
 const ENTRY_ARC_DEGENERATE: f64 = 1e-9;
-
-/// The compensation state (LinuxCNC's `cutter_comp_*` settings and its canon queue).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct CompState {
-    /// G41 / G42 in force with a radius > 0.
-    side: Option<Side>,
-    /// The tool radius in stage units.
-    radius: f64,
-    /// The next XY move is the entry.
-    first_move: bool,
-    /// The programmed (uncompensated) end of the last move, machine coordinates, while
-    /// compensation is on and until the move after G40 (what incremental and omitted
-    /// coordinates refer to).
-    pub(crate) programmed: Option<Vector3<f64>>,
-    /// G40 after compensated moves: the next move must be straight.
-    arc_not_allowed: bool,
-    /// Moves waiting for the next XY move; the builder is at `endpoint`.
-    queue: Vec<Queued>,
-    endpoint: Vector3<f64>,
-}
-
-#[derive(Debug, Clone, Copy)]
-enum Queued {
-    /// A straight move to `end`; `dir` its XY direction when it was queued.
-    Line {
-        end: Vector3<f64>,
-        dir: [f64; 2],
-        meta: SegmentMeta,
-    },
-    Arc {
-        arc: Arc,
-        turns: i64,
-        meta: SegmentMeta,
-        at: Word,
-    },
-    Rest(RestKind, usize),
-}
 
 impl Interp<'_> {
     /// Whether motion is compensated now.
@@ -513,6 +478,7 @@ impl Interp<'_> {
                     };
                     self.push_arc_move(&arc, meta, &w)?;
                     self.pos = arc.end;
+                    self.update_tool(meta.line);
                 }
                 Queued::Rest(kind, line) => self.builder.rest(kind, line),
             }
@@ -539,22 +505,33 @@ impl Interp<'_> {
         Ok(n as u32)
     }
 
-    /// Tool `n` of the table; LinuxCNC's error when it is missing.
+    /// Tool `n` of the table; LinuxCNC's error when it is missing from a given table. With no
+    /// `--tool-table` every tool has no diameter and no offsets (warned once), as before
+    /// tool tables were read.
     pub(crate) fn tool(
-        &self,
+        &mut self,
         n: u32,
         w: &Word,
     ) -> Result<crate::program::tool_table::Tool, Diagnostic> {
-        self.tools.get(n).copied().ok_or_else(|| {
-            self.error(
+        if let Some(t) = self.tools.get(n) {
+            return Ok(*t);
+        }
+        if self.opts.tool_table.is_none() {
+            self.warn_once_labelled(
+                "no tool table".into(),
                 w,
-                format!("Requested tool {n} not found in the tool table"),
-                if self.tools.tools.is_empty() {
-                    "no tool table (--tool-table FILE)"
-                } else {
-                    "not in the tool table"
-                },
-            )
-        })
+                format!(
+                    "no tool table (--tool-table FILE): tool {n} is taken as diameter 0 and \
+                     no length offset, so compensation and length offsets do nothing"
+                ),
+                "tool taken as zero-sized (warned once)",
+            );
+            return Ok(crate::program::tool_table::Tool::new(n));
+        }
+        Err(self.error(
+            w,
+            format!("Requested tool {n} not found in the tool table"),
+            "not in the tool table",
+        ))
     }
 }
