@@ -54,6 +54,16 @@ const NEST_FROM_SPANS: usize = 600;
 /// predecessor: until then the time distribution that placed the coarser knots was still
 /// moving, and fresh knots follow the better profile (history: docs/planner.md, design log).
 const NEST_BELOW_GAIN: f64 = 1e-3;
+/// On stages limiting jerk or higher, refining stops after a level that gained less than this
+/// (relative) on its coarser level: each doubling buys about a third of the previous one, and
+/// a finer level's start (the coarser profile's values at its Greville abscissae) lies under
+/// the coarser profile, so one after a small gain often ends slower than the level before it
+/// at twice the cost (history: docs/design.md, design log).
+const REFINE_BELOW_GAIN: f64 = 1e-2;
+/// …once the level has at least this many spans: a coarse level's small gain says little (on
+/// a short move both levels can be far from the limits, on `dxf2gcode_join` stopping there
+/// made the plan 6× slower).
+const REFINE_STOP_MIN_SPANS: usize = 512;
 
 /// Speed scale: the u̇ at which the first-order constraints bind on a few samples.
 fn speed_scale(st: &State) -> f64 {
@@ -185,6 +195,16 @@ fn nests(cfg: &SectionConfig, (coarse, coarse_gain): (&KnotVector, f64), spans: 
         && spans <= 2 * coarse.spans()
 }
 
+/// Does refining stop after a level that gained `gain` (relative) on its coarser level (see
+/// [`REFINE_BELOW_GAIN`]; `level` counts from 0, the coarsest, which gained nothing yet)?
+fn refining_stalls(cfg: &SectionConfig, (level, spans): (usize, usize), gain: f64) -> bool {
+    cfg.order_k > 2
+        && !cfg.all_levels
+        && level > 0
+        && spans >= REFINE_STOP_MIN_SPANS
+        && gain < REFINE_BELOW_GAIN
+}
+
 /// The knots of a level with `spans` spans: by the time of the coarser level's profile when
 /// there is one (its spans split when `nested`, see [`nests`]), else of the reference, else by
 /// curvature (uniform when not graded).
@@ -234,6 +254,7 @@ pub(crate) fn plan_section(
     let mut repairs = Vec::new();
     let mut trials = 0;
     let mut prev: Option<(KnotVector, Vec<f64>)> = None;
+    let mut coarser: Option<(KnotVector, Vec<f64>)> = None;
     let mut scan_no = 0usize;
     let warm = reference.filter(|r| cfg.warm_start && !r.is_empty());
     let finest_spans = cfg.spans.max(MIN_SPANS);
@@ -287,21 +308,32 @@ pub(crate) fn plan_section(
         // refining bought; once that is below the tolerance, finer levels (each buying less:
         // on the Lissajous every doubling about a third of the previous one) are not worth
         // their cost, and this level becomes the finest. One that lost time (a repair of its
-        // start) keeps refining.
+        // start) keeps refining, except on jerk…crackle stages past `REFINE_STOP_MIN_SPANS`
+        // (`refining_stalls`), where the coarser profile is then taken back if faster.
         let bought_little = (0.0..=cfg.tolerance).contains(&prev_gain);
-        let stop = !finest && nested && !cfg.all_levels && bought_little;
+        let stop = !finest
+            && ((nested && !cfg.all_levels && bought_little)
+                || refining_stalls(cfg, (level, spans), prev_gain));
         if stop {
             let run = level_scans::converge(&mut st, cfg, g_scale, &mut scan_no, (true, None));
             trials += run.trials;
             scans.extend(run.scans);
         }
-        prev = Some((st.kv.clone(), st.c.clone()));
+        coarser = prev.replace((st.kv.clone(), st.c.clone()));
         st_final = Some(st);
         if stop {
             break;
         }
     }
-    let st = st_final.expect("at least one level");
+    let mut st = st_final.expect("at least one level");
+    if prev_gain < 0.0
+        && cfg.order_k > 2
+        && let Some(back) = coarser_if_faster(toolpath, chk, cfg, (&mut st, coarser), &geometry)
+    {
+        trials += back.1.trials;
+        scans.extend(back.1.scans);
+        st = back.0;
+    }
     finish(
         toolpath,
         st,
@@ -310,6 +342,24 @@ pub(crate) fn plan_section(
         (scans, repairs, trials),
         Vec::new(),
     )
+}
+
+/// The coarser level's profile (`coarser`), converged at the finest tolerance, when it is
+/// faster than the finest level's `st` (a finer level that ended slower, see
+/// [`REFINE_BELOW_GAIN`]), with what its scans did; None when `st` is as fast.
+fn coarser_if_faster<'a>(
+    toolpath: &Toolpath,
+    chk: &'a Checker<'a>,
+    cfg: &SectionConfig,
+    (st, coarser): (&mut State<'a>, Option<(KnotVector, Vec<f64>)>),
+    geometry: &std::sync::Arc<[crate::planner::feasibility::samples::GeometryPoint]>,
+) -> Option<(State<'a>, level_scans::LevelScans)> {
+    let (kv, c) = coarser?;
+    let mut back = State::with_geometry(toolpath, kv, c, chk, (&[], geometry.clone()));
+    let g_scale = cold_step_scale(&back, cfg);
+    let mut scan_no = 0;
+    let run = level_scans::converge(&mut back, cfg, g_scale, &mut scan_no, (true, None));
+    (back.time() < st.time()).then_some((back, run))
 }
 
 /// Makes a level's start feasible on its search samples: repaired locally; else started
