@@ -29,7 +29,30 @@ pub struct ToolpathBuilder {
     /// Tolerance for G64 without P (and for programs with no path-control mode); `None`:
     /// no blending at all (`--exact`).
     blend_default: Option<f64>,
+    /// Which joints a blended build leaves alone or blends tighter (the variants the
+    /// pipeline plans to choose corners by time, [`super::choose`]).
+    variant: CornerVariant,
     deviations: Vec<BlockDeviation>,
+}
+
+/// A variant of the blended toolpath: the same program with some corners stopped or blended
+/// tighter. The pipeline plans several and keeps, section by section, the fastest
+/// ([`super::choose`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CornerVariant {
+    /// Every P and Q tolerance (and the default) is multiplied by this (0 < s ≤ 1).
+    pub tolerance_scale: f64,
+    /// Joints between a rapid (G0) and a feed move are never blended or smoothed: they stop.
+    pub stop_rapid_joints: bool,
+}
+
+impl Default for CornerVariant {
+    fn default() -> Self {
+        CornerVariant {
+            tolerance_scale: 1.0,
+            stop_rapid_joints: false,
+        }
+    }
 }
 
 impl ToolpathBuilder {
@@ -44,6 +67,7 @@ impl ToolpathBuilder {
             run_starts: Vec::new(),
             corner_angle_rad: CORNER_ANGLE_RAD,
             blend_default: None,
+            variant: CornerVariant::default(),
             deviations: Vec::new(),
         }
     }
@@ -53,6 +77,11 @@ impl ToolpathBuilder {
     pub fn with_blending(mut self, default_tolerance: f64) -> Self {
         self.blend_default = Some(default_tolerance);
         self
+    }
+
+    /// Builds `variant` of the blended path (no effect without [`with_blending`](Self::with_blending)).
+    pub(crate) fn set_variant(&mut self, variant: CornerVariant) {
+        self.variant = variant;
     }
 
     /// Current parameter value (end of the last piece).
@@ -152,9 +181,10 @@ impl ToolpathBuilder {
     /// Closes the path: `Start` at 0 and `End` at the length are added.
     pub fn finish(mut self, last_line: usize) -> Toolpath {
         if let Some(default) = self.blend_default {
-            self.smooth_runs(default);
+            let scale = self.variant.tolerance_scale;
+            self.smooth_runs(default, scale);
             self.rematch_speeds();
-            self.blend_joints(default);
+            self.blend_joints(default, scale);
         }
         self.normalise_runs();
         let end = self.u();
@@ -187,6 +217,7 @@ impl ToolpathBuilder {
     /// Per joint k (before segment k, 0 ..= n): true when only corner rests (or none) sit
     /// there. One pass over the rest points (asking per joint was quadratic: 50,000 G83 pecks
     /// took 10 s).
+    /// A variant's stopped joints (rapid ↔ feed) count as non-corner rests here.
     fn only_corner_joints(&self) -> Vec<bool> {
         let mut only = vec![true; self.segments.len() + 1];
         for (&k, r) in self.rest_before_segment.iter().zip(&self.rest_points) {
@@ -194,17 +225,25 @@ impl ToolpathBuilder {
                 only[k] = false;
             }
         }
+        if self.variant.stop_rapid_joints {
+            for (k, pair) in self.segments.windows(2).enumerate() {
+                let rapid = |s: &Segment| s.meta.kind == MotionKind::Rapid;
+                if rapid(&pair[0]) != rapid(&pair[1]) {
+                    only[k + 1] = false;
+                }
+            }
+        }
         only
     }
 
     /// G64 Q: runs of G1 moves sampling a smooth shape become C4 quintic pieces
     /// ([`super::smooth`]); the corners inside a run stop being rests.
-    fn smooth_runs(&mut self, default: f64) {
+    fn smooth_runs(&mut self, default: f64, scale: f64) {
         let only_corners = self.only_corner_joints();
         let runs = smooth::candidate_runs(&self.segments, default, |k| only_corners[k]);
         let mut done = Vec::new();
         for (start, end, q) in runs {
-            smooth::smooth_run(&self.segments, start, end, q, &mut done);
+            smooth::smooth_run(&self.segments, start, end, q * scale, &mut done);
         }
         let mut interior = vec![false; self.segments.len() + 1];
         for run in done {
@@ -263,7 +302,7 @@ impl ToolpathBuilder {
 
     /// Replaces every blendable joint by a blend piece; corners there stop being rests and the
     /// two runs they separated become one.
-    fn blend_joints(&mut self, default: f64) {
+    fn blend_joints(&mut self, default: f64, scale: f64) {
         let n = self.segments.len();
         let only_corners = self.only_corner_joints();
         let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
@@ -272,7 +311,7 @@ impl ToolpathBuilder {
                 continue;
             };
             let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
-            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol);
+            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol * scale);
         }
         if blends.iter().all(Option::is_none) {
             return;

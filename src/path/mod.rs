@@ -9,6 +9,7 @@
 
 pub(crate) mod blend;
 pub(crate) mod builder;
+pub(crate) mod choose;
 pub(crate) mod cubic;
 pub(crate) mod curve;
 pub(crate) mod exact_arc;

@@ -11,6 +11,7 @@
 //! servo samples is never written. [`stream`] does the same job batch by batch, each batch
 //! verified before it is handed on, for programs too long to hold planned whole.
 
+mod corners;
 pub(crate) mod servo_check;
 pub mod stream;
 
@@ -18,8 +19,9 @@ use crate::check::CheckReport;
 use crate::constraints::travel::check_travel;
 use crate::diag::{Diagnostic, Severity};
 use crate::path::Toolpath;
+use crate::path::builder::CornerVariant;
 use crate::planner::{self, Plan, PlanError, PlannerKind, PlannerOptions};
-use crate::program::{ParseOptions, parse_program};
+use crate::program::{ParseOptions, parse_program_variant};
 use crate::stage::Stage;
 use crate::trajectory::{Section, Trajectory};
 pub use servo_check::ServoCheckError;
@@ -218,8 +220,10 @@ pub fn plan_program(
     options: &JobOptions,
 ) -> Result<VerifiedPlan, JobError> {
     let (toolpath, warnings) = program_toolpath(name, source, stage, options)?;
-    plan_checked(
+    let (toolpath, plan) = corners::fastest(name, source, stage, options, toolpath)?;
+    verify_plan(
         toolpath,
+        plan,
         stage,
         (&options.planner, options.max_samples),
         warnings,
@@ -234,29 +238,47 @@ pub fn program_toolpath(
     stage: &Stage,
     options: &JobOptions,
 ) -> Result<(Toolpath, Vec<String>), JobError> {
+    program_toolpath_as(name, source, stage, options, Some(CornerVariant::default()))
+}
+
+/// [`program_toolpath`] building `variant` of the blended path; `None`: the exact path.
+pub(crate) fn program_toolpath_as(
+    name: &str,
+    source: &str,
+    stage: &Stage,
+    options: &JobOptions,
+    variant: Option<CornerVariant>,
+) -> Result<(Toolpath, Vec<String>), JobError> {
     let parse = ParseOptions {
+        exact: options.parse.exact || variant.is_none(),
         stage_unit: stage.units,
         stage_axes: std::array::from_fn(|k| stage.axes[k].is_some()),
         homes: [stage.homes.g28, stage.homes.g30],
         ..options.parse
     };
-    let read = |opts: &ParseOptions| {
-        parse_program(name, source, opts).map_err(|d| JobError::Program(Box::new(d)))
+    let read_variant = |opts: &ParseOptions, v: CornerVariant| {
+        parse_program_variant(name, source, opts, v).map_err(|d| JobError::Program(Box::new(d)))
     };
     // The default blend tolerance is the stage's (stage coordinates, after scaling): when the
     // program is scaled by k, it is blended at tolerance / k, with the map found on the exact
     // path (explicit G64 P/Q stay in program units and scale with the geometry).
     let blended_and_scaled = options.scaling != Scaling::AsWritten && !parse.exact;
-    let first = read(&ParseOptions {
-        exact: parse.exact || blended_and_scaled,
-        ..parse
-    })?;
+    let first = read_variant(
+        &ParseOptions {
+            exact: parse.exact || blended_and_scaled,
+            ..parse
+        },
+        variant.unwrap_or_default(),
+    )?;
     let map = scale_map(&first.toolpath, stage, options.scaling)?;
     let parsed = match map {
-        Some((k, _)) if blended_and_scaled => read(&ParseOptions {
-            blend_tolerance: Some(parse.blend_tolerance_stage() / k),
-            ..parse
-        })?,
+        Some((k, _)) if blended_and_scaled => read_variant(
+            &ParseOptions {
+                blend_tolerance: Some(parse.blend_tolerance_stage() / k),
+                ..parse
+            },
+            variant.unwrap_or_default(),
+        )?,
         _ => first,
     };
     let toolpath = match map {
@@ -294,10 +316,21 @@ pub fn plan_toolpath(
 fn plan_checked(
     toolpath: Toolpath,
     stage: &Stage,
+    limits: (&PlannerOptions, Option<u64>),
+    warnings: Vec<String>,
+) -> Result<VerifiedPlan, JobError> {
+    let plan = planner::plan(&toolpath, stage, limits.0)?;
+    verify_plan(toolpath, plan, stage, limits, warnings)
+}
+
+/// Checks `plan` of `toolpath` at the servo rate (the second half of [`plan_checked`]).
+fn verify_plan(
+    toolpath: Toolpath,
+    mut plan: Plan,
+    stage: &Stage,
     (options, max_samples): (&PlannerOptions, Option<u64>),
     mut warnings: Vec<String>,
 ) -> Result<VerifiedPlan, JobError> {
-    let mut plan = planner::plan(&toolpath, stage, options)?;
     let samples = plan.duration_s / stage.period_s();
     if let Some(limit) = max_samples.filter(|&l| samples.is_nan() || samples > l as f64) {
         return Err(JobError::TooManySamples {

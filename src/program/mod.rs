@@ -5,6 +5,7 @@ pub mod splinepath;
 
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
+use crate::path::builder::CornerVariant;
 use crate::units::LengthUnit;
 
 /// How to read a program.
@@ -157,6 +158,17 @@ pub fn parse_program(
     source: &str,
     options: &ParseOptions,
 ) -> Result<ParsedProgram, Diagnostic> {
+    parse_program_variant(name, source, options, CornerVariant::default())
+}
+
+/// [`parse_program`] building `variant` of the blended toolpath (G-code only: a spline path
+/// has no blends).
+pub(crate) fn parse_program_variant(
+    name: &str,
+    source: &str,
+    options: &ParseOptions,
+    variant: CornerVariant,
+) -> Result<ParsedProgram, Diagnostic> {
     if let Some(t) = options.blend_tolerance
         && !(t >= 0.0 && t.is_finite())
     {
@@ -180,7 +192,7 @@ pub fn parse_program(
         ));
     }
     match detect_kind(name, source) {
-        ProgramKind::GCode => crate::program::gcode::parse(name, source, options),
+        ProgramKind::GCode => crate::program::gcode::parse_variant(name, source, options, variant),
         ProgramKind::SplinePath => crate::program::splinepath::parse(name, source, options),
     }
 }

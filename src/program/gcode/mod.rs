@@ -38,6 +38,7 @@ pub(crate) mod syntax;
 pub(crate) mod unsupported;
 
 use crate::diag::Diagnostic;
+use crate::path::builder::CornerVariant;
 use crate::program::{ParseOptions, ParsedProgram, ProgramKind};
 use syntax::{Item, Line, LineBody, Word};
 
@@ -46,6 +47,16 @@ pub fn parse(
     name: &str,
     source: &str,
     options: &ParseOptions,
+) -> Result<ParsedProgram, Diagnostic> {
+    parse_variant(name, source, options, CornerVariant::default())
+}
+
+/// [`parse`], building `variant` of the blended toolpath (corners stopped or blended tighter).
+pub(crate) fn parse_variant(
+    name: &str,
+    source: &str,
+    options: &ParseOptions,
+    variant: CornerVariant,
 ) -> Result<ParsedProgram, Diagnostic> {
     if !(options.arc_tolerance > 0.0 && options.arc_tolerance.is_finite()) {
         return Err(Diagnostic::at_offset(
@@ -61,6 +72,7 @@ pub fn parse(
         ));
     }
     let mut interp = interp::Interp::new(name, source, options);
+    interp.builder.set_variant(variant);
     let mut lines = lines::Lines::new(name, source);
     let mut flow = oword::Flow::default();
     let mut before_content = true;
