@@ -11,6 +11,7 @@ mod check_matrix;
 mod cli_help;
 mod constraints_table;
 mod constraints_travel;
+mod corner_choice;
 mod corpus;
 mod docs_links;
 mod emit_line;

@@ -1,8 +1,15 @@
 //! Blend or stop, decided by planned time: a program's blended toolpath is planned beside the
 //! same program with its G0 ↔ feed joints stopped and with every corner stopped (`--exact`),
 //! and the fastest combination of their sections is planned and kept
-//! ([`crate::path::choose`]). An exact stop is inside every tolerance, so the result is never
-//! slower than the exact path (as planned; the servo-rate check may still slow any plan down).
+//! ([`crate::path::choose`]).
+//!
+//! Only what differs is planned twice: a variant's section that spans the same rests as one
+//! of the blended path is the same geometry, and its time is taken from the blended plan; the
+//! variant's other sections are stitched into one toolpath and planned together. The
+//! combination is planned whole; where it is not faster than the blended path, the blended
+//! path is kept, and where neither beats the exact path's predicted time, the exact path is
+//! planned whole and the fastest of all kept. So the result is never slower than the exact
+//! path (as planned; the servo-rate check may still slow any plan down).
 //!
 //! Skipped (the blended path as it is) when nothing was blended or smoothed, with `--exact`,
 //! and for the time-optimal planner (its reference has no jerk limit, so stops cost it far
@@ -15,16 +22,20 @@ use crate::path::builder::CornerVariant;
 use crate::path::choose::{Timed, cut_map, fastest_cover, stitch};
 use crate::planner::{self, Plan, PlannerKind};
 use crate::stage::Stage;
+use std::collections::HashMap;
 
-/// The variants beside the blended path (which comes first), in the order ties prefer them;
-/// `None` is the exact path.
-const VARIANTS: [Option<CornerVariant>; 2] = [
-    Some(CornerVariant {
-        tolerance_scale: 1.0,
-        stop_rapid_joints: true,
-    }),
-    None,
-];
+/// The variant beside the blended and the exact path: G0 ↔ feed joints stopped.
+const RAPID_STOPS: CornerVariant = CornerVariant {
+    tolerance_scale: 1.0,
+    stop_rapid_joints: true,
+};
+
+/// A variant of the toolpath with its cut map into the exact path and its section times.
+struct Variant {
+    toolpath: Toolpath,
+    map: Vec<usize>,
+    section_s: Vec<f64>,
+}
 
 /// The fastest toolpath of the program (the blended one, `blended`, or a combination of it
 /// with its variants) and its plan.
@@ -35,89 +46,144 @@ pub(super) fn fastest(
     options: &JobOptions,
     blended: Toolpath,
 ) -> Result<(Toolpath, Plan), JobError> {
-    let planned = planner::plan(&blended, stage, &options.planner);
+    let plan = |t: &Toolpath| planner::plan(t, stage, &options.planner);
+    let planned = plan(&blended);
     if options.parse.exact
         || options.planner.kind == PlannerKind::Optimal
         || blended.deviations.is_empty()
     {
         return Ok((blended, planned?));
     }
-    let mut variants = vec![(blended, planned)];
-    for variant in VARIANTS {
-        let Ok((toolpath, _)) = program_toolpath_as(name, source, stage, options, variant) else {
-            continue;
-        };
-        if check_travel(&toolpath, stage).is_err()
-            || variants.iter().any(|(t, _)| same_rests(t, &toolpath))
-        {
-            continue;
+    let toolpath_of = |v| {
+        program_toolpath_as(name, source, stage, options, v)
+            .ok()
+            .map(|(t, _)| t)
+            .filter(|t| check_travel(t, stage).is_ok())
+    };
+    let Some(exact) = toolpath_of(None) else {
+        return Ok((blended, planned?));
+    };
+    let planned = match planned {
+        Ok(p) => p,
+        // A rest is always a valid fallback.
+        Err(e) => return plan(&exact).map(|p| (exact, p)).map_err(|_| e.into()),
+    };
+    let mut spent_s = planned.planning_s;
+    let section_s: Vec<f64> = planned.section_stats.iter().map(|s| s.duration_s).collect();
+    let Some(map) = cut_map(&blended, &exact).filter(|m| m.len() == section_s.len() + 1) else {
+        // Not matched (cannot happen for a path of this program): the faster of the two.
+        return Ok(match plan(&exact) {
+            Ok(p) if p.duration_s < planned.duration_s => (exact, p),
+            _ => (blended, planned),
+        });
+    };
+    let base = Variant {
+        toolpath: blended,
+        map,
+        section_s,
+    };
+    let known: HashMap<(usize, usize), f64> = base
+        .map
+        .windows(2)
+        .zip(&base.section_s)
+        .map(|(w, &t)| ((w[0], w[1]), t))
+        .collect();
+    let mut variants = vec![base];
+    for toolpath in [toolpath_of(Some(RAPID_STOPS)), Some(exact.clone())]
+        .into_iter()
+        .flatten()
+    {
+        if let Some((v, s)) = differing(toolpath, &exact, &known, &plan) {
+            spent_s += s;
+            variants.push(v);
         }
-        let plan = planner::plan(&toolpath, stage, &options.planner);
-        variants.push((toolpath, plan));
     }
-    let mut ok: Vec<(Toolpath, Plan)> = Vec::new();
-    let mut first_error = None;
-    for (t, p) in variants {
-        match p {
-            Ok(p) => ok.push((t, p)),
-            Err(e) => {
-                first_error.get_or_insert(e);
-            }
+    let combined = combination(&variants, &plan);
+    // The exact path's predicted time (its sections' planned times): beaten, or planned whole.
+    let predicted_exact: f64 = variants
+        .last()
+        .filter(|v| v.map.len() == v.section_s.len() + 1 && v.map.len() > 1)
+        .map_or(f64::INFINITY, |v| v.section_s.iter().sum());
+    let (mut toolpath, mut best) = (variants.swap_remove(0).toolpath, planned);
+    if let Some((t, p)) = combined {
+        spent_s += p.planning_s;
+        if p.duration_s < best.duration_s {
+            (toolpath, best) = (t, p);
         }
     }
-    if ok.is_empty() {
-        return Err(first_error.expect("a failed variant").into());
+    let holds_s = best.duration_s - best.section_stats.iter().map(|s| s.duration_s).sum::<f64>();
+    if best.duration_s > predicted_exact + holds_s
+        && let Ok(p) = plan(&exact)
+    {
+        spent_s += p.planning_s;
+        if p.duration_s < best.duration_s {
+            (toolpath, best) = (exact, p);
+        }
     }
-    if let Some(combined) = combination(&ok, stage, options) {
-        ok.push(combined);
-    }
-    // The fastest as planned; on a tie the earliest (the blended path). Its planning time is
-    // that of every variant planned.
-    let planning_s: f64 = ok.iter().map(|(_, p)| p.planning_s).sum();
-    let best = (0..ok.len())
-        .min_by(|&a, &b| ok[a].1.duration_s.total_cmp(&ok[b].1.duration_s))
-        .expect("at least one plan");
-    let (toolpath, mut plan) = ok.swap_remove(best);
-    plan.planning_s = planning_s;
-    Ok((toolpath, plan))
+    best.planning_s = spent_s;
+    Ok((toolpath, best))
 }
 
-/// Same cuts (rest parameters and kinds): the variant changed nothing.
-fn same_rests(a: &Toolpath, b: &Toolpath) -> bool {
-    a.rest_points == b.rest_points && a.segments.len() == b.segments.len()
+/// `toolpath` as a variant: its sections that span the same exact-path cuts as one of the
+/// blended path's take that one's time (`known`), the others are planned together (one
+/// stitched toolpath). `None` when it has no other section (it is the blended path) or cannot
+/// be matched or planned. Also returns the planning time spent.
+fn differing(
+    toolpath: Toolpath,
+    exact: &Toolpath,
+    known: &HashMap<(usize, usize), f64>,
+    plan: &dyn Fn(&Toolpath) -> Result<Plan, planner::PlanError>,
+) -> Option<(Variant, f64)> {
+    let map = cut_map(&toolpath, exact)?;
+    let mut section_s: Vec<f64> = map
+        .windows(2)
+        .map(|w| known.get(&(w[0], w[1])).copied().unwrap_or(f64::NAN))
+        .collect();
+    let new: Vec<(usize, usize)> = (0..section_s.len())
+        .filter(|&s| section_s[s].is_nan())
+        .map(|s| (0, s))
+        .collect();
+    if new.is_empty() {
+        return None;
+    }
+    let planned = plan(&stitch(&[&toolpath], &new)).ok()?;
+    if planned.section_stats.len() != new.len() {
+        return None;
+    }
+    for (&(_, s), stats) in new.iter().zip(&planned.section_stats) {
+        section_s[s] = stats.duration_s;
+    }
+    let variant = Variant {
+        toolpath,
+        map,
+        section_s,
+    };
+    Some((variant, planned.planning_s))
 }
 
-/// The combination of the planned variants' fastest sections, planned; `None` when one
-/// variant is fastest everywhere, or the variants cannot be matched to the exact path (the
-/// last one).
+/// The combination of the variants' fastest sections, planned; `None` when the blended path
+/// (the first) is fastest everywhere, or the variants do not cover the exact path (the last).
 fn combination(
-    variants: &[(Toolpath, Plan)],
-    stage: &Stage,
-    options: &JobOptions,
+    variants: &[Variant],
+    plan: &dyn Fn(&Toolpath) -> Result<Plan, planner::PlanError>,
 ) -> Option<(Toolpath, Plan)> {
-    let exact = &variants.last()?.0;
-    let maps: Vec<Vec<usize>> = variants
+    let timed: Vec<Timed<'_>> = variants
         .iter()
-        .map(|(t, _)| cut_map(t, exact))
-        .collect::<Option<_>>()?;
-    let times: Vec<Vec<f64>> = variants
-        .iter()
-        .map(|(_, p)| p.section_stats.iter().map(|s| s.duration_s).collect())
+        .map(|v| Timed {
+            map: &v.map,
+            section_s: &v.section_s,
+        })
         .collect();
-    if maps.iter().zip(&times).any(|(m, t)| m.len() != t.len() + 1) {
+    let cuts = variants
+        .iter()
+        .map(|v| v.map.last().map_or(0, |&m| m + 1))
+        .max()?;
+    let choice = fastest_cover(cuts, &timed)?;
+    if choice.iter().all(|c| c.0 == 0) {
         return None;
     }
-    let timed: Vec<Timed<'_>> = maps
-        .iter()
-        .zip(&times)
-        .map(|(map, section_s)| Timed { map, section_s })
-        .collect();
-    let choice = fastest_cover(maps.last()?.len(), &timed)?;
-    if choice.iter().all(|c| c.0 == choice[0].0) {
-        return None;
-    }
-    let paths: Vec<&Toolpath> = variants.iter().map(|(t, _)| t).collect();
+    let paths: Vec<&Toolpath> = variants.iter().map(|v| &v.toolpath).collect();
     let toolpath = stitch(&paths, &choice);
-    let plan = planner::plan(&toolpath, stage, &options.planner).ok()?;
-    Some((toolpath, plan))
+    let planned = plan(&toolpath).ok()?;
+    Some((toolpath, planned))
 }
