@@ -181,44 +181,32 @@ mod tests {
     use crate::units::LengthUnit;
     use approx::assert_relative_eq;
 
+    /// The cover of cuts 0 … `cuts` − 1 by variants given as (map, section times).
+    fn cover(cuts: usize, variants: &[(&[usize], &[f64])]) -> Option<Vec<(usize, usize)>> {
+        let timed: Vec<Timed<'_>> = variants
+            .iter()
+            .map(|&(map, section_s)| Timed { map, section_s })
+            .collect();
+        fastest_cover(cuts, &timed)
+    }
+
     #[test]
     fn cover_takes_the_cheapest_edges_and_prefers_the_first_variant_on_ties() {
-        // Exact path: cuts 0 … 4. Blended: sections 0→2 (3 s) and 2→4 (1 s);
-        // exact: four sections of 1 s. Best: exact, exact, blended = 3 s.
-        let (m0, t0) = (vec![0, 2, 4], vec![3.0, 1.0]);
-        let (m1, t1) = (vec![0, 1, 2, 3, 4], vec![1.0, 1.0, 1.0, 1.0]);
-        let variants = [
-            Timed {
-                map: &m0,
-                section_s: &t0,
-            },
-            Timed {
-                map: &m1,
-                section_s: &t1,
-            },
+        // Exact path: cuts 0 … 4 (four sections of 1 s). Blended: sections 0→2 and 2→4.
+        let (blended, exact): (&[usize], &[usize]) = (&[0, 2, 4], &[0, 1, 2, 3, 4]);
+        let ones: &[f64] = &[1.0; 4];
+        let table: [(&[f64], Vec<(usize, usize)>); 2] = [
+            // 0→2 costs 3 s blended, 2 s stopped: exact, exact, then blended 2→4.
+            (&[3.0, 1.0], vec![(1, 0), (1, 1), (0, 1)]),
+            // A tie (2 s either way over 0→2) goes to the first variant.
+            (&[2.0, 1.0], vec![(0, 0), (0, 1)]),
         ];
-        let cover = fastest_cover(5, &variants).unwrap();
-        assert_eq!(cover, vec![(1, 0), (1, 1), (0, 1)]);
-        // A tie (2 s either way over 0→2) goes to the first variant.
-        let t0 = vec![2.0, 1.0];
-        let variants = [
-            Timed {
-                map: &m0,
-                section_s: &t0,
-            },
-            Timed {
-                map: &m1,
-                section_s: &t1,
-            },
-        ];
-        assert_eq!(fastest_cover(5, &variants).unwrap(), vec![(0, 0), (0, 1)]);
+        for (blended_s, expected) in table {
+            let got = cover(5, &[(blended, blended_s), (exact, ones)]);
+            assert_eq!(got, Some(expected), "{blended_s:?}");
+        }
         // A gap (no variant reaches cut 4) is no cover.
-        let (m2, t2) = (vec![0, 3], vec![1.0]);
-        let variants = [Timed {
-            map: &m2,
-            section_s: &t2,
-        }];
-        assert_eq!(fastest_cover(5, &variants), None);
+        assert_eq!(cover(5, &[(&[0, 3], &[1.0])]), None);
     }
 
     fn square(blended: bool) -> Toolpath {
