@@ -281,7 +281,6 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     };
     let (toolpath, warnings) = pipeline::program_toolpath(&args.program, &source, &stage, &options)
         .map_err(|e| job_error(&args.program, e))?;
-    drop(source);
     let clock = JobClock {
         started,
         reading_s: reading.elapsed().as_secs_f64(),
@@ -306,12 +305,15 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
             format,
             options: &options,
         };
+        // A streamed plan keeps its corners as blended (no variants are read again): the
+        // program's text is not needed any more.
+        drop(source);
         let setpoints = target.clone();
         return streamed.run(&toolpath, warnings, (setpoints.as_deref(), target), clock);
     }
     let sections = toolpath.sections().len();
     let verified = with_section_bar(&options.planner, sections, args.quiet, |_| {
-        pipeline::plan_parsed(toolpath, warnings, &stage, &options)
+        pipeline::plan_parsed((&args.program, &source), toolpath, warnings, &stage, &options)
     })
     .map_err(|e| job_error(&args.program, e))?;
     let samples = verified.trajectory().sample_count(verified.period_s());

@@ -7,6 +7,7 @@ pub mod tool_table;
 
 use crate::diag::Diagnostic;
 use crate::path::Toolpath;
+use crate::path::builder::CornerVariant;
 use crate::units::LengthUnit;
 pub use tool::{MCodeMap, MapAction, SwitchMode, ToolOptions};
 
@@ -167,6 +168,17 @@ pub fn parse_program(
     source: &str,
     options: &ParseOptions,
 ) -> Result<ParsedProgram, Diagnostic> {
+    parse_program_variant(name, source, options, CornerVariant::default())
+}
+
+/// [`parse_program`] building `variant` of the blended toolpath (G-code only: a spline path
+/// has no blends).
+pub(crate) fn parse_program_variant(
+    name: &str,
+    source: &str,
+    options: &ParseOptions,
+    variant: CornerVariant,
+) -> Result<ParsedProgram, Diagnostic> {
     if let Some(t) = options.blend_tolerance
         && !(t >= 0.0 && t.is_finite())
     {
@@ -190,7 +202,7 @@ pub fn parse_program(
         ));
     }
     match detect_kind(name, source) {
-        ProgramKind::GCode => crate::program::gcode::parse(name, source, options),
+        ProgramKind::GCode => crate::program::gcode::parse_variant(name, source, options, variant),
         ProgramKind::SplinePath => crate::program::splinepath::parse(name, source, options),
     }
 }
