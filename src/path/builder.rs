@@ -202,22 +202,25 @@ impl ToolpathBuilder {
     fn smooth_runs(&mut self, default: f64) {
         let only_corners = self.only_corner_joints();
         let runs = smooth::candidate_runs(&self.segments, default, |k| only_corners[k]);
+        let mut interior = vec![false; self.segments.len() + 1];
+        // Each run's pieces are put in place before the next run is smoothed (the runs are
+        // disjoint and each reads only its own moves), so one run's pieces are held at a time,
+        // not the program's.
         let mut done = Vec::new();
         for (start, end, q) in runs {
             smooth::smooth_run(&self.segments, start, end, q, &mut done);
-        }
-        let mut interior = vec![false; self.segments.len() + 1];
-        for run in done {
-            for (j, piece) in run.pieces.iter().enumerate() {
-                self.segments[run.first + j].curve = *piece;
-                if j > 0 {
-                    interior[run.first + j] = true;
+            for run in done.drain(..) {
+                for (j, piece) in run.pieces.iter().enumerate() {
+                    self.segments[run.first + j].curve = *piece;
+                    if j > 0 {
+                        interior[run.first + j] = true;
+                    }
                 }
+                self.deviations.push(BlockDeviation {
+                    line: self.segments[run.first].meta.line,
+                    deviation: run.deviation,
+                });
             }
-            self.deviations.push(BlockDeviation {
-                line: self.segments[run.first].meta.line,
-                deviation: run.deviation,
-            });
         }
         let keep: Vec<bool> = self
             .rest_before_segment
