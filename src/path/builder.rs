@@ -269,13 +269,14 @@ impl ToolpathBuilder {
     fn blend_joints(&mut self, default: f64) {
         let n = self.segments.len();
         let only_corners = self.only_corner_joints();
-        let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
+        // Boxed: a blend is ~300 bytes and most joints of a smoothed program have none.
+        let mut blends: Vec<Option<Box<blend::Blend>>> = vec![None; n + 1];
         for (k, slot) in blends.iter_mut().enumerate().take(n).skip(1) {
             let Some(tol) = self.joint_tolerance(k, default, &only_corners) else {
                 continue;
             };
             let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
-            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol);
+            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol).map(Box::new);
         }
         if blends.iter().all(Option::is_none) {
             return;
