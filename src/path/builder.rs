@@ -257,22 +257,25 @@ impl ToolpathBuilder {
     fn smooth_runs(&mut self, default: f64, scale: f64) {
         let only_corners = self.only_corner_joints();
         let runs = smooth::candidate_runs(&self.segments, default, |k| only_corners[k]);
+        let mut interior = vec![false; self.segments.len() + 1];
+        // Each run's pieces are put in place before the next run is smoothed (the runs are
+        // disjoint and each reads only its own moves), so one run's pieces are held at a time,
+        // not the program's.
         let mut done = Vec::new();
         for (start, end, q) in runs {
             smooth::smooth_run(&self.segments, start, end, q * scale, &mut done);
-        }
-        let mut interior = vec![false; self.segments.len() + 1];
-        for run in done {
-            for (j, piece) in run.pieces.iter().enumerate() {
-                self.segments[run.first + j].curve = *piece;
-                if j > 0 {
-                    interior[run.first + j] = true;
+            for run in done.drain(..) {
+                for (j, piece) in run.pieces.iter().enumerate() {
+                    self.segments[run.first + j].curve = *piece;
+                    if j > 0 {
+                        interior[run.first + j] = true;
+                    }
                 }
+                self.deviations.push(BlockDeviation {
+                    line: self.segments[run.first].meta.line,
+                    deviation: run.deviation,
+                });
             }
-            self.deviations.push(BlockDeviation {
-                line: self.segments[run.first].meta.line,
-                deviation: run.deviation,
-            });
         }
         let keep: Vec<bool> = self
             .rest_before_segment
@@ -321,13 +324,14 @@ impl ToolpathBuilder {
     fn blend_joints(&mut self, default: f64, scale: f64) {
         let n = self.segments.len();
         let only_corners = self.only_corner_joints();
-        let mut blends: Vec<Option<blend::Blend>> = vec![None; n + 1];
+        // Boxed: a blend is ~300 bytes and most joints of a smoothed program have none.
+        let mut blends: Vec<Option<Box<blend::Blend>>> = vec![None; n + 1];
         for (k, slot) in blends.iter_mut().enumerate().take(n).skip(1) {
             let Some(tol) = self.joint_tolerance(k, default, &only_corners) else {
                 continue;
             };
             let (a, b) = (&self.segments[k - 1].curve, &self.segments[k].curve);
-            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol * scale);
+            *slot = blend::plan_blend(a, b, 0.5 * a.len, 0.5 * b.len, tol * scale).map(Box::new);
         }
         if blends.iter().all(Option::is_none) {
             return;
