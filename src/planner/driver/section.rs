@@ -436,6 +436,49 @@ fn refine_seeded(
 mod tests {
     use super::*;
 
+    fn config(order_k: usize, all_levels: bool) -> SectionConfig {
+        SectionConfig {
+            spans: 4096,
+            retract: 0.63,
+            tolerance: 1e-4,
+            max_scans: 200,
+            coarse_to_fine: true,
+            graded_knots: true,
+            window_moves: true,
+            all_levels,
+            warm_start: false,
+            record_scans: false,
+            speed_hint: None,
+            period_s: 5e-5,
+            order_k,
+        }
+    }
+
+    /// Refining stops after a small gain or a loss, only on jerk…crackle stages, only past
+    /// the span floor, never on the coarsest level or with every level asked.
+    #[test]
+    fn refining_stops_after_a_small_gain_on_fine_jerk_levels() {
+        let cases = [
+            // (order_k, all_levels, level, spans, gain, stops)
+            (5, false, 8, 2048, 4.8e-3, true),
+            (5, false, 8, 2048, -1.6e-2, true),
+            (3, false, 6, 512, 9.9e-3, true),
+            (5, false, 8, 2048, 1.7e-2, false),
+            (5, false, 5, 256, 1e-3, false),
+            (5, false, 0, 4096, 0.0, false),
+            (5, true, 8, 2048, 1e-3, false),
+            (2, false, 8, 2048, 1e-3, false),
+        ];
+        for (order_k, all, level, spans, gain, want) in cases {
+            let cfg = config(order_k, all);
+            assert_eq!(
+                refining_stalls(&cfg, (level, spans), gain),
+                want,
+                "k {order_k}, all {all}, level {level}, {spans} spans, gain {gain}"
+            );
+        }
+    }
+
     /// Halving from the finest while at least `COARSEST_SPANS` remain, coarsest first.
     #[test]
     fn levels_halve_down_to_the_coarsest() {
