@@ -245,7 +245,7 @@ mod tests {
     #[test]
     fn names_round_trip_and_extras_keep_base_first() {
         for c in BASE_COLUMNS.into_iter().chain(OPTIONAL_COLUMNS) {
-            assert_eq!(Column::from_name(c.name()), Some(c));
+            assert_eq!(Column::from_name(&c.name()), Some(c));
         }
         assert_eq!(Column::from_name("vq"), None);
         assert_eq!(Column::from_name("dout3"), Some(Column::Dout(3)));
