@@ -167,6 +167,17 @@ impl<'a> BinSource<'a> {
     }
 }
 
+impl BinSource<'_> {
+    /// Byte offset in the file of column `index` of frame `sample`.
+    fn value_offset(&self, sample: u64, index: usize) -> u64 {
+        let columns = &self.reader.header.columns;
+        let names_len = columns.iter().map(String::len).sum::<usize>() + columns.len() - 1;
+        let header = (bin::FIXED_HEADER_BYTES + names_len).next_multiple_of(8) as u64;
+        let frame = 8 * columns.len() as u64;
+        header + sample * frame + 8 * index as u64
+    }
+}
+
 impl RowSource for BinSource<'_> {
     fn next_row(&mut self) -> Result<Option<Row>, CheckError> {
         let more = self
@@ -187,14 +198,10 @@ impl RowSource for BinSource<'_> {
         }
         for (i, rule, column) in &self.outputs {
             if let Some(message) = rule.problem(column, self.frame[*i]) {
-                let columns = &self.reader.header.columns;
-                let names_len = columns.iter().map(String::len).sum::<usize>() + columns.len() - 1;
-                let header = (bin::FIXED_HEADER_BYTES + names_len).next_multiple_of(8) as u64;
-                let frame = 8 * columns.len() as u64;
                 return Err(CheckError::AtSample {
                     name: self.name.clone(),
                     sample: self.frames,
-                    byte_offset: Some(header + self.frames * frame + 8 * *i as u64),
+                    byte_offset: Some(self.value_offset(self.frames, *i)),
                     message,
                 });
             }
@@ -210,14 +217,10 @@ impl RowSource for BinSource<'_> {
         "bin"
     }
     fn row_error(&self, sample: u64, column: Column, message: String, _label: &str) -> CheckError {
-        let columns = &self.reader.header.columns;
-        let names_len = columns.iter().map(String::len).sum::<usize>() + columns.len() - 1;
-        let header = (bin::FIXED_HEADER_BYTES + names_len).next_multiple_of(8) as u64;
-        let frame = 8 * columns.len() as u64;
         CheckError::AtSample {
             name: self.name.clone(),
             sample,
-            byte_offset: Some(header + sample * frame + 8 * self.index[column.slot()] as u64),
+            byte_offset: Some(self.value_offset(sample, self.index[column.slot()])),
             message,
         }
     }
