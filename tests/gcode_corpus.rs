@@ -86,7 +86,8 @@ fn what_we_reject_linuxcnc_rejects() {
 
 /// Every corpus program we read plans on the built-in stage as `nanofeed plan FILE --fit
 /// --extra-axes tool` plans it, and its servo-rate samples pass the independent check (the
-/// one we refuse, `inkscape_unicorn_plotter_owl`, rs274 refuses too: the test above), with no
+/// pen plotter `inkscape_unicorn_plotter_owl`, refused by rs274 for its M300, is now read with
+/// the built-in plotter mapping; its `G4 P150` dwells are 150 s each in seconds), with no
 /// uniform slow-down of a finished profile, neither the planner's last resort (`global:`) nor
 /// the servo check's (a profile slowed and then searched again is not one: its scans raise it
 /// back). This is the slow half of the corpus test (about 1.5 min here):
