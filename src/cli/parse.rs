@@ -56,18 +56,8 @@ pub(crate) struct Args {
     /// Exact path: no corner blending or smoothing anywhere (every corner stops).
     #[arg(long, help_heading = "Toolpath")]
     pub exact: bool,
-    /// LinuxCNC tool table for G41/G42 (D), G43 (H) and G10 L1/L10/L11.
-    #[arg(long, help_heading = "Toolpath", value_name = "FILE")]
-    pub tool_table: Option<std::path::PathBuf>,
-    /// The length unit of the tool table's numbers.
-    #[arg(
-        long,
-        help_heading = "Toolpath",
-        value_enum,
-        value_name = "UNIT",
-        default_value = "mm"
-    )]
-    pub tool_table_unit: super::plan::TableUnitArg,
+    #[command(flatten)]
+    pub tools: super::plan::ToolTableArgs,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -283,7 +273,7 @@ pub(crate) fn run(args: Args) -> anyhow::Result<Outcome> {
         arc_tolerance: args.arc_tolerance,
         blend_tolerance: args.blend_tolerance,
         exact: args.exact,
-        tool_table: super::plan::load_tool_table(args.tool_table.as_deref(), args.tool_table_unit)?,
+        tool_table: super::plan::load_tool_table(&args.tools)?,
         ..ParseOptions::default()
     };
     let (name, text) = read_program(&args.program)?;

@@ -76,6 +76,24 @@ pub(crate) struct ProgramArgs {
     /// Exact path: no corner blending or smoothing anywhere (every corner stops).
     #[arg(long, help_heading = "Toolpath")]
     pub exact: bool,
+    #[command(flatten)]
+    pub tools: ToolTableArgs,
+    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
+    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
+    #[arg(long, help_heading = "Toolpath")]
+    pub blend_tolerance: Option<f64>,
+}
+
+/// `--tool-z`: a finite height within [`MAX_TOOL_Z`] (NaN, ±inf or −1e300 would leave the
+/// tool off, or on, for the whole program without a word).
+fn tool_height(text: &str) -> Result<f64, String> {
+    let z: f64 = text.trim().parse().map_err(|e| format!("{e}"))?;
+    nanofeed::program::check_tool_z(z)
+}
+
+/// `--tool-table FILE` and its unit (shared by `plan`, `check`, `simulate`, `tune`, `parse`).
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct ToolTableArgs {
     /// LinuxCNC tool table (`T1 P1 D0.125 Z+0.5 ;comment` per line) for cutter compensation
     /// G41/G42 (D), tool length offsets G43 (H) and G10 L1/L10/L11.
     #[arg(long, help_heading = "Toolpath", value_name = "FILE")]
@@ -89,17 +107,6 @@ pub(crate) struct ProgramArgs {
         default_value = "mm"
     )]
     pub tool_table_unit: TableUnitArg,
-    /// Path tolerance (stage units) of G64 without P and of programs that set no path-control
-    /// mode; default: the stage file's `blend_tolerance`, else 100 nm.
-    #[arg(long, help_heading = "Toolpath")]
-    pub blend_tolerance: Option<f64>,
-}
-
-/// `--tool-z`: a finite height within [`MAX_TOOL_Z`] (NaN, ±inf or −1e300 would leave the
-/// tool off, or on, for the whole program without a word).
-fn tool_height(text: &str) -> Result<f64, String> {
-    let z: f64 = text.trim().parse().map_err(|e| format!("{e}"))?;
-    nanofeed::program::check_tool_z(z)
 }
 
 /// `--tool-table-unit`.
@@ -125,11 +132,8 @@ impl From<TableUnitArg> for nanofeed::units::LengthUnit {
 }
 
 /// `--tool-table FILE` read in `--tool-table-unit`; a bad line is a located error.
-pub(super) fn load_tool_table(
-    path: Option<&std::path::Path>,
-    unit: TableUnitArg,
-) -> Result<Option<std::sync::Arc<ToolTable>>> {
-    let Some(path) = path else {
+pub(super) fn load_tool_table(args: &ToolTableArgs) -> Result<Option<std::sync::Arc<ToolTable>>> {
+    let (Some(path), unit) = (&args.tool_table, args.tool_table_unit) else {
         return Ok(None);
     };
     let text = std::fs::read_to_string(path)
@@ -605,7 +609,7 @@ pub(super) fn parse_options(stage: &Stage, args: &ProgramArgs) -> Result<ParseOp
         tool_z: args.tool_z,
         blend_tolerance: args.blend_tolerance.or(stage.blend_tolerance),
         exact: args.exact,
-        tool_table: load_tool_table(args.tool_table.as_deref(), args.tool_table_unit)?,
+        tool_table: load_tool_table(&args.tools)?,
         ..ParseOptions::default()
     })
 }
