@@ -15,6 +15,8 @@
 # ../shared/corpus), STAGE (a stage file, default the built-in stage), TIMEOUT seconds per run
 # (default 600). Needs jq and GNU time (/usr/bin/time). Wall times grow with whatever else
 # runs on the machine: run it on an idle machine, or read the CPU seconds beside them.
+# (Binaries before the report's `phases` partition report the planner's wall time alone as
+# planning_s; later ones the whole command's.)
 set -euo pipefail
 if [[ $# -lt 1 || $# -gt 2 ]]; then
     echo "usage: $0 BIN [NEW_BIN]" >&2
