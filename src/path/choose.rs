@@ -181,8 +181,10 @@ mod tests {
     use crate::units::LengthUnit;
     use approx::assert_relative_eq;
 
+    type Choice = (usize, usize);
+
     /// The cover of cuts 0 … `cuts` − 1 by variants given as (map, section times).
-    fn cover(cuts: usize, variants: &[(&[usize], &[f64])]) -> Option<Vec<(usize, usize)>> {
+    fn cover(cuts: usize, variants: &[(&[usize], &[f64])]) -> Option<Vec<Choice>> {
         let timed: Vec<Timed<'_>> = variants
             .iter()
             .map(|&(map, section_s)| Timed { map, section_s })
@@ -195,7 +197,7 @@ mod tests {
         // Exact path: cuts 0 … 4 (four sections of 1 s). Blended: sections 0→2 and 2→4.
         let (blended, exact): (&[usize], &[usize]) = (&[0, 2, 4], &[0, 1, 2, 3, 4]);
         let ones: &[f64] = &[1.0; 4];
-        let table: [(&[f64], Vec<(usize, usize)>); 2] = [
+        let table: [(&[f64], Vec<Choice>); 2] = [
             // 0→2 costs 3 s blended, 2 s stopped: exact, exact, then blended 2→4.
             (&[3.0, 1.0], vec![(1, 0), (1, 1), (0, 1)]),
             // A tie (2 s either way over 0→2) goes to the first variant.

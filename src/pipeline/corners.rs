@@ -35,6 +35,8 @@ struct Variant {
     toolpath: Toolpath,
     map: Vec<usize>,
     section_s: Vec<f64>,
+    /// Its plan, when every section was planned anew (the stitched toolpath was all of it).
+    whole: Option<Plan>,
 }
 
 /// The fastest toolpath of the program (the blended one, `blended`, or a combination of it
@@ -81,6 +83,7 @@ pub(super) fn fastest(
         toolpath: blended,
         map,
         section_s,
+        whole: None,
     };
     let known: HashMap<(usize, usize), f64> = base
         .map
@@ -98,7 +101,7 @@ pub(super) fn fastest(
             variants.push(v);
         }
     }
-    let combined = combination(&variants, &plan);
+    let combined = combination(&mut variants, &plan);
     // The exact path's predicted time (its sections' planned times): beaten, or planned whole.
     let predicted_exact: f64 = variants
         .last()
@@ -153,18 +156,21 @@ fn differing(
     for (&(_, s), stats) in new.iter().zip(&planned.section_stats) {
         section_s[s] = stats.duration_s;
     }
+    let spent_s = planned.planning_s;
+    let whole = (new.len() == map.len() - 1).then_some(planned);
     let variant = Variant {
         toolpath,
         map,
         section_s,
+        whole,
     };
-    Some((variant, planned.planning_s))
+    Some((variant, spent_s))
 }
 
 /// The combination of the variants' fastest sections, planned; `None` when the blended path
 /// (the first) is fastest everywhere, or the variants do not cover the exact path (the last).
 fn combination(
-    variants: &[Variant],
+    variants: &mut [Variant],
     plan: &dyn Fn(&Toolpath) -> Result<Plan, planner::PlanError>,
 ) -> Option<(Toolpath, Plan)> {
     let timed: Vec<Timed<'_>> = variants
@@ -181,6 +187,15 @@ fn combination(
     let choice = fastest_cover(cuts, &timed)?;
     if choice.iter().all(|c| c.0 == 0) {
         return None;
+    }
+    // One variant whole, already planned whole: that plan (no time spent again).
+    let v = choice[0].0;
+    if choice.iter().all(|c| c.0 == v)
+        && choice.len() == variants[v].section_s.len()
+        && let Some(mut p) = variants[v].whole.take()
+    {
+        p.planning_s = 0.0;
+        return Some((variants[v].toolpath.clone(), p));
     }
     let paths: Vec<&Toolpath> = variants.iter().map(|v| &v.toolpath).collect();
     let toolpath = stitch(&paths, &choice);
