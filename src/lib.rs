@@ -45,6 +45,7 @@
 //! assert!(plan.check_report().ok && plan.duration_s() > 0.0);
 //! ```
 
+pub mod bound;
 pub mod check;
 pub mod constraints;
 pub mod diag;
