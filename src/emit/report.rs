@@ -4,6 +4,7 @@
 //! { "version": 1,
 //!   "program": "part.ngc", "units": "um",
 //!   "duration_s": D, "optimal_s": D*|null, "ratio": D/D*|null,
+//!   "bound_s": B|null, "bound_ratio": D/B|null  (B: lower bound under every limit),
 //!   "knots": number of feedrate knots, "scans": [{"scan": 1, "duration_s": …}, …],
 //!   "samples": N, "period_s": T, "peak_feed": units/s, "util_feed": …|null,
 //!   "axes": [{"axis": "x", "peak_v": …, "peak_a": …, "peak_j": …, "peak_s": …, "peak_c": …,
@@ -87,6 +88,10 @@ pub struct PlanReport {
     pub optimal_s: Option<f64>,
     /// D / D*.
     pub ratio: Option<f64>,
+    /// Lower bound B on the duration under every limit (s, see [`crate::bound`]), when known.
+    pub bound_s: Option<f64>,
+    /// D / B.
+    pub bound_ratio: Option<f64>,
     /// Number of feedrate knots over all sections.
     pub knots: usize,
     /// Duration after each scan of the search.
@@ -167,6 +172,7 @@ impl PlanReport {
         let plan = verified.plan();
         let duration_s = verified.duration_s();
         let optimal_s = plan.optimal_s.is_finite().then_some(plan.optimal_s);
+        let bound_s = plan.bound_s.is_finite().then_some(plan.bound_s);
         PlanReport {
             version: REPORT_VERSION,
             program: program.to_string(),
@@ -174,6 +180,8 @@ impl PlanReport {
             duration_s,
             optimal_s,
             ratio: optimal_s.filter(|&o| o > 0.0).map(|o| duration_s / o),
+            bound_s,
+            bound_ratio: bound_s.filter(|&b| b > 0.0).map(|b| duration_s / b),
             knots: plan.knot_count,
             scans: plan
                 .scans
@@ -208,6 +216,10 @@ impl PlanReport {
             (Some(o), Some(r)) => format!(", optimal bound {o:.6} s (ratio {r:.4})"),
             _ => String::new(),
         };
+        let vs_bound = match (self.bound_s, self.bound_ratio) {
+            (Some(b), Some(r)) => format!(", bound under every limit {b:.6} s (ratio {r:.4})"),
+            _ => String::new(),
+        };
         let deviation = match self
             .deviations
             .iter()
@@ -220,7 +232,7 @@ impl PlanReport {
             None => "exact path (no deviation from the programmed path)".to_string(),
         };
         format!(
-            "duration {:.6} s{vs_optimal}; {} samples at {} Hz; peak feed {:.6} {}/s; \
+            "duration {:.6} s{vs_optimal}{vs_bound}; {} samples at {} Hz; peak feed {:.6} {}/s; \
              peak utilisation {:.1} %; {deviation}; planned in {:.3} s",
             self.duration_s,
             self.samples,

@@ -346,6 +346,7 @@ pub fn verify_sections(
         plan: Plan {
             duration_s,
             optimal_s: f64::NAN,
+            bound_s: f64::NAN,
             ..Plan::default()
         },
         trajectory: verified.trajectory,

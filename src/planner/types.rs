@@ -142,6 +142,8 @@ pub struct SectionStats {
     pub duration_s: f64,
     /// Reference (time-optimal, velocity/acceleration-type) time; NaN when not computed.
     pub optimal_s: f64,
+    /// Lower bound under every limit ([`crate::bound::section_bound_s`]); NaN when unknown.
+    pub bound_s: f64,
     /// Knot spans of the finest level.
     pub spans: usize,
     /// Scans run over all levels.
@@ -176,6 +178,9 @@ pub struct Plan {
     pub duration_s: f64,
     /// The reference lower bound (moves only, plus the same holds); NaN if unavailable.
     pub optimal_s: f64,
+    /// A lower bound on the duration under every limit (moves: [`crate::bound::section_bound_s`],
+    /// plus the same holds); NaN if unavailable.
+    pub bound_s: f64,
     /// How many knots (control values) the sections' profiles have in all.
     pub knot_count: usize,
     /// (u, u̇) of every knot (Greville abscissa, control value^(1/m)); empty unless

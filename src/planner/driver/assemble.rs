@@ -29,6 +29,8 @@ pub(crate) struct BatchPlace<'a> {
 /// (recording), whether moves are compact ([`Section::Compact`]).
 pub(crate) struct Keep {
     pub m: f64,
+    /// The stage's per-axis limits, for the bound of straight sections.
+    pub limits: crate::bound::AxisLimits,
     pub curves: bool,
     pub compact: bool,
 }
@@ -53,12 +55,14 @@ pub(crate) fn assemble(
         ..Plan::default()
     };
     let heuristic = !outcomes.is_empty();
-    let (mut moves_s, mut optimal_moves) = (0.0, 0.0);
+    let (mut moves_s, mut optimal_moves, mut bound_moves) = (0.0, 0.0, 0.0);
     let mut outcomes = outcomes.into_iter();
     for (j, (&(a, b), r)) in sections.iter().zip(reference).enumerate() {
         holds_at(toolpath, place.consumed_rests, a, &mut plan.sections);
         let opt_s = r.as_ref().map_or(f64::NAN, |r| r.0);
         optimal_moves += opt_s;
+        let bound_s = crate::bound::section_bound_s(toolpath, &keep.limits, (a, b), opt_s);
+        bound_moves += bound_s;
         if heuristic {
             let o = outcomes.next().expect("one outcome per section");
             moves_s += o.duration_s;
@@ -66,6 +70,7 @@ pub(crate) fn assemble(
                 u_range: (a, b),
                 duration_s: o.duration_s,
                 optimal_s: opt_s,
+                bound_s,
                 spans: o.kv.spans(),
                 scans: o.scans.len(),
                 trials: o.trials,
@@ -115,6 +120,7 @@ pub(crate) fn assemble(
         .sum();
     plan.duration_s = moves_s + holds_s;
     plan.optimal_s = optimal_moves + holds_s;
+    plan.bound_s = bound_moves + holds_s;
     plan
 }
 
@@ -200,6 +206,7 @@ impl Plan {
     pub fn append_record(&mut self, batch: &Plan) {
         self.duration_s += batch.duration_s;
         self.optimal_s += batch.optimal_s;
+        self.bound_s += batch.bound_s;
         self.knot_count += batch.knot_count;
         self.knots.extend_from_slice(&batch.knots);
         self.scans = merge_scans(&[&self.scans, &batch.scans]);

@@ -28,6 +28,8 @@ pub struct PlanContext {
     /// Highest limited derivative order k (2 … 5); m = k/(k−1).
     pub(crate) order_k: usize,
     pub(crate) period_s: f64,
+    /// The per-axis limits as they project onto lines ([`crate::bound`]).
+    pub(crate) limits: crate::bound::AxisLimits,
     /// Computes the time-optimal reference of a section (`None`: no reference, no warm start).
     pub reference: Option<Box<ReferenceFn>>,
     /// The stage's ramp length min over axes of v²/a (stage units): twice the distance of a
@@ -58,6 +60,7 @@ impl PlanContext {
             joint: JointLimits::new(stage.period_s(), limits),
             order_k: stage.highest_limited_order(),
             period_s: stage.period_s(),
+            limits: crate::bound::AxisLimits::of_stage(stage),
             reference: Some(Box::new(optimal_reference)),
         }
     }
@@ -306,6 +309,7 @@ pub fn plan_batched<E: From<PlanError>>(
     let sections = toolpath.sections();
     let keep = Keep {
         m: ctx.rest_exponent(),
+        limits: ctx.limits.clone(),
         curves: options.record_scans,
         compact: sections.len() > options.compact_above_sections,
     };
