@@ -21,12 +21,18 @@
 
 /// Highest order a time law carries (crackle).
 pub const MAX_ORDER: usize = 5;
+/// 1/i for the Taylor terms (a division per term was most of an evaluation's time).
+const INVERSE: [f64; MAX_ORDER + 2] = [0.0, 1.0, 0.5, 1.0 / 3.0, 0.25, 0.2, 1.0 / 6.0];
 /// Interval starts closer than this (relative to the duration) are merged.
 const MERGE_REL: f64 = 1e-13;
 /// Bisection steps for a root of x⁽ᵏ⁾ inside an interval.
 const ROOT_STEPS: usize = 60;
+/// Peaks within this (relative) of their limits count as reached.
+const VERTEX_REL: f64 = 1e-9;
+/// Step below which a root is converged, relative to its interval.
+const ROOT_TOL_REL: f64 = 1e-13;
 /// Smallest relative step of the pattern search in ln T.
-const SEARCH_STEP_MIN: f64 = 1e-6;
+const SEARCH_STEP_MIN: f64 = 4e-6;
 /// First relative step of the pattern search in ln T.
 const SEARCH_STEP_START: f64 = 0.25;
 
@@ -135,32 +141,60 @@ impl TimeLaw {
         taylor(&self.states[i], self.order, t - self.starts[i])
     }
 
-    /// The time at which x = `x` (0 ≤ x ≤ length), by bisection on the monotone x(t).
+    /// The time at which x = `x` (0 ≤ x ≤ length): Newton on the monotone x(t), kept inside
+    /// the bracket of its interval (bisection where a step leaves it).
     pub fn time_at(&self, x: f64) -> f64 {
         let k = self
             .states
             .partition_point(|s| s[0] <= x)
             .clamp(1, self.states.len())
             - 1;
-        let (mut lo, mut hi) = (self.starts[k], self.starts[k + 1]);
-        let state = &self.states[k];
         let (t0, n) = (self.starts[k], self.order);
+        let state = &self.states[k];
+        let (mut lo, mut hi) = (0.0, self.starts[k + 1] - t0);
+        let tol = ROOT_TOL_REL * hi;
+        let x_hi = taylor_order(state, n, 0, hi);
+        let span = x_hi - state[0];
+        let mut tau = if span > 0.0 {
+            hi * ((x - state[0]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let f_floor = 4.0 * f64::EPSILON * x.abs().max(x_hi.abs());
         for _ in 0..ROOT_STEPS {
-            let mid = 0.5 * (lo + hi);
-            if taylor(state, n, mid - t0)[0] < x {
-                lo = mid;
-            } else {
-                hi = mid;
+            let f = taylor_order(state, n, 0, tau) - x;
+            if f.abs() <= f_floor {
+                break;
             }
+            if f < 0.0 {
+                lo = tau;
+            } else {
+                hi = tau;
+            }
+            let df = taylor_order(state, n, 1, tau);
+            let mut next = tau - f / df;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - tau).abs() <= tol {
+                tau = next;
+                break;
+            }
+            tau = next;
         }
-        0.5 * (lo + hi)
+        t0 + tau
     }
 
     /// Peak |x⁽ᵏ⁾| for k = 1 … n (index k − 1), exact up to round-off.
     pub fn peaks(&self) -> [f64; MAX_ORDER] {
         let n = self.order;
         let mut peak = [0.0f64; MAX_ORDER];
+        // x⁽ᵏ⁾(T − t) = ±x⁽ᵏ⁾(t): the intervals that start in the first half hold every peak.
+        let half = 0.5 * self.duration_s();
         for (i, state) in self.states.iter().enumerate() {
+            if self.starts[i] > half {
+                break;
+            }
             let h = self.starts[i + 1] - self.starts[i];
             peak[n - 1] = peak[n - 1].max(state[n].abs());
             let mut crit: Vec<f64> = Vec::new();
@@ -180,7 +214,8 @@ impl TimeLaw {
                     if fa == 0.0 && w[0] > 0.0 {
                         roots.push(w[0]);
                     } else if fa * fb < 0.0 {
-                        roots.push(bisect(&value, w[0], w[1], fa));
+                        let slope = |tau: f64| taylor_order(state, n, k + 1, tau);
+                        roots.push(newton_bracketed(&value, &slope, (w[0], w[1]), fa));
                     }
                 }
                 crit = roots;
@@ -203,21 +238,41 @@ fn taylor(state: &[f64; MAX_ORDER + 1], n: usize, tau: f64) -> [f64; MAX_ORDER +
 fn taylor_order(state: &[f64; MAX_ORDER + 1], n: usize, k: usize, tau: f64) -> f64 {
     let mut acc = state[n];
     for i in (k..n).rev() {
-        acc = state[i] + acc * tau / (i - k + 1) as f64;
+        acc = state[i] + acc * tau * INVERSE[i - k + 1];
     }
     acc
 }
 
-fn bisect(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, flo: f64) -> f64 {
+/// The root of `f` in the bracket (f(lo) = `flo`, opposite signs at the ends): Newton with
+/// slope `df`, bisection where a step leaves the bracket.
+fn newton_bracketed(
+    f: &dyn Fn(f64) -> f64,
+    df: &dyn Fn(f64) -> f64,
+    (mut lo, mut hi): (f64, f64),
+    flo: f64,
+) -> f64 {
+    let tol = ROOT_TOL_REL * (hi - lo);
+    let mut x = 0.5 * (lo + hi);
     for _ in 0..ROOT_STEPS {
-        let mid = 0.5 * (lo + hi);
-        if (f(mid) < 0.0) == (flo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
+        let fx = f(x);
+        if fx == 0.0 {
+            return x;
         }
+        if (fx < 0.0) == (flo < 0.0) {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let mut next = x - fx / df(x);
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - x).abs() <= tol {
+            return next;
+        }
+        x = next;
     }
-    0.5 * (lo + hi)
+    x
 }
 
 /// The time a cascade shape `durations` needs under the bounds `limits` (index k − 1 for
@@ -253,6 +308,16 @@ pub fn fastest(l: f64, limits: &[f64]) -> Vec<f64> {
         ordered.push(t);
         prev = if b.is_finite() { b } else { prev };
     }
+    if let Some(hit) = memo_get(l, limits) {
+        return hit;
+    }
+    // Every limit reached exactly by the ordered start: n active limits on n durations.
+    let law = TimeLaw::cascade(l, &ordered);
+    let peaks = law.peaks();
+    if (0..n).all(|k| limits[k].is_finite() && (peaks[k] / limits[k] - 1.0).abs() <= VERTEX_REL) {
+        memo_put(l, limits, &ordered);
+        return ordered;
+    }
     let mut no_cruise = ordered.clone();
     let rest: f64 = no_cruise[1..].iter().sum();
     no_cruise[0] = no_cruise[0].max(rest);
@@ -265,7 +330,42 @@ pub fn fastest(l: f64, limits: &[f64]) -> Vec<f64> {
     }
     let (time, shape) = best;
     let total: f64 = shape.iter().sum();
-    shape.iter().map(|t| t * time / total).collect()
+    let out: Vec<f64> = shape.iter().map(|t| t * time / total).collect();
+    memo_put(l, limits, &out);
+    out
+}
+
+/// Key of a move: the bits of its length and limits.
+type MemoKey = (u64, [u64; MAX_ORDER], usize);
+
+/// Recent answers of [`fastest`] (CAM programs repeat move lengths: a drilling grid, array
+/// copies); cleared when full.
+static MEMO: std::sync::Mutex<Option<std::collections::HashMap<MemoKey, Vec<f64>>>> =
+    std::sync::Mutex::new(None);
+/// Entries kept by [`MEMO`].
+const MEMO_ENTRIES: usize = 4096;
+
+fn memo_key(l: f64, limits: &[f64]) -> MemoKey {
+    let mut b = [0u64; MAX_ORDER];
+    for (o, x) in b.iter_mut().zip(limits) {
+        *o = x.to_bits();
+    }
+    (l.to_bits(), b, limits.len())
+}
+
+fn memo_get(l: f64, limits: &[f64]) -> Option<Vec<f64>> {
+    let memo = MEMO.lock().ok()?;
+    memo.as_ref()?.get(&memo_key(l, limits)).cloned()
+}
+
+fn memo_put(l: f64, limits: &[f64], durations: &[f64]) {
+    if let Ok(mut memo) = MEMO.lock() {
+        let map = memo.get_or_insert_with(Default::default);
+        if map.len() >= MEMO_ENTRIES {
+            map.clear();
+        }
+        map.insert(memo_key(l, limits), durations.to_vec());
+    }
 }
 
 /// Pattern search on ln T, along each axis and each difference eᵢ − eⱼ (the optimum sits on

@@ -24,6 +24,8 @@
 
 pub mod cascade;
 mod double_s;
+pub mod fast_path;
+pub mod profile;
 
 pub use double_s::double_s_s;
 

@@ -38,6 +38,9 @@ pub(crate) struct SectionConfig {
     /// step (a few-nm move is thousands of times slower than the stage's velocity limit, and a
     /// step at that scale would never find a feasible value above 0).
     pub(crate) speed_hint: Option<f64>,
+    /// The line bounds B₁ … B₅ of a straight section when the fast path may take it
+    /// ([`crate::bound::fast_path`]).
+    pub(crate) straight: Option<[f64; 5]>,
 }
 
 /// One scan's record.
@@ -66,6 +69,9 @@ pub(crate) struct SectionOutcome {
     /// section, at most `MAX_LEARNED_SAMPLES`): a similar successor searches there from the
     /// start.
     pub(crate) learned: Vec<f64>,
+    /// The exact cascade profile of a straight section (the fast path): when set it is the
+    /// plan, and `kv`/`c` are placeholders (no seed for a successor).
+    pub(crate) exact: Option<std::sync::Arc<crate::bound::profile::CascadeSource>>,
 }
 
 /// Why a section could not be planned.

@@ -62,6 +62,10 @@ pub struct PlannerOptions {
     /// Start a section from its predecessor's plan when both are similar straight moves
     /// (`planner::neighbour`); off: every section from zero.
     pub neighbour_start: bool,
+    /// Straight rest-to-rest sections get the 1-D cascade profile instead of a search when it
+    /// passes every limit ([`crate::bound::fast_path`]). Off by default: its profile's t(u) is
+    /// solved per evaluation, and the servo-rate sampling then costs ~100× the spline's.
+    pub straight_fast_path: bool,
     /// Keep every scan's knot speeds ([`ScanRecord::knot_ud`], for the Rerun recording's scan
     /// history) and the reference curve ([`Plan::reference`]); off, they are empty and memory
     /// stays proportional to the knots, not to knots × scans (20,000 G1 moves: 1.9 GB with
@@ -109,6 +113,7 @@ impl Default for PlannerOptions {
             all_levels: false,
             warm_start_reference: false,
             neighbour_start: true,
+            straight_fast_path: false,
             record_scans: true,
             reference_step_u: None,
             reference_intervals: None,

@@ -81,7 +81,13 @@ pub(crate) fn assemble(
             let k = place.first_section + j;
             plan.repairs
                 .extend(o.repairs.iter().map(|s| format!("section {k}: {s}")));
-            plan.sections.push(if keep.compact {
+            plan.sections.push(if let Some(exact) = o.exact {
+                if keep.compact {
+                    Section::Compact(exact)
+                } else {
+                    Section::Move(Box::new(exact.profile()))
+                }
+            } else if keep.compact {
                 Section::Compact(Arc::new(SplineSource {
                     kv: o.kv,
                     c: o.c,

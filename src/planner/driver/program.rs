@@ -440,12 +440,15 @@ fn plan_chains(
                 }
                 let planned = &lengths[chain.start..k];
                 let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
-                let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
-                    kv: o.kv.clone(),
-                    c: o.c.clone(),
-                    last_raise: o.last_raise.clone(),
-                    learned: o.learned.clone(),
-                });
+                let seed = from
+                    .map(|i| &out[i])
+                    .filter(|o| o.exact.is_none())
+                    .map(|o| neighbour::Seed {
+                        kv: o.kv.clone(),
+                        c: o.c.clone(),
+                        last_raise: o.last_raise.clone(),
+                        learned: o.learned.clone(),
+                    });
                 let o = plan_one(toolpath, ctx, options, chk, sections[k], &refs[j], seed)?;
                 out.push(o);
                 if !options.record_scans
@@ -502,6 +505,11 @@ fn plan_one(
         record_scans: options.record_scans,
         period_s: ctx.period_s,
         order_k: ctx.order_k.clamp(2, 5),
+        straight: options
+            .straight_fast_path
+            .then(|| crate::bound::straight_line(toolpath, sec))
+            .flatten()
+            .map(|l| ctx.limits.on_line(&l.d1, l.feed_cap)),
     };
     plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
 }

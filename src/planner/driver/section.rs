@@ -227,6 +227,12 @@ pub(crate) fn plan_section(
     reference: Option<&[(f64, f64)]>,
     seed: Option<&neighbour::Seed>,
 ) -> Result<SectionOutcome, SectionError> {
+    if let Some(o) = cfg
+        .straight
+        .and_then(|bounds| straight_outcome(toolpath, (a, b), chk, cfg, &bounds))
+    {
+        return Ok(o);
+    }
     if let Some((st, learned)) = seed.and_then(|s| seeded_state(toolpath, (a, b), chk, s)) {
         return refine_seeded(toolpath, st, cfg, learned);
     }
@@ -310,6 +316,39 @@ pub(crate) fn plan_section(
         (scans, repairs, trials),
         Vec::new(),
     )
+}
+
+/// The fast path of a straight section ([`crate::bound::fast_path`]): its exact cascade when
+/// that passes every constraint, else `None` (the section is searched).
+fn straight_outcome(
+    toolpath: &Toolpath,
+    (a, b): (f64, f64),
+    chk: &Checker,
+    cfg: &SectionConfig,
+    bounds: &[f64; 5],
+) -> Option<SectionOutcome> {
+    let (source, peak) = crate::bound::fast_path::plan_straight(
+        toolpath,
+        (a, b),
+        bounds,
+        chk.constraints,
+        cfg.period_s,
+    )?;
+    let kv = KnotVector::uniform(a, b, MIN_SPANS);
+    let c = vec![0.0; kv.controls()];
+    Some(SectionOutcome {
+        duration_s: source.profile().law().duration_s(),
+        knots: Vec::new(),
+        kv,
+        c,
+        scans: Vec::new(),
+        repairs: Vec::new(),
+        trials: 0,
+        peak_utilisation: peak,
+        last_raise: Vec::new(),
+        learned: Vec::new(),
+        exact: Some(std::sync::Arc::new(source)),
+    })
 }
 
 /// Makes a level's start feasible on its search samples: repaired locally; else started

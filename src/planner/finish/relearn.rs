@@ -221,6 +221,7 @@ pub(crate) fn finish(
             .map(|k| st.last_found_all(k).to_vec())
             .collect(),
         learned: carried(&learned, (st.kv.a(), st.kv.b())),
+        exact: None,
     })
 }
 
