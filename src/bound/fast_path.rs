@@ -43,7 +43,7 @@ pub fn cascade_for(u0: f64, length: f64, bounds: &[f64; 5]) -> Option<CascadeSou
 }
 
 /// The largest utilisation of any of `constraints` along `profile` on `toolpath`, on a time
-/// grid of [`CHECKS_PER_PERIOD`] points per `period_s` (at least [`MIN_CHECKS`]) and at every
+/// grid of 4 points per `period_s` (at least 256) and at every
 /// interval start of the law.
 pub fn peak_utilisation(
     toolpath: &Toolpath,
