@@ -5,6 +5,7 @@ mod planner_support;
 mod util;
 
 mod api_table;
+mod bound_line;
 mod check_deviation;
 mod check_faults;
 mod check_matrix;
