@@ -41,6 +41,9 @@ pub(crate) struct SectionConfig<'a> {
     /// Once set (SIGINT, SIGTERM: [`crate::planner::plan_batched`]'s flag), no further scan
     /// starts: the section ends where it is and its caller discards it.
     pub(crate) cancel: Option<&'a std::sync::atomic::AtomicBool>,
+    /// The line bounds B₁ … B₅ of a straight section when the fast path may take it
+    /// ([`crate::bound::fast_path`]).
+    pub(crate) straight: Option<[f64; 5]>,
 }
 
 /// One scan's record.
@@ -69,6 +72,9 @@ pub(crate) struct SectionOutcome {
     /// section, at most `MAX_LEARNED_SAMPLES`): a similar successor searches there from the
     /// start.
     pub(crate) learned: Vec<f64>,
+    /// The exact cascade profile of a straight section (the fast path): when set it is the
+    /// plan, and `kv`/`c` are placeholders (no seed for a successor).
+    pub(crate) exact: Option<std::sync::Arc<crate::bound::profile::CascadeSource>>,
 }
 
 /// Why a section could not be planned.

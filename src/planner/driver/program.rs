@@ -28,6 +28,8 @@ pub struct PlanContext {
     /// Highest limited derivative order k (2 … 5); m = k/(k−1).
     pub(crate) order_k: usize,
     pub(crate) period_s: f64,
+    /// The per-axis limits as they project onto lines ([`crate::bound`]).
+    pub(crate) limits: crate::bound::AxisLimits,
     /// Computes the time-optimal reference of a section (`None`: no reference, no warm start).
     pub reference: Option<Box<ReferenceFn>>,
     /// The stage's ramp length min over axes of v²/a (stage units): twice the distance of a
@@ -58,6 +60,7 @@ impl PlanContext {
             joint: JointLimits::new(stage.period_s(), limits),
             order_k: stage.highest_limited_order(),
             period_s: stage.period_s(),
+            limits: crate::bound::AxisLimits::of_stage(stage),
             reference: Some(Box::new(optimal_reference)),
         }
     }
@@ -307,6 +310,7 @@ pub fn plan_batched<E: From<PlanError>>(
     let sections = toolpath.sections();
     let keep = Keep {
         m: ctx.rest_exponent(),
+        limits: ctx.limits.clone(),
         curves: options.record_scans,
         compact: sections.len() > options.compact_above_sections,
     };
@@ -437,12 +441,15 @@ fn plan_chains(
                 }
                 let planned = &lengths[chain.start..k];
                 let from = lengths[k].and_then(|len| neighbour::closest(planned, len));
-                let seed = from.map(|i| &out[i]).map(|o| neighbour::Seed {
-                    kv: o.kv.clone(),
-                    c: o.c.clone(),
-                    last_raise: o.last_raise.clone(),
-                    learned: o.learned.clone(),
-                });
+                let seed = from
+                    .map(|i| &out[i])
+                    .filter(|o| o.exact.is_none())
+                    .map(|o| neighbour::Seed {
+                        kv: o.kv.clone(),
+                        c: o.c.clone(),
+                        last_raise: o.last_raise.clone(),
+                        learned: o.learned.clone(),
+                    });
                 let section = (sections[k], &refs[j]);
                 let o = plan_one((toolpath, ctx, options, chk), section, seed, cancel)?;
                 // Cut short by the flag: not a plan.
@@ -504,6 +511,11 @@ fn plan_one(
         period_s: ctx.period_s,
         order_k: ctx.order_k.clamp(2, 5),
         cancel: Some(cancel),
+        straight: options
+            .straight_fast_path
+            .then(|| crate::bound::straight_line(toolpath, sec))
+            .flatten()
+            .map(|l| ctx.limits.on_line(&l.d1, l.feed_cap)),
     };
     plan_section(toolpath, sec, chk, &cfg, curve, seed.as_ref()).map_err(to_error)
 }
