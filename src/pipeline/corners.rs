@@ -20,7 +20,7 @@ use crate::constraints::travel::check_travel;
 use crate::path::Toolpath;
 use crate::path::builder::CornerVariant;
 use crate::path::choose::{Timed, cut_map, fastest_cover, stitch};
-use crate::planner::{self, Plan, PlannerKind};
+use crate::planner::{self, Plan, PlannerKind, PlannerOptions};
 use crate::stage::Stage;
 use std::collections::HashMap;
 
@@ -91,12 +91,25 @@ pub(super) fn fastest(
         .zip(&base.section_s)
         .map(|(w, &t)| ((w[0], w[1]), t))
         .collect();
+    // Lower bounds of sections from their references alone (no search): a variant's sections
+    // whose bounds add up to no less than the blended section they split cannot beat it.
+    let optimal = PlannerOptions {
+        kind: PlannerKind::Optimal,
+        ..options.planner.clone()
+    };
+    let bounds = |t: &Toolpath| {
+        planner::plan(t, stage, &optimal)
+            .ok()
+            .map(|p| (p.section_bounds_s, p.planning_s))
+    };
+    let blended_sections = (base.map.clone(), base.section_s.clone());
     let mut variants = vec![base];
     for toolpath in [toolpath_of(Some(RAPID_STOPS)), Some(exact.clone())]
         .into_iter()
         .flatten()
     {
-        if let Some((v, s)) = differing(toolpath, &exact, &known, &plan) {
+        let against = (&blended_sections, &bounds as &BoundsFn<'_>);
+        if let Some((v, s)) = differing(toolpath, &exact, &known, against, &plan) {
             spent_s += s;
             variants.push(v);
         }
@@ -135,6 +148,7 @@ fn differing(
     toolpath: Toolpath,
     exact: &Toolpath,
     known: &HashMap<(usize, usize), f64>,
+    ((blended_map, blended_s), bounds): (&(Vec<usize>, Vec<f64>), &BoundsFn<'_>),
     plan: &dyn Fn(&Toolpath) -> Result<Plan, planner::PlanError>,
 ) -> Option<(Variant, f64)> {
     let map = cut_map(&toolpath, exact)?;
@@ -142,12 +156,45 @@ fn differing(
         .windows(2)
         .map(|w| known.get(&(w[0], w[1])).copied().unwrap_or(f64::NAN))
         .collect();
-    let new: Vec<(usize, usize)> = (0..section_s.len())
+    let mut new: Vec<(usize, usize)> = (0..section_s.len())
         .filter(|&s| section_s[s].is_nan())
         .map(|s| (0, s))
         .collect();
     if new.is_empty() {
         return None;
+    }
+    let mut spent_s = 0.0;
+    if let Some((lower, s)) = bounds(&stitch(&[&toolpath], &new))
+        && lower.len() == new.len()
+    {
+        spent_s += s;
+        let owners: Vec<Option<usize>> = new
+            .iter()
+            .map(|&(_, s)| owner(blended_map, (map[s], map[s + 1])))
+            .collect();
+        let mut lower_in = vec![0.0; blended_s.len()];
+        for (o, l) in owners.iter().zip(&lower) {
+            if let Some(k) = *o {
+                lower_in[k] += l;
+            }
+        }
+        let mut owners = owners.into_iter();
+        new.retain(|&(_, s)| match owners.next().flatten() {
+            Some(k) if lower_in[k] >= blended_s[k] => {
+                section_s[s] = f64::INFINITY;
+                false
+            }
+            _ => true,
+        });
+    }
+    if new.is_empty() {
+        let variant = Variant {
+            toolpath,
+            map,
+            section_s,
+            whole: None,
+        };
+        return Some((variant, spent_s));
     }
     let planned = plan(&stitch(&[&toolpath], &new)).ok()?;
     if planned.section_stats.len() != new.len() {
@@ -156,7 +203,7 @@ fn differing(
     for (&(_, s), stats) in new.iter().zip(&planned.section_stats) {
         section_s[s] = stats.duration_s;
     }
-    let spent_s = planned.planning_s;
+    spent_s += planned.planning_s;
     let whole = (new.len() == map.len() - 1).then_some(planned);
     let variant = Variant {
         toolpath,
@@ -165,6 +212,16 @@ fn differing(
         whole,
     };
     Some((variant, spent_s))
+}
+
+/// Section lower bounds of a toolpath and the time spent finding them (`None`: unknown).
+type BoundsFn<'a> = dyn Fn(&Toolpath) -> Option<(Vec<f64>, f64)> + 'a;
+
+/// The blended section (index into `blended_map`'s windows) that contains the exact-path
+/// cuts `(c0, c1)`; `None` when no one section does.
+fn owner(blended_map: &[usize], (c0, c1): (usize, usize)) -> Option<usize> {
+    let k = blended_map.partition_point(|&m| m <= c0).checked_sub(1)?;
+    (k + 1 < blended_map.len() && c1 <= blended_map[k + 1]).then_some(k)
 }
 
 /// The combination of the variants' fastest sections, planned; `None` when the blended path

@@ -214,6 +214,9 @@ pub struct Plan {
     /// A lower bound on the duration under every limit (moves: [`crate::bound::section_bound_s`],
     /// plus the same holds); NaN if unavailable.
     pub bound_s: f64,
+    /// Each move section's lower bound ([`crate::bound::section_bound_s`]), in order, for
+    /// every planner kind (`section_stats` is the heuristic's only).
+    pub section_bounds_s: Vec<f64>,
     /// How many knots (control values) the sections' profiles have in all.
     pub knot_count: usize,
     /// (u, u̇) of every knot (Greville abscissa, control value^(1/m)); empty unless

@@ -63,6 +63,7 @@ pub(crate) fn assemble(
         optimal_moves += opt_s;
         let bound_s = crate::bound::section_bound_s(toolpath, &keep.limits, (a, b), opt_s);
         bound_moves += bound_s;
+        plan.section_bounds_s.push(bound_s);
         if heuristic {
             let o = outcomes.next().expect("one outcome per section");
             moves_s += o.duration_s;
@@ -213,6 +214,8 @@ impl Plan {
         self.duration_s += batch.duration_s;
         self.optimal_s += batch.optimal_s;
         self.bound_s += batch.bound_s;
+        self.section_bounds_s
+            .extend_from_slice(&batch.section_bounds_s);
         self.knot_count += batch.knot_count;
         self.knots.extend_from_slice(&batch.knots);
         self.scans = merge_scans(&[&self.scans, &batch.scans]);
