@@ -475,7 +475,7 @@ fn refine_seeded(
 mod tests {
     use super::*;
 
-    fn config(order_k: usize, all_levels: bool) -> SectionConfig {
+    fn config(order_k: usize, all_levels: bool) -> SectionConfig<'static> {
         SectionConfig {
             spans: 4096,
             retract: 0.63,
@@ -490,6 +490,8 @@ mod tests {
             speed_hint: None,
             period_s: 5e-5,
             order_k,
+            cancel: None,
+            straight: None,
         }
     }
 
