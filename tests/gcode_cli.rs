@@ -21,7 +21,7 @@ fn nanofeed(args: &[&str], stdin: &str) -> Output {
     child.wait_with_output().unwrap()
 }
 
-const SQUARE: &str = "G21 G90 F600 S1000\nG1 X0.01\nY0.01\nX0\nY0\nM2\n";
+const SQUARE: &str = "G21 G90 F600 T1\nG1 X0.01\nY0.01\nX0\nY0\nM2\n";
 
 #[test]
 fn text_summary_from_stdin() {
@@ -35,7 +35,7 @@ fn text_summary_from_stdin() {
     assert!(stdout.contains("rest points: 5"), "{stdout}");
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(
-        stderr.contains("<stdin>:1:14: warning: S (spindle speed) ignored"),
+        stderr.contains("<stdin>:1:14: warning: T (tool number) ignored"),
         "{stderr}"
     );
 }
@@ -182,7 +182,7 @@ fn tool_height_must_be_finite_and_in_range() {
     let csv = String::from_utf8(out.stdout).unwrap();
     assert!(csv.lines().next().unwrap().ends_with(",tool"), "{csv:.80}");
     assert!(
-        csv.lines().skip(1).all(|l| l.ends_with(",0.0")),
+        csv.lines().skip(1).all(|l| l.ends_with(",0")),
         "Z ≤ -1e6 never: never on"
     );
     std::fs::remove_file(&path).unwrap();

@@ -223,9 +223,8 @@ fn laser_example_switches_in_the_sample_past_each_programmed_position() {
     assert!(run.status.success(), "{}", crate::util::stderr(&run));
     let (names, rows) = csv_columns(&std::fs::read_to_string(&out).unwrap());
     let col = |n: &str| names.iter().position(|c| c == n).unwrap();
-    let (feed, u, line, tool, power, dout) = (
+    let (feed, line, tool, power, dout) = (
         col("feed"),
-        col("u"),
         col("line"),
         col("tool"),
         col("power"),
@@ -242,17 +241,31 @@ fn laser_example_switches_in_the_sample_past_each_programmed_position() {
     let tp = parse_program(program, &text, &opts).unwrap().toolpath;
     let switches = tool_events(&tp);
     assert_eq!(switches.len(), 6, "{switches:?}");
-    for &(u_switch, on) in &switches {
-        // The first row at or past the switch has the new state, the row before the old.
-        let k = rows.iter().position(|r| r[u] >= u_switch).unwrap();
+    // The plan may stop where the parse blended (corners are chosen by time), so its `u` is
+    // not the parse's: each switch is found by position. The column changes between the two
+    // samples whose chord passes the programmed switch point, within the blend tolerance (a
+    // switch at a blended corner sits at the middle of the blend).
+    let changes: Vec<usize> = (1..rows.len())
+        .filter(|&k| rows[k][tool] != rows[k - 1][tool])
+        .collect();
+    assert_eq!(changes.len(), switches.len(), "{changes:?}");
+    let (x, y) = (col("x"), col("y"));
+    for (&k, &(u_switch, on)) in changes.iter().zip(&switches) {
         assert_eq!(rows[k][tool], f64::from(u8::from(on)), "u = {u_switch}");
-        if k > 0 && rows[k - 1][u] < u_switch {
-            assert_eq!(
-                rows[k - 1][tool],
-                f64::from(u8::from(!on)),
-                "u = {u_switch}"
-            );
-        }
+        let e = tp.position(u_switch);
+        let (a, b) = ([rows[k - 1][x], rows[k - 1][y]], [rows[k][x], rows[k][y]]);
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let s = if len2 > 0.0 {
+            (((e.x - a[0]) * ab[0] + (e.y - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = (e.x - a[0] - s * ab[0]).hypot(e.y - a[1] - s * ab[1]);
+        assert!(
+            d <= 0.1 + 1e-6,
+            "switch at u = {u_switch}: {d} um from rows {k}-1..{k}"
+        );
     }
     let f_cap = 1200.0 / 60.0;
     let mut ramp = 0;

@@ -112,9 +112,10 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
                 ..Default::default()
             };
             let source = read_program(p)?;
-            let (toolpath, _warnings) =
-                nanofeed::pipeline::program_toolpath(p, &source, &stage, &job)
-                    .map_err(|e| super::plan::job_error(p, e))?;
+            // The path the plan follows: `plan` chooses blend or stop per section by time,
+            // so the contour error is measured against that choice (this plans the program).
+            let toolpath = nanofeed::pipeline::planned_toolpath(p, &source, &stage, &job)
+                .map_err(|e| super::plan::job_error(p, e))?;
             Some(toolpath)
         }
         None => None,

@@ -11,7 +11,7 @@
 //! `aout<n>` analog output n (M67/M68 E n Q v, the value Q as written).
 
 use crate::kinematics::{UMotion, axis_derivatives};
-use crate::path::{MAX_OUTPUTS, OutputSignals, Toolpath};
+use crate::path::{MAX_OUTPUTS, MotionKind, OutputSignals, Toolpath};
 use nalgebra::Vector3;
 use std::borrow::Cow;
 
@@ -199,7 +199,12 @@ impl SampleState {
             d,
             line: meta.line,
             tool: tool_value(signals, u),
-            power: signals.power_at(u, meta.kind, meta.feed_cap, d[1].norm()),
+            power: signals.power_at(
+                u,
+                meta.kind == MotionKind::Rapid,
+                meta.feed_cap,
+                d[1].norm(),
+            ),
         }
     }
 

@@ -11,7 +11,6 @@
 //! [0, 1] (F the block's programmed feed; a block without F is not scaled). A travel move
 //! (G0) never carries power.
 
-use super::toolpath::MotionKind;
 use serde::Serialize;
 
 /// The most digital (`dout0` … `dout63`) and analog (`aout0` … `aout63`) outputs.
@@ -126,13 +125,13 @@ impl OutputSignals {
         &self.tool.0
     }
 
-    /// The power at u on a piece of `kind` with programmed feed `feed_cap` at tangential
+    /// The power at u on a piece (a rapid one when `rapid`) with programmed feed `feed_cap` at tangential
     /// speed `speed` (see the module doc).
-    pub fn power_at(&self, u: f64, kind: MotionKind, feed_cap: f64, speed: f64) -> f64 {
+    pub fn power_at(&self, u: f64, rapid: bool, feed_cap: f64, speed: f64) -> f64 {
         let Some((level, dynamic)) = self.power.at(u) else {
             return 0.0;
         };
-        if kind == MotionKind::Rapid || self.tool_at(u) == Some(false) {
+        if rapid || self.tool_at(u) == Some(false) {
             return 0.0;
         }
         let scale = if dynamic && feed_cap.is_finite() && feed_cap > 0.0 {
@@ -234,10 +233,10 @@ mod tests {
             ),
             event(7.0, OutputChange::Tool { on: false }),
         ]);
-        let lin = MotionKind::Linear;
+        let lin = false;
         assert_eq!(s.power_at(1.0, lin, 10.0, 5.0), 0.4, "0.8 · 5/10");
         assert_eq!(s.power_at(1.0, lin, 10.0, 20.0), 1.0, "clipped");
-        assert_eq!(s.power_at(1.0, MotionKind::Rapid, 10.0, 5.0), 0.0);
+        assert_eq!(s.power_at(1.0, true, 10.0, 5.0), 0.0);
         assert_eq!(s.power_at(6.0, lin, 10.0, 1.0), 0.5, "M3: constant");
         assert_eq!(s.power_at(8.0, lin, 10.0, 10.0), 0.0, "tool off");
     }

@@ -244,6 +244,20 @@ pub fn plan_parsed(
     )
 }
 
+/// The toolpath a plan of the program follows: [`program_toolpath`]'s with its corners chosen
+/// by time, as [`plan_program`] chooses them (blend or stop per section, [`corners`]). This
+/// plans the program (with `options.planner`); a caller that measures a setpoint file against
+/// its program (the contour error of `simulate`) needs the path the plan took.
+pub fn planned_toolpath(
+    name: &str,
+    source: &str,
+    stage: &Stage,
+    options: &JobOptions,
+) -> Result<Toolpath, JobError> {
+    let (toolpath, _warnings) = program_toolpath(name, source, stage, options)?;
+    Ok(corners::fastest(name, source, stage, options, toolpath)?.0)
+}
+
 /// The toolpath of a program in stage coordinates (parsed, scaled, inside the travel), with
 /// its rendered warnings: the first half of [`plan_program`].
 pub fn program_toolpath(

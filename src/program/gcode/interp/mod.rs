@@ -25,6 +25,7 @@ mod state;
 mod straight;
 mod tool_events;
 mod tool_offsets;
+mod tool_state;
 mod values;
 
 pub(crate) use state::Interp;

@@ -44,7 +44,7 @@ pub(crate) struct Interp<'s> {
     /// The tool state of the Z rule (`--extra-axes tool`).
     pub(crate) tool_on: Option<bool>,
     /// What the tool M codes set (`tool_events`).
-    pub(crate) tool_events: super::tool_events::ToolEvents,
+    pub(crate) tool_events: super::tool_state::ToolEvents,
     pub(crate) cycle: CycleState,
     /// M3 / M4 / M5: there is no spindle, but G84 and G86–G88 refuse to run without one
     /// turning, as LinuxCNC does.

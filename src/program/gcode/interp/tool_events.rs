@@ -10,6 +10,7 @@
 //! position where the next move starts, which is where the stage is when either runs.
 
 use super::state::Interp;
+
 use crate::diag::Diagnostic;
 use crate::path::{MAX_OUTPUTS, OutputChange, RestKind};
 use crate::program::gcode::codes::MEffect;
@@ -18,23 +19,6 @@ use crate::program::gcode::syntax::Word;
 use crate::program::{MapAction, SwitchMode};
 
 type Res = Result<(), Diagnostic>;
-
-/// What the tool events have set so far.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct ToolEvents {
-    /// The tool state last set (`None` before the first switch).
-    on: Option<bool>,
-    /// M3 (`Some(false)`) or M4 (`Some(true)`, dynamic) in force; `None` after M5.
-    beam: Option<bool>,
-    /// S as last written.
-    s: f64,
-    /// The power event last written (level, dynamic).
-    power: Option<(f64, bool)>,
-    /// Digital outputs that are on (bit n).
-    digital: u64,
-    /// Analog outputs as last set.
-    analog: Vec<(u8, f64)>,
-}
 
 impl Interp<'_> {
     /// The block's tool M codes and S, before its motion.
