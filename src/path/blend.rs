@@ -92,27 +92,11 @@ pub(crate) fn plan_blend(
     let max_d = budget_in.min(budget_out);
     let floor = MIN_BLEND_REL * a.len.min(b.len);
     let mut d = max_d;
-    // Between two lines the blend at cut d is the one at cut d₀ scaled by d/d₀ about the
-    // corner (its end data are the corner, the lines' constant P' times L = 2d and zeros), and
-    // so is its deviation: measured at the first cut, scaled for the shrunk ones.
-    let lines = a.degree() == Some(1) && b.degree() == Some(1);
-    let mut measured: Option<(f64, f64)> = None;
     for _ in 0..MAX_SHRINKS {
         if d <= floor {
             return None;
         }
-        let blend = match measured {
-            Some((d0, dev0)) => Blend {
-                cut_in: d,
-                cut_out: d,
-                curve: blend_curve(a, b, d, d),
-                deviation: dev0 * (d / d0),
-            },
-            None => blend_at(a, b, d, d),
-        };
-        if lines && measured.is_none() {
-            measured = Some((d, blend.deviation));
-        }
+        let blend = blend_at(a, b, d, d);
         if blend.deviation <= ACCEPT_SHARE * tolerance {
             return Some(blend);
         }
@@ -126,11 +110,6 @@ pub(crate) fn plan_blend(
 
 /// The blend cutting `cut_in` from the end of `a` and `cut_out` from the start of `b`.
 pub(crate) fn blend_at(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Blend {
-    measured(a, b, cut_in, cut_out, blend_curve(a, b, cut_in, cut_out))
-}
-
-/// The blend piece of [`blend_at`], not measured.
-fn blend_curve(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Curve {
     let s_a = a.len - cut_in;
     let l = cut_in + cut_out;
     let data = |c: &Curve, s: f64| {
@@ -151,16 +130,10 @@ fn blend_curve(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64) -> Curve {
     end[0] -= origin;
     let mut poly = hermite9(&start, &end);
     poly.a[0] += origin;
-    Curve {
+    let curve = Curve {
         len: l,
         shape: super::curve::Shape::Poly(poly),
-    }
-}
-
-/// Measures the blend `curve` of [`blend_curve`]`(a, b, cut_in, cut_out)`.
-fn measured(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64, curve: Curve) -> Blend {
-    let s_a = a.len - cut_in;
-    let l = cut_in + cut_out;
+    };
     // Both ways (the Hausdorff distance): the blend from the removed parts, and the removed
     // parts (a corner's tip) from the blend.
     let (near_a, near_b) = (Nearest::new(a, s_a, a.len), Nearest::new(b, 0.0, cut_out));
@@ -192,23 +165,6 @@ fn measured(a: &Curve, b: &Curve, cut_in: f64, cut_out: f64, curve: Curve) -> Bl
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-
-    /// The scaled deviation of a shrunk line–line blend is the one measured on it.
-    #[test]
-    fn line_corner_deviation_scales_with_the_cut() {
-        for (turn_deg, tol) in [(20.0_f64, 1e-3), (90.0, 0.01), (150.0, 0.05), (178.0, 0.02)] {
-            let c = V3::new(3.0, 4.0, 0.5);
-            let (sin, cos) = turn_deg.to_radians().sin_cos();
-            let a = Curve::line(V3::new(-7.0, 4.0, 0.5), c).unwrap();
-            let b = Curve::line(c, c + V3::new(5.0 * cos, 5.0 * sin, 0.0)).unwrap();
-            let blend = plan_blend(&a, &b, 2.5, 2.5, tol).unwrap();
-            assert!(blend.cut_in < 2.5, "{turn_deg}°: shrunk at least once");
-            let measured = blend_at(&a, &b, blend.cut_in, blend.cut_out);
-            assert_relative_eq!(blend.deviation, measured.deviation, max_relative = 1e-9);
-            assert_eq!(blend.curve, measured.curve);
-            assert!(blend.deviation <= tol);
-        }
-    }
 
     #[test]
     fn line_corner_blend_is_the_collinear_bezier_and_within_tolerance() {
