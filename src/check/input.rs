@@ -31,6 +31,15 @@ pub trait RowSource {
     fn line(&self) -> Option<usize> {
         None
     }
+    /// The names of the file's output columns (`tool`, `power`, `dout<n>`, `aout<n>`), in the
+    /// order of [`RowSource::output_values`].
+    fn output_columns(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// The output columns' values of the row [`RowSource::next_row`] returned last.
+    fn output_values(&self) -> &[f64] {
+        &[]
+    }
     /// An error about `column` of the row [`RowSource::next_row`] returned last, the
     /// `sample`-th (from 0), located as the format allows: file:line:col with the source line
     /// for CSV, the sample and the value's byte offset for binary.
@@ -133,6 +142,7 @@ struct BinSource<'a> {
     /// Frames read so far.
     frames: u64,
     outputs: Vec<(usize, OutputRule, String)>,
+    output_values: Vec<f64>,
 }
 
 impl<'a> BinSource<'a> {
@@ -162,6 +172,7 @@ impl<'a> BinSource<'a> {
             index,
             frame,
             frames: 0,
+            output_values: vec![0.0; outputs.len()],
             outputs,
         })
     }
@@ -196,7 +207,8 @@ impl RowSource for BinSource<'_> {
                 value: values[k],
             });
         }
-        for (i, rule, column) in &self.outputs {
+        for (j, (i, rule, column)) in self.outputs.iter().enumerate() {
+            self.output_values[j] = self.frame[*i];
             if let Some(message) = rule.problem(column, self.frame[*i]) {
                 return Err(CheckError::AtSample {
                     name: self.name.clone(),
@@ -212,6 +224,12 @@ impl RowSource for BinSource<'_> {
     }
     fn announced_period_s(&self) -> Option<f64> {
         Some(self.reader.header.period_s)
+    }
+    fn output_columns(&self) -> Vec<String> {
+        self.outputs.iter().map(|o| o.2.clone()).collect()
+    }
+    fn output_values(&self) -> &[f64] {
+        &self.output_values
     }
     fn format(&self) -> &'static str {
         "bin"
@@ -234,6 +252,7 @@ struct CsvSource<'a> {
     width: usize,
     index: [usize; 4],
     outputs: Vec<(usize, OutputRule, String)>,
+    output_values: Vec<f64>,
 }
 
 impl<'a> CsvSource<'a> {
@@ -266,6 +285,7 @@ impl<'a> CsvSource<'a> {
             line,
             width: names.len(),
             index,
+            output_values: vec![0.0; outputs.len()],
             outputs,
         })
     }
@@ -336,11 +356,15 @@ impl RowSource for CsvSource<'_> {
                     }
                 }
             }
-            if let Some((_, rule, column)) = self.outputs.iter().find(|o| o.0 == i) {
+            if let Some(j) = self.outputs.iter().position(|o| o.0 == i) {
+                let (_, rule, column) = &self.outputs[j];
                 let trimmed = field.trim();
                 let lead = field.len() - field.trim_start().len();
                 let problem = match trimmed.parse::<f64>() {
-                    Ok(v) => rule.problem(column, v),
+                    Ok(v) => {
+                        self.output_values[j] = v;
+                        rule.problem(column, v)
+                    }
                     Err(_) => Some(format!("`{trimmed}` is not a number")),
                 };
                 if let Some(message) = problem {
@@ -367,6 +391,12 @@ impl RowSource for CsvSource<'_> {
     }
     fn format(&self) -> &'static str {
         "csv"
+    }
+    fn output_columns(&self) -> Vec<String> {
+        self.outputs.iter().map(|o| o.2.clone()).collect()
+    }
+    fn output_values(&self) -> &[f64] {
+        &self.output_values
     }
     fn line(&self) -> Option<usize> {
         Some(self.line_no)

@@ -96,6 +96,7 @@ mod tests {
             max_path_deviation_at_s: None,
             path_deviation: None,
             rows,
+            switches: None,
         }
     }
 

@@ -32,6 +32,7 @@ pub(crate) mod differences;
 pub mod input;
 mod merge;
 pub(crate) mod report;
+pub mod switches;
 
 use crate::emit::bin::BinError;
 use crate::path::Toolpath;
@@ -40,6 +41,7 @@ use differences::{History, rounding_slack};
 use input::{Row, RowSource};
 use nalgebra::Vector3;
 pub use report::{CheckReport, LimitRow, PathDeviation, Quantity};
+pub use switches::{SwitchProblem, SwitchReport};
 
 /// Relative slack on every limit for float rounding in the planner and in the file.
 pub const LIMIT_REL_TOL: f64 = 1e-6;
@@ -316,21 +318,39 @@ impl<'a> Verifier<'a> {
 }
 
 /// Checks every row of `source` against `stage` (and measures the distance from `program`'s
-/// path when given).
+/// path when given; checks the switches of the output columns against `planned`'s when
+/// given, see [`switches`]).
 pub(crate) fn check(
     name: &str,
     source: &mut dyn RowSource,
     stage: &Stage,
     program: Option<&Toolpath>,
+    planned: Option<&Toolpath>,
 ) -> Result<CheckReport, CheckError> {
     let mut v = Verifier::new(stage, program);
+    let columns = source.output_columns();
+    let mut switches = planned.map(|p| switches::SwitchCheck::new(p, &columns, stage.period_s()));
     while let Some(row) = source.next_row()? {
-        v.add(row, source.line());
+        let line = source.line();
+        if let Some(s) = &mut switches {
+            let sample = v.k;
+            let at = || match line {
+                Some(line) => format!("{name}:{line}"),
+                None => format!("{name}: frame {sample}"),
+            };
+            s.add(row.t, row.x, source.output_values(), at);
+        }
+        v.add(row, line);
     }
     if v.k == 0 {
         return Err(CheckError::Empty(name.to_string()));
     }
-    Ok(v.finish(name, source.format(), source.announced_period_s()))
+    let mut report = v.finish(name, source.format(), source.announced_period_s());
+    if let Some(s) = switches {
+        report.switches = Some(s.finish());
+        report.ok = report.holds();
+    }
+    Ok(report)
 }
 
 /// Opens and checks a stream (CSV or binary, auto-detected).
@@ -340,6 +360,19 @@ pub fn check_stream<'a>(
     stage: &Stage,
     program: Option<&Toolpath>,
 ) -> Result<CheckReport, CheckError> {
+    check_stream_planned(name, input, stage, program, None)
+}
+
+/// [`check_stream`], and with `planned` (the toolpath `plan` sampled, with its output
+/// events) every switch of the file's `tool` and `dout<n>` columns against the program's
+/// (see [`switches`]).
+pub fn check_stream_planned<'a>(
+    name: &str,
+    input: Box<dyn std::io::BufRead + 'a>,
+    stage: &Stage,
+    program: Option<&Toolpath>,
+    planned: Option<&Toolpath>,
+) -> Result<CheckReport, CheckError> {
     let mut source = input::open(name, input)?;
-    check(name, &mut *source, stage, program)
+    check(name, &mut *source, stage, program, planned)
 }

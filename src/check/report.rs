@@ -164,6 +164,8 @@ pub struct CheckReport {
     pub path_deviation: Option<PathDeviation>,
     /// The checks, in table order.
     pub rows: Vec<LimitRow>,
+    /// With a program: whether the `tool`/`dout<n>` columns switch where it does.
+    pub switches: Option<super::SwitchReport>,
 }
 
 /// The largest distance of a sample from the programmed path, and where it is.
@@ -205,7 +207,9 @@ impl CheckReport {
 
     /// Every row holds and the deviation is within its limit.
     pub(crate) fn holds(&self) -> bool {
-        self.rows.iter().all(LimitRow::holds) && self.path_deviation.as_ref().is_none_or(|d| d.ok)
+        self.rows.iter().all(LimitRow::holds)
+            && self.path_deviation.as_ref().is_none_or(|d| d.ok)
+            && self.switches.as_ref().is_none_or(|s| s.ok)
     }
 }
 
@@ -393,6 +397,7 @@ impl<'a> Builder<'a> {
             max_path_deviation_at_s: deviation.as_ref().map(|d| d.at_s),
             path_deviation: deviation,
             rows: self.rows,
+            switches: None,
         }
     }
 }
@@ -468,6 +473,9 @@ impl CheckReport {
                 );
             }
         }
+        if let Some(sw) = &self.switches {
+            sw.write_table(&mut s);
+        }
         let rows_hold = self.rows.iter().all(LimitRow::holds);
         let _ = writeln!(
             s,
@@ -478,6 +486,8 @@ impl CheckReport {
                 "LIMITS EXCEEDED"
             } else if !rows_hold {
                 "LIMITS NOT VERIFIED"
+            } else if self.switches.as_ref().is_some_and(|sw| !sw.ok) {
+                "SWITCHES MISPLACED"
             } else {
                 "PATH DEVIATION EXCEEDED"
             }

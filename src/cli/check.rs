@@ -3,7 +3,7 @@
 use super::Outcome;
 use super::plan::{ProgramArgs, load_stage, parse_options, read_program, scaling};
 use anyhow::{Context, Result};
-use nanofeed::check::{CheckError, check_stream};
+use nanofeed::check::{CheckError, check_stream_planned};
 use nanofeed::path::Toolpath;
 use nanofeed::pipeline::JobOptions;
 use nanofeed::program::ParseOptions;
@@ -47,13 +47,23 @@ fn parse_max_deviation(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The programmed path (as written: no blends, no smoothing) and the deviation limit:
-/// `--max-deviation`, else the plan's own tolerance (see [`Args::max_deviation`]).
+/// The program as `check` needs it.
+struct ProgramGeometry {
+    /// The path as written (no blends, no smoothing).
+    programmed: Toolpath,
+    /// The toolpath as `plan` builds and samples it (blends, smoothing, output events).
+    planned: Toolpath,
+    /// The deviation limit.
+    limit: f64,
+}
+
+/// The programmed and the planned path and the deviation limit: `--max-deviation`, else the
+/// plan's own tolerance (see [`Args::max_deviation`]).
 fn program_geometry(
     name: &str,
     args: &Args,
     stage: &nanofeed::stage::Stage,
-) -> Result<(Toolpath, f64)> {
+) -> Result<ProgramGeometry> {
     let parse = parse_options(stage, &args.program_args)?;
     let job = |parse| JobOptions {
         parse,
@@ -70,12 +80,18 @@ fn program_geometry(
         exact: true,
         ..parse.clone()
     })?;
+    let blend_tolerance = parse.blend_tolerance_stage();
+    let planned = toolpath_of(parse)?;
     let limit = match args.max_deviation {
         Some(d) => d,
         // The toolpath as `plan` builds it: its blends and smoothed runs, measured.
-        None => parse.blend_tolerance_stage() + toolpath_of(parse)?.max_deviation(),
+        None => blend_tolerance + planned.max_deviation(),
     };
-    Ok((programmed, limit))
+    Ok(ProgramGeometry {
+        programmed,
+        planned,
+        limit,
+    })
 }
 
 pub(crate) fn run(args: Args) -> Result<Outcome> {
@@ -92,14 +108,15 @@ pub(crate) fn run(args: Args) -> Result<Outcome> {
             .with_context(|| format!("cannot open {}", args.setpoints))?;
         Box::new(std::io::BufReader::with_capacity(1 << 16, file))
     };
-    let toolpath = program.as_ref().map(|(_, (toolpath, _))| toolpath);
-    let mut report =
-        check_stream(&args.setpoints, input, &stage, toolpath).map_err(|e| match e {
+    let programmed = program.as_ref().map(|(_, g)| &g.programmed);
+    let planned = program.as_ref().map(|(_, g)| &g.planned);
+    let mut report = check_stream_planned(&args.setpoints, input, &stage, programmed, planned)
+        .map_err(|e| match e {
             CheckError::Malformed(d) => anyhow::Error::new(*d),
             other => anyhow::Error::new(other),
         })?;
-    if let Some((name, (_, limit))) = &program {
-        report.limit_path_deviation(*limit, name);
+    if let Some((name, g)) = &program {
+        report.limit_path_deviation(g.limit, name);
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);

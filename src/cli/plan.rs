@@ -317,7 +317,13 @@ pub(super) fn run(args: Args) -> Result<Outcome> {
     }
     let sections = toolpath.sections().len();
     let verified = with_section_bar(&options.planner, sections, args.quiet, |_| {
-        pipeline::plan_parsed((&args.program, &source), toolpath, warnings, &stage, &options)
+        pipeline::plan_parsed(
+            (&args.program, &source),
+            toolpath,
+            warnings,
+            &stage,
+            &options,
+        )
     })
     .map_err(|e| job_error(&args.program, e))?;
     let samples = verified.trajectory().sample_count(verified.period_s());

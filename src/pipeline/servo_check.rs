@@ -250,7 +250,7 @@ fn check_samples(
     stage: &Stage,
 ) -> Result<CheckReport, CheckError> {
     let mut rows = TrajectoryRows::new(trajectory, toolpath, stage.period_s());
-    check::check("planned trajectory", &mut rows, stage, None)
+    check::check("planned trajectory", &mut rows, stage, None, None)
 }
 
 /// Every excess of the report (one per axis and quantity, at its peak), worst first; an
