@@ -13,7 +13,7 @@ fn parse_with(text: &str, opts: &ParseOptions) -> Toolpath {
     let opts = ParseOptions {
         program_in_stage_units: true,
         exact: true,
-        ..*opts
+        ..opts.clone()
     };
     match parse_program("t.ngc", text, &opts) {
         Ok(p) => p.toolpath,

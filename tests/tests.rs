@@ -8,6 +8,7 @@ mod api_table;
 mod check_deviation;
 mod check_faults;
 mod check_matrix;
+mod check_switches;
 mod cli_help;
 mod constraints_table;
 mod constraints_travel;
