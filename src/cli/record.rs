@@ -148,7 +148,58 @@ fn toolpath_data(tp: &Toolpath, peak_feed: &[f64]) -> viz::ToolpathData {
         planar: lo.z == hi.z,
         rest_points,
         blends: blend_markers(tp),
+        tool: tool_strips(tp, peak_feed),
     }
+}
+
+/// The path split where the tool state or power changes: each piece at
+/// [`POINTS_PER_PIECE`] points plus every switch inside it. M4's dynamic power is shown at the
+/// piece's peak planned feed.
+fn tool_strips(tp: &Toolpath, peak_feed: &[f64]) -> Vec<viz::ToolStrip> {
+    let signals = tp.output_signals();
+    if !signals.has_tool() {
+        return Vec::new();
+    }
+    let has_power = tp
+        .outputs
+        .iter()
+        .any(|e| matches!(e.change, nanofeed::path::OutputChange::Power { .. }));
+    let mut switches: Vec<f64> = tp
+        .outputs
+        .iter()
+        .map(|e| e.u)
+        .chain(signals.tool_switches().iter().map(|s| s.0))
+        .collect();
+    switches.sort_by(f64::total_cmp);
+    let mut strips: Vec<viz::ToolStrip> = Vec::new();
+    for (seg, &feed) in tp.segments.iter().zip(peak_feed) {
+        let (a, len) = (seg.u_start, seg.curve.len);
+        let mut us: Vec<f64> = (0..=POINTS_PER_PIECE)
+            .map(|k| a + len * k as f64 / POINTS_PER_PIECE as f64)
+            .collect();
+        us.extend(switches.iter().copied().filter(|&u| u > a && u < a + len));
+        us.sort_by(f64::total_cmp);
+        for u in us {
+            let on = signals.tool_at(u).unwrap_or(false);
+            let power =
+                has_power.then(|| signals.power_at(u, seg.meta.kind, seg.meta.feed_cap, feed));
+            let p: [f64; 3] = seg.curve.position(u - a).into();
+            match strips.last_mut() {
+                Some(s) if s.on == on && s.power == power => s.points.push(p),
+                last => {
+                    if let Some(s) = last {
+                        s.points.push(p);
+                    }
+                    strips.push(viz::ToolStrip {
+                        points: vec![p],
+                        on,
+                        power,
+                    });
+                }
+            }
+        }
+    }
+    strips
 }
 
 fn limits(stage: &Stage) -> viz::Limits {

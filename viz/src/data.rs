@@ -37,6 +37,20 @@ pub struct ToolpathData {
     pub rest_points: Vec<Marker>,
     /// Where a blend (corner rounding) joins two segments.
     pub blends: Vec<Marker>,
+    /// The path split where the tool (beam, pen, tip) switches or its power changes, in path
+    /// order; empty when the program never switches a tool.
+    pub tool: Vec<ToolStrip>,
+}
+
+/// A stretch of the toolpath with one tool state.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ToolStrip {
+    /// Polyline (stage units); it starts where the previous strip ends.
+    pub points: Vec<[f64; 3]>,
+    /// The tool is on.
+    pub on: bool,
+    /// Power level in [0, 1] while on, when the program sets one (M3/M4 S).
+    pub power: Option<f64>,
 }
 
 /// One coloured strip of the toolpath.

@@ -66,13 +66,14 @@ use std::path::Path;
 pub use colormap::feed_colour;
 pub use data::{
     AxisLimits, Level, Limits, Marker, MotionSamples, PhasePlane, Piece, PiezoSamples,
-    RecordingData, Scan, ToolpathData, Warning,
+    RecordingData, Scan, ToolStrip, ToolpathData, Warning,
 };
 pub use decimate::{minmax_indices, stride_indices};
 pub use error::VizError;
 pub use pieces::pieces_along;
 pub use recorder::{MotionRecorder, MotionSample};
 pub use simulation::{SimulationData, encode_simulation, save_simulation};
+pub use toolpath::tool_state_colour;
 
 /// Application id under which the viewer groups nanofeed recordings (and their blueprint).
 pub const APPLICATION_ID: &str = "nanofeed";

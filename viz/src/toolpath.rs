@@ -1,5 +1,7 @@
 //! The toolpath in 3-D (and a 2-D top view for planar programs), coloured by planned feed, with
-//! rest points, blends and the tool moving on the `time` timeline.
+//! rest points, blends and the tool moving on the `time` timeline; where the program switches
+//! a tool, `toolpath/tool_state` (and `top_view/tool_state`) draws the path again coloured by
+//! the tool's state: grey where it is off, red where it is on, brighter with more power.
 //!
 //! Rerun's 2-D views draw y downwards; the top view logs (x, −y) so the picture is the top view
 //! as seen from +z with y up (hover values show −y; the labels give true coordinates).
@@ -11,7 +13,7 @@ use rerun::{
 
 use crate::RecordingOptions;
 use crate::colormap::feed_colour;
-use crate::data::{Marker, Piece, RecordingData};
+use crate::data::{Marker, Piece, RecordingData, ToolStrip};
 use crate::decimate::{pick, stride_indices};
 use crate::error::VizError;
 use crate::series::TIME;
@@ -22,6 +24,10 @@ const TOOL_RADIUS_UI: f32 = 7.0;
 const REST_COLOUR: [u8; 3] = [240, 240, 240];
 const BLEND_COLOUR: [u8; 3] = [230, 80, 230];
 const TOOL_COLOUR: [u8; 3] = [255, 140, 0];
+const TOOL_OFF_COLOUR: [u8; 3] = [110, 110, 110];
+/// Tool on at power 0 and at power 1 (and without a power level).
+const TOOL_ON_DIM: [u8; 3] = [90, 10, 10];
+const TOOL_ON_FULL: [u8; 3] = [255, 40, 40];
 
 pub fn log(
     rec: &RecordingStream,
@@ -50,7 +56,78 @@ pub fn log(
         log_markers_2d(rec, "top_view/rest_points", &path.rest_points, REST_COLOUR)?;
         log_markers_2d(rec, "top_view/blends", &path.blends, BLEND_COLOUR)?;
     }
+    log_tool_state(rec, &path.tool, path.planar)?;
     log_tool(rec, data, options)
+}
+
+/// The colour of a tool state: off grey, on from dim to full red with the power.
+pub fn tool_state_colour(strip: &ToolStrip) -> [u8; 3] {
+    if !strip.on {
+        return TOOL_OFF_COLOUR;
+    }
+    let level = strip.power.unwrap_or(1.0).clamp(0.0, 1.0);
+    std::array::from_fn(|i| {
+        let (lo, hi) = (f64::from(TOOL_ON_DIM[i]), f64::from(TOOL_ON_FULL[i]));
+        (lo + level * (hi - lo)).round() as u8
+    })
+}
+
+fn tool_state_label(strip: &ToolStrip) -> String {
+    match (strip.on, strip.power) {
+        (false, _) => "tool off".into(),
+        (true, None) => "tool on".into(),
+        (true, Some(p)) => format!("tool on, power {:.0} %", 100.0 * p),
+    }
+}
+
+/// The path coloured by tool state and power (nothing when the program switches no tool).
+fn log_tool_state(
+    rec: &RecordingStream,
+    strips: &[ToolStrip],
+    planar: bool,
+) -> Result<(), VizError> {
+    if strips.is_empty() {
+        return Ok(());
+    }
+    for (i, s) in strips.iter().enumerate() {
+        if let Some(j) = s
+            .points
+            .iter()
+            .position(|p| p.iter().any(|c| !c.is_finite()))
+        {
+            return Err(VizError::NotFinite {
+                what: format!("toolpath.tool[{i}].points"),
+                index: j,
+            });
+        }
+    }
+    let colours: Vec<Color> = strips
+        .iter()
+        .map(|s| colour(tool_state_colour(s)))
+        .collect();
+    let labels: Vec<String> = strips.iter().map(tool_state_label).collect();
+    let points = |s: &ToolStrip| s.points.iter().map(|p| to_f32(*p)).collect::<Vec<_>>();
+    rec.log_static(
+        "toolpath/tool_state",
+        &LineStrips3D::new(strips.iter().map(points))
+            .with_colors(colours.clone())
+            .with_labels(labels.clone())
+            .with_radii([Radius::new_ui_points(PATH_RADIUS_UI)]),
+    )?;
+    if planar {
+        rec.log_static(
+            "top_view/tool_state",
+            &LineStrips2D::new(
+                strips
+                    .iter()
+                    .map(|s| points(s).iter().map(top).collect::<Vec<_>>()),
+            )
+            .with_colors(colours)
+            .with_labels(labels)
+            .with_radii([Radius::new_ui_points(PATH_RADIUS_UI)]),
+        )?;
+    }
+    Ok(())
 }
 
 /// The tool position on `time`, thinned uniformly in time.

@@ -108,6 +108,7 @@ pub fn circle(samples: usize) -> RecordingData {
                 position: [0.0, RADIUS_UM, 0.0],
                 label: "blend 1 um".into(),
             }],
+            tool: Vec::new(),
         },
         motion: m,
         limits: Limits {
