@@ -87,10 +87,12 @@ fn what_we_reject_linuxcnc_rejects() {
 /// Every corpus program we read plans on the built-in stage as `nanofeed plan FILE --fit
 /// --extra-axes tool` plans it, and its servo-rate samples pass the independent check (the
 /// pen plotter `inkscape_unicorn_plotter_owl`, refused by rs274 for its M300, is now read with
-/// the built-in plotter mapping; its `G4 P150` dwells are 150 s each in seconds), with no
+/// the built-in plotter mapping; its `G4 P150` dwells, 150 s each in LinuxCNC's seconds, are
+/// planned as the 150 ms the program means: see [`DWELLS_IN_MS`]), with no
 /// uniform slow-down of a finished profile, neither the planner's last resort (`global:`) nor
 /// the servo check's (a profile slowed and then searched again is not one: its scans raise it
-/// back). This is the slow half of the corpus test (about 1.5 min here):
+/// back). `NANOFEED_CORPUS_ONLY=NAME` plans only the programs whose file name contains NAME
+/// (the others are still read). This is the slow half of the corpus test (about 1.5 min here):
 /// planning a 400-line program took minutes before the planner-speed work.
 #[test]
 #[ignore = "needs ../shared/corpus"]
@@ -109,6 +111,96 @@ fn every_program_we_read_plans_on_stage_va_with_local_repairs() {
     plans_and_passes_check_with_local_repairs(&stage, "stage-va");
 }
 
+/// Corpus programs whose `G4 P` dwells are in milliseconds (their comments say so: `G4 P150
+/// (wait 150ms)`, the Marlin/grbl-plotter dialect), where LinuxCNC and nanofeed read seconds.
+/// Planned as written, the owl's 57 dwells of 150 s are 8,550 s of rest, 171 M samples at the
+/// built-in stage's rate, which no CI run can afford. The test plans these programs with every
+/// dwell word `P<ms>` rewritten to `P<ms / 1000>` (a transformation of the text in memory; the
+/// corpus file is neither copied nor changed), and first asserts what it changes: the
+/// program as written has the dwells in seconds (each a 150 s dwell rest point, with its line),
+/// and the rewritten one has the same pieces, the same output events and the same rest points,
+/// only with each dwell 1000 times shorter.
+const DWELLS_IN_MS: &[&str] = &["inkscape_unicorn_plotter_owl.gcode"];
+
+/// `text` with each `G4 P<n>` word rewritten to `P<n / 1000>` (see [`DWELLS_IN_MS`]); the
+/// number of dwells rewritten.
+fn dwells_in_seconds(text: &str) -> (String, usize) {
+    let mut count = 0;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|line| {
+            let upper = line.to_ascii_uppercase();
+            let Some(rest) = upper.trim_start().strip_prefix("G4 P") else {
+                return line.to_string();
+            };
+            let digits: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_digit() || *c == '.')
+                .collect();
+            let ms: f64 = digits.parse().expect("a dwell time");
+            count += 1;
+            let start = upper.find("G4 P").unwrap() + 4;
+            format!(
+                "{}{}{}",
+                &line[..start],
+                ms / 1000.0,
+                &line[start + digits.len()..]
+            )
+        })
+        .collect();
+    (lines.join("\n") + "\n", count)
+}
+
+/// The dwell rest points of `toolpath`: (u, seconds, line).
+fn dwells(toolpath: &nanofeed::path::Toolpath) -> Vec<(f64, f64, usize)> {
+    toolpath
+        .rest_points
+        .iter()
+        .filter_map(|r| match r.kind {
+            nanofeed::path::RestKind::Dwell { seconds } => Some((r.u, seconds, r.line)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The text to plan for corpus program `name` (see [`DWELLS_IN_MS`]), after asserting that
+/// the rewrite changes only the dwells' durations.
+fn as_meant(name: &str, text: String, stage: &Stage, options: &JobOptions) -> String {
+    if !DWELLS_IN_MS.contains(&name) {
+        return text;
+    }
+    let (meant, count) = dwells_in_seconds(&text);
+    let (written, _) = program_toolpath(name, &text, stage, options).unwrap();
+    let (rewritten, _) = program_toolpath(name, &meant, stage, options).unwrap();
+    let (before, after) = (dwells(&written), dwells(&rewritten));
+    assert!(
+        count > 0 && before.len() == count,
+        "{name}: {count} dwells, {before:?}"
+    );
+    assert!(before.iter().all(|d| d.1 == 150.0), "{name}: {before:?}");
+    assert_eq!(before.len(), after.len(), "{name}");
+    for (b, a) in before.iter().zip(&after) {
+        assert_eq!((b.0, b.2), (a.0, a.2), "{name}: same place and line");
+        assert!((a.1 - b.1 / 1000.0).abs() < 1e-12, "{name}: {b:?} → {a:?}");
+    }
+    assert_eq!(written.segments, rewritten.segments, "{name}: same pieces");
+    assert_eq!(written.outputs, rewritten.outputs, "{name}: same switches");
+    let others = |t: &nanofeed::path::Toolpath| -> Vec<_> {
+        t.rest_points
+            .iter()
+            .filter(|r| !matches!(r.kind, nanofeed::path::RestKind::Dwell { .. }))
+            .copied()
+            .collect()
+    };
+    assert_eq!(
+        others(&written),
+        others(&rewritten),
+        "{name}: same other rests"
+    );
+    eprintln!("{name}: planned with its {count} dwells of 150 s as 150 ms");
+    meant
+}
+
 /// Plans every corpus program we read on `stage` (`label` names it in messages) and asserts
 /// the plan passes the independent check, is no faster than the optimum, and was not slowed
 /// uniformly at the end.
@@ -122,6 +214,11 @@ fn plans_and_passes_check_with_local_repairs(stage: &Stage, label: &str) {
         if program_toolpath(&name, &text, stage, &options).is_err() {
             continue;
         }
+        if std::env::var("NANOFEED_CORPUS_ONLY").is_ok_and(|only| !name.contains(&only)) {
+            planned += 1;
+            continue;
+        }
+        let text = as_meant(&name, text, stage, &options);
         let plan = nanofeed::pipeline::plan_program(&name, &text, stage, &options)
             .unwrap_or_else(|e| panic!("{name} on the {label}: {e}"));
         let report = plan.check_report();

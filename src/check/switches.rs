@@ -11,7 +11,7 @@
 //! and a path that crosses itself (a travel back over a cut) must not send u ahead. The
 //! nearest point is searched in a window after u_{k−1} of a few times the sample's
 //! displacement |x_k − x_{k−1}| (extended while the best point lies at its end), on a grid of
-//! [`WINDOW_GRID`] points and refined by bisection on (P(u) − x_k)·P′(u) = 0. The stage passes an event at
+//! `WINDOW_GRID` points and refined by bisection on (P(u) − x_k)·P′(u) = 0. The stage passes an event at
 //! u_e between the samples k − 1 and k with u_{k−1} < u_e ≤ u_k, at t_e = t_{k−1} + (t_k − t_{k−1})·(u_e − u_{k−1})/(u_k − u_{k−1}). The file's
 //! column must change in the first sample at or past that point: 0 ≤ t_change − t_e ≤ T
 //! (with [`SWITCH_PERIOD_REL_TOL`] of slack). The n-th change of a column in the file is

@@ -225,7 +225,7 @@ pub fn plan_program(
 
 /// The second half of [`plan_program`]: plans and verifies the toolpath (and its warnings)
 /// that [`program_toolpath`] read from `program` (its name and text: corners are chosen by
-/// planning variants of it, [`corners`]), so that a caller that needs the toolpath before
+/// planning variants of it, `corners`), so that a caller that needs the toolpath before
 /// planning (to bound its samples, to choose streaming) does not read the program twice.
 pub fn plan_parsed(
     (name, source): (&str, &str),
