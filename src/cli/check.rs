@@ -19,7 +19,9 @@ pub(crate) struct Args {
     pub stage: Option<PathBuf>,
     /// Also check the largest distance of any sample from this program's path as programmed
     /// (the polyline and arcs as written: blends and smoothing are not applied to it) against
-    /// --max-deviation.
+    /// --max-deviation; and that every switch of the file's `tool` and `dout<n>` columns
+    /// happens within one servo period of its programmed position (missing or extra switches
+    /// are errors naming the program line).
     #[arg(long)]
     pub program: Option<String>,
     /// With --program: the largest distance (stage units) a sample may have from the
