@@ -48,6 +48,49 @@ fn recording_of_a_plan_is_written() {
     assert!(report["peak_feed"].as_f64().unwrap() > 0.0);
 }
 
+/// A program that switches its beam gets the tool-state strips (a program without switches,
+/// the circle above, gets none).
+#[cfg(feature = "rerun")]
+#[test]
+fn a_switching_program_logs_the_toolpath_by_tool_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let contains = |bytes: &[u8], what: &[u8]| bytes.windows(what.len()).any(|w| w == what);
+    for (program, extra, switches) in [
+        (
+            "programs/laser/laser_m4.ngc",
+            &[
+                "--stage",
+                "programs/laser/stage-laser.toml",
+                "--program-in-stage-units",
+            ][..],
+            true,
+        ),
+        ("programs/circle_g2.ngc", &[][..], false),
+    ] {
+        let rrd = dir.path().join("r.rrd");
+        let out = Command::new(BIN)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["plan", program, "--quiet", "-o"])
+            .arg(dir.path().join("r.csv"))
+            .args(extra)
+            .arg("--rerun")
+            .arg(&rrd)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let bytes = std::fs::read(&rrd).unwrap();
+        assert_eq!(
+            contains(&bytes, b"toolpath/tool_state"),
+            switches,
+            "{program}"
+        );
+    }
+}
+
 #[cfg(feature = "rerun")]
 #[test]
 fn a_failed_plan_leaves_no_recording() {
