@@ -9,6 +9,7 @@ mod bound_line;
 mod check_deviation;
 mod check_faults;
 mod check_matrix;
+mod check_switches;
 mod cli_help;
 mod constraints_table;
 mod constraints_travel;
