@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use nanofeed::kinematics::axis_derivatives;
-use nanofeed::path::Toolpath;
+use nanofeed::path::{MotionKind, Toolpath};
 use nanofeed::pipeline::VerifiedPlan;
 use nanofeed::stage::Stage;
 use nanofeed_viz as viz;
@@ -181,8 +181,14 @@ fn tool_strips(tp: &Toolpath, peak_feed: &[f64]) -> Vec<viz::ToolStrip> {
         us.sort_by(f64::total_cmp);
         for u in us {
             let on = signals.tool_at(u).unwrap_or(false);
-            let power =
-                has_power.then(|| signals.power_at(u, seg.meta.kind, seg.meta.feed_cap, feed));
+            let power = has_power.then(|| {
+                signals.power_at(
+                    u,
+                    seg.meta.kind == MotionKind::Rapid,
+                    seg.meta.feed_cap,
+                    feed,
+                )
+            });
             let p: [f64; 3] = seg.curve.position(u - a).into();
             match strips.last_mut() {
                 Some(s) if s.on == on && s.power == power => s.points.push(p),
