@@ -245,7 +245,7 @@ pub fn plan_parsed(
 }
 
 /// The toolpath a plan of the program follows: [`program_toolpath`]'s with its corners chosen
-/// by time, as [`plan_program`] chooses them (blend or stop per section, [`corners`]). This
+/// by time, as [`plan_program`] chooses them (blend or stop per section). This
 /// plans the program (with `options.planner`); a caller that measures a setpoint file against
 /// its program (the contour error of `simulate`) needs the path the plan took.
 pub fn planned_toolpath(
