@@ -6,26 +6,38 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_nanofeed");
 
+/// `nanofeed plan PROGRAM --quiet -o OUT ARGS… --rerun RRD` from the repository root, which
+/// must succeed.
+#[cfg(feature = "rerun")]
+fn plan_recorded(program: &str, out: &std::path::Path, args: &[&str], rrd: &std::path::Path) {
+    let run = Command::new(BIN)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["plan", program, "--quiet", "-o"])
+        .arg(out)
+        .args(args)
+        .arg("--rerun")
+        .arg(rrd)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 #[cfg(feature = "rerun")]
 #[test]
 fn recording_of_a_plan_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("circle.rrd");
     let report = dir.path().join("circle.json");
-    let out = Command::new(BIN)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["plan", "programs/circle_g2.ngc", "--quiet", "-o"])
-        .arg(dir.path().join("circle.bin"))
-        .args(["--format", "bin", "--rerun"])
-        .arg(&rrd)
-        .arg("--report")
-        .arg(&report)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let report_arg = report.to_str().unwrap();
+    plan_recorded(
+        "programs/circle_g2.ngc",
+        &dir.path().join("circle.bin"),
+        &["--format", "bin", "--report", report_arg],
+        &rrd,
     );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
@@ -68,20 +80,7 @@ fn a_switching_program_logs_the_toolpath_by_tool_state() {
         ("programs/circle_g2.ngc", &[][..], false),
     ] {
         let rrd = dir.path().join("r.rrd");
-        let out = Command::new(BIN)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(["plan", program, "--quiet", "-o"])
-            .arg(dir.path().join("r.csv"))
-            .args(extra)
-            .arg("--rerun")
-            .arg(&rrd)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        plan_recorded(program, &dir.path().join("r.csv"), extra, &rrd);
         let bytes = std::fs::read(&rrd).unwrap();
         assert_eq!(
             contains(&bytes, b"toolpath/tool_state"),
